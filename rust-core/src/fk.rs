@@ -1,0 +1,181 @@
+//! Forward kinematics: channel values → local joint rotations → world joint positions.
+//!
+//! With column vectors, C the bone's `axis` rotation and M its motion rotation (dofs applied
+//! in file order, so M = Rz·Ry·Rx for CMU's `rx ry rz`), a bone's local rotation is
+//! L = C·M·C⁻¹ and its global rotation G = G_parent·L (root: G = C_root·M_root·C_root⁻¹).
+//! A bone's end point is its parent's end point plus `length · G · direction`.
+//!
+//! Results are stored data-oriented: flat frames × joints arrays.
+
+use crate::amc::Motion;
+use crate::skeleton::{compose, Channel, Skeleton};
+use glam::{DQuat, DVec3, Quat, Vec3};
+
+/// A clip as local joint rotations and root translations: what blending and resampling
+/// interpolate. `local[f * joints + j]` is joint j's L in frame f (joint 0 = root's G).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LocalPoses {
+    pub fps: f64,
+    pub frames: usize,
+    pub joints: usize,
+    /// Root position per frame, metres.
+    pub root: Vec<DVec3>,
+    pub local: Vec<DQuat>,
+}
+
+/// World positions (metres, Y up) and rotations per frame and joint.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Poses {
+    pub fps: f64,
+    pub frames: usize,
+    pub joints: usize,
+    pub positions: Vec<Vec3>,
+    pub rotations: Vec<Quat>,
+}
+
+impl Poses {
+    pub fn position(&self, frame: usize, joint: usize) -> Vec3 {
+        self.positions[frame * self.joints + joint]
+    }
+    /// frames × joints × 7 floats: x y z, then quaternion x y z w.
+    pub fn to_buffer(&self) -> Vec<f32> {
+        let mut out = Vec::with_capacity(self.positions.len() * 7);
+        for (p, q) in self.positions.iter().zip(&self.rotations) {
+            out.extend_from_slice(&[p.x, p.y, p.z, q.x, q.y, q.z, q.w]);
+        }
+        out
+    }
+    /// frames × joints × 3 floats (the `.npy` layout).
+    pub fn position_buffer(&self) -> Vec<f32> {
+        self.positions
+            .iter()
+            .flat_map(|p| [p.x, p.y, p.z])
+            .collect()
+    }
+}
+
+/// Channel values → local rotations.
+pub fn local_poses(skeleton: &Skeleton, motion: &Motion) -> LocalPoses {
+    let joints = skeleton.joint_count();
+    let offsets = skeleton.channel_offsets();
+    let c_root = skeleton.root.axis_rotation;
+    let mut root = Vec::with_capacity(motion.frames);
+    let mut local = Vec::with_capacity(motion.frames * joints);
+    for f in 0..motion.frames {
+        let row = motion.frame(f);
+        let mut t = skeleton.root.position;
+        let mut rots = Vec::with_capacity(3);
+        for (k, ch) in skeleton.root.order.iter().enumerate() {
+            match ch {
+                Channel::Tx => t.x = row[k],
+                Channel::Ty => t.y = row[k],
+                Channel::Tz => t.z = row[k],
+                r => rots.push((*r, row[k])),
+            }
+        }
+        root.push(t);
+        local.push(c_root * compose(rots) * c_root.inverse());
+        for (b, bone) in skeleton.bones.iter().enumerate() {
+            let vals = &row[offsets[b]..offsets[b] + bone.dofs.len()];
+            let m = compose(bone.dofs.iter().copied().zip(vals.iter().copied()));
+            local.push(bone.axis_rotation * m * bone.axis_rotation.inverse());
+        }
+    }
+    LocalPoses {
+        fps: motion.fps,
+        frames: motion.frames,
+        joints,
+        root,
+        local,
+    }
+}
+
+/// Local rotations → world positions and rotations.
+pub fn forward(skeleton: &Skeleton, lp: &LocalPoses) -> Poses {
+    let joints = lp.joints;
+    let mut positions = vec![Vec3::ZERO; lp.frames * joints];
+    let mut rotations = vec![Quat::IDENTITY; lp.frames * joints];
+    let mut g = vec![DQuat::IDENTITY; joints];
+    let mut p = vec![DVec3::ZERO; joints];
+    for f in 0..lp.frames {
+        let local = &lp.local[f * joints..(f + 1) * joints];
+        for &j in &skeleton.eval_order {
+            if j == 0 {
+                g[0] = local[0];
+                p[0] = lp.root[f];
+            } else {
+                let bone = &skeleton.bones[j - 1];
+                let parent = bone.parent;
+                g[j] = (g[parent] * local[j]).normalize();
+                p[j] = p[parent] + bone.length * (g[j] * bone.direction);
+            }
+        }
+        for j in 0..joints {
+            positions[f * joints + j] = p[j].as_vec3();
+            rotations[f * joints + j] = g[j].as_quat();
+        }
+    }
+    Poses {
+        fps: lp.fps,
+        frames: lp.frames,
+        joints,
+        positions,
+        rotations,
+    }
+}
+
+/// Parse result → world poses in one call.
+pub fn motion_poses(skeleton: &Skeleton, motion: &Motion) -> Poses {
+    forward(skeleton, &local_poses(skeleton, motion))
+}
+
+/// Resamples to `fps`. When `fps` divides the source rate, keeps every n-th frame starting
+/// with the first (exact copies); otherwise interpolates (root linearly, rotations by slerp)
+/// at t = k / fps for every t inside the clip.
+pub fn resample(lp: &LocalPoses, fps: f64) -> LocalPoses {
+    let ratio = lp.fps / fps;
+    let joints = lp.joints;
+    if (ratio - ratio.round()).abs() < 1e-9 && ratio.round() >= 1.0 {
+        let n = ratio.round() as usize;
+        let picked: Vec<usize> = (0..lp.frames).step_by(n).collect();
+        return LocalPoses {
+            fps,
+            frames: picked.len(),
+            joints,
+            root: picked.iter().map(|&f| lp.root[f]).collect(),
+            local: picked
+                .iter()
+                .flat_map(|&f| lp.local[f * joints..(f + 1) * joints].iter().copied())
+                .collect(),
+        };
+    }
+    let frames = if lp.frames == 0 {
+        0
+    } else {
+        ((lp.frames - 1) as f64 / ratio + 1e-9).floor() as usize + 1
+    };
+    let mut root = Vec::with_capacity(frames);
+    let mut local = Vec::with_capacity(frames * joints);
+    for k in 0..frames {
+        let s = k as f64 * ratio;
+        let a = (s.floor() as usize).min(lp.frames - 1);
+        let b = (a + 1).min(lp.frames - 1);
+        let t = s - a as f64;
+        root.push(lp.root[a].lerp(lp.root[b], t));
+        for j in 0..joints {
+            let qa = lp.local[a * joints + j];
+            let mut qb = lp.local[b * joints + j];
+            if qa.dot(qb) < 0.0 {
+                qb = -qb;
+            }
+            local.push(qa.slerp(qb, t));
+        }
+    }
+    LocalPoses {
+        fps,
+        frames,
+        joints,
+        root,
+        local,
+    }
+}

@@ -1,0 +1,21 @@
+//! walkreach: the system of "Motions Planning for Virtual Character" (Kalouache & Foudil):
+//! a motion-graph locomotion planner coordinated with a FABRIK reach planner.
+//!
+//! Data flows in the order of the modules:
+//! files → [`asf`]/[`amc`] (skeleton, clips) → [`fk`] (world poses) → graph → search → IK →
+//! motion buffer. This crate is pure Rust and knows nothing of WebAssembly: the binding crate
+//! `walkreach-wasm` adapts it for JavaScript, the `walkreach` binary for the shell.
+
+pub mod amc;
+pub mod asf;
+pub mod error;
+pub mod fk;
+pub mod library;
+pub mod skeleton;
+pub mod synth;
+
+pub use amc::{parse_amc, write_amc, Motion};
+pub use asf::{parse_asf, write_asf};
+pub use error::{ParseError, ParseErrorKind};
+pub use fk::{forward, local_poses, motion_poses, resample, LocalPoses, Poses};
+pub use skeleton::Skeleton;

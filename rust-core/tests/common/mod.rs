@@ -1,0 +1,101 @@
+//! Shared helpers for the integration tests.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+
+/// `../shared/clips/cmu` beside the repository, if present. Tests that need it call
+/// [`cmu_or_skip`] and return early with a plain line when it is missing.
+pub fn cmu_dir() -> Option<PathBuf> {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/clips/cmu");
+    dir.join("16.asf").exists().then_some(dir)
+}
+
+pub fn cmu_or_skip(test: &str) -> Option<PathBuf> {
+    let d = cmu_dir();
+    if d.is_none() {
+        println!("skipped {test}: ../shared/clips/cmu not found (the CMU clips are not in this checkout)");
+    }
+    d
+}
+
+pub fn read(dir: &std::path::Path, name: &str) -> String {
+    std::fs::read_to_string(dir.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+/// A tiny valid skeleton: root → hip (no dof) → thigh (rx ry rz) → shin (rx), and root → spine (rz).
+pub const TINY_ASF: &str = "\
+# a comment
+:version 1.10
+:name tiny
+:units
+  mass 1.0
+  length 1.0
+  angle deg
+:documentation
+  two legs are too many
+:root
+   order TX TY TZ RX RY RZ
+   axis XYZ
+   position 0 0 0
+   orientation 0 0 0
+:bonedata
+  begin
+     id 1
+     name hip
+     direction 1 0 0
+     length 3
+     axis 0 0 0  XYZ
+  end
+  begin
+     id 2
+     name thigh
+     direction 0 -1 0
+     length 10
+     axis 0 0 0 XYZ
+    dof rx ry rz
+    limits (-160.0 20.0)
+           (-70.0 70.0)
+           (-60.0 70.0)
+  end
+  begin
+     id 3
+     name shin
+     direction 0 -1 0
+     length 10
+     axis 0 0 0 XYZ
+    dof rx
+    limits (-10.0 170.0)
+  end
+  begin
+     id 4
+     name spine
+     direction 0 1 0
+     length 5
+     axis 0 0 0 XYZ
+    dof rz
+    limits (-inf inf)
+  end
+:hierarchy
+  begin
+    root hip spine
+    hip thigh
+    thigh shin
+  end
+";
+
+/// Two frames for [`TINY_ASF`].
+pub const TINY_AMC: &str = "\
+#!OML:ASF tiny.asf
+:FULLY-SPECIFIED
+:DEGREES
+1
+root 0 20 0 0 0 0
+thigh 0 0 0
+shin 0
+spine 0
+2
+shin 90
+spine 1.5e-014
+root 1 20 0 0 90 0
+thigh -90 0 0
+";
