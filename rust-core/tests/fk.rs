@@ -59,7 +59,7 @@ fn two_bone_leg_by_hand() {
 }
 
 /// Golden positions from `tools/fk_oracle.py` (an independent matrix implementation).
-const GOLDEN_16_15: &[(usize, &str, [f32; 3])] = &[
+const GOLDEN_16_15: &[(usize, &str, [f64; 3])] = &[
     (0, "root", [0.069390, 0.974220, -1.519530]),
     (0, "ltibia", [0.101349, 0.082414, -1.249154]),
     (0, "rtoes", [0.064274, 0.037238, -1.624570]),
@@ -74,7 +74,7 @@ const GOLDEN_16_15: &[(usize, &str, [f32; 3])] = &[
     (200, "rfingers", [-0.180883, 0.717458, 0.364680]),
     (470, "lfoot", [0.027074, 0.031177, 2.767082]),
 ];
-const GOLDEN_02_01: &[(usize, &str, [f32; 3])] = &[
+const GOLDEN_02_01: &[(usize, &str, [f64; 3])] = &[
     (0, "root", [0.588117, 0.942893, -1.698995]),
     (0, "lfoot", [0.580152, 0.076317, -1.248763]),
     (0, "rhand", [0.320685, 0.896962, -1.353067]),
@@ -104,9 +104,9 @@ fn golden_positions_of_cmu_clips() {
         let p = motion_poses(&s, &m);
         for (f, joint, want) in golden {
             let j = s.joint_index(joint).unwrap();
-            let got = p.position(*f, j);
+            let got = p.position(*f, j).as_dvec3();
             assert!(
-                (got - glam::Vec3::from(*want)).length() < 1e-4,
+                (got - DVec3::from(*want)).length() < 1e-4,
                 "{amc} frame {f} {joint}: {got:?} vs {want:?}"
             );
         }
