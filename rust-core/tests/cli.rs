@@ -6,7 +6,10 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn walkreach(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_walkreach")).args(args).output().expect("runs")
+    Command::new(env!("CARGO_BIN_EXE_walkreach"))
+        .args(args)
+        .output()
+        .expect("runs")
 }
 
 fn tmp(name: &str) -> PathBuf {
@@ -26,7 +29,12 @@ fn stderr(o: &Output) -> String {
 }
 
 fn json(o: &Output) -> serde_json::Value {
-    serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("stdout is JSON: {e}\n{}", String::from_utf8_lossy(&o.stdout)))
+    serde_json::from_slice(&o.stdout).unwrap_or_else(|e| {
+        panic!(
+            "stdout is JSON: {e}\n{}",
+            String::from_utf8_lossy(&o.stdout)
+        )
+    })
 }
 
 fn read_npy(path: &str) -> (Vec<u64>, Vec<f32>) {
@@ -53,8 +61,14 @@ fn inspect_reports_each_file_and_fails_on_any_bad_one() {
     let o = walkreach(&["inspect", &asf, &bad, &good]);
     assert_eq!(o.status.code(), Some(1));
     let e = stderr(&o);
-    assert!(e.contains("tiny_02.amc, line 10: expected a number for shin rx in frame 2, found 'x'"), "{e}");
-    assert!(e.contains("tiny_01.amc: AMC on tiny.asf, 2 frames"), "the good file is still reported: {e}");
+    assert!(
+        e.contains("tiny_02.amc, line 10: expected a number for shin rx in frame 2, found 'x'"),
+        "{e}"
+    );
+    assert!(
+        e.contains("tiny_01.amc: AMC on tiny.asf, 2 frames"),
+        "the good file is still reported: {e}"
+    );
 
     let o = walkreach(&["inspect", &good]);
     assert_eq!(o.status.code(), Some(1));
@@ -63,10 +77,17 @@ fn inspect_reports_each_file_and_fails_on_any_bad_one() {
 
 #[test]
 fn inspect_cmu_clip() {
-    let Some(dir) = cmu_or_skip("inspect_cmu_clip") else { return };
+    let Some(dir) = cmu_or_skip("inspect_cmu_clip") else {
+        return;
+    };
     let asf = dir.join("16.asf");
     let amc = dir.join("16_15.amc");
-    let o = walkreach(&["inspect", asf.to_str().unwrap(), amc.to_str().unwrap(), "--json"]);
+    let o = walkreach(&[
+        "inspect",
+        asf.to_str().unwrap(),
+        amc.to_str().unwrap(),
+        "--json",
+    ]);
     assert!(o.status.success());
     let v = json(&o);
     assert_eq!(v["files"][1]["info"]["frames"], 471);
@@ -80,9 +101,14 @@ fn fk_writes_npy_in_metres_with_joint_order() {
     let asf = write(&d, "tiny.asf", TINY_ASF);
     let amc = write(&d, "tiny.amc", TINY_AMC);
     let out = d.join("p.npy").to_string_lossy().into_owned();
-    let o = walkreach(&["fk", "--asf", &asf, "--amc", &amc, "--out", &out, "--joints"]);
+    let o = walkreach(&[
+        "fk", "--asf", &asf, "--amc", &amc, "--out", &out, "--joints",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    assert_eq!(String::from_utf8_lossy(&o.stdout), "root\nhip\nthigh\nshin\nspine\n");
+    assert_eq!(
+        String::from_utf8_lossy(&o.stdout),
+        "root\nhip\nthigh\nshin\nspine\n"
+    );
     let (shape, data) = read_npy(&out);
     assert_eq!(shape, [2, 5, 3]);
     // Frame 0, joint 3 (shin end) is at (3, 0, 0) inches.
@@ -92,12 +118,16 @@ fn fk_writes_npy_in_metres_with_joint_order() {
 
 #[test]
 fn fk_resamples_cmu_clip_and_matches_the_library() {
-    let Some(dir) = cmu_or_skip("fk_resamples_cmu_clip") else { return };
+    let Some(dir) = cmu_or_skip("fk_resamples_cmu_clip") else {
+        return;
+    };
     let d = tmp("fk-cmu");
     let (asf, amc) = (dir.join("16.asf"), dir.join("16_15.amc"));
     let (asf, amc) = (asf.to_str().unwrap(), amc.to_str().unwrap());
     let out = d.join("p.npy").to_string_lossy().into_owned();
-    let o = walkreach(&["fk", "--asf", asf, "--amc", amc, "--fps", "30", "--out", &out]);
+    let o = walkreach(&[
+        "fk", "--asf", asf, "--amc", amc, "--fps", "30", "--out", &out,
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let (shape, data) = read_npy(&out);
     assert_eq!(shape, [118, 31, 3]);
@@ -109,27 +139,64 @@ fn fk_resamples_cmu_clip_and_matches_the_library() {
         let k = (f * 31 + j) * 3;
         assert_eq!([data[k], data[k + 1], data[k + 2]], [q.x, q.y, q.z]);
     }
-    let o = walkreach(&["fk", "--asf", asf, "--amc", amc, "--fps", "50", "--out", &out]);
+    let o = walkreach(&[
+        "fk", "--asf", asf, "--amc", amc, "--fps", "50", "--out", &out,
+    ]);
     assert!(o.status.success());
-    assert_eq!(read_npy(&out).0, [196, 31, 3], "t = k/50 s for t ≤ 470/120 s");
+    assert_eq!(
+        read_npy(&out).0,
+        [196, 31, 3],
+        "t = k/50 s for t ≤ 470/120 s"
+    );
 }
 
 #[test]
 fn fk_failures_exit_non_zero_with_words() {
     let d = tmp("fk-bad");
     let asf = write(&d, "tiny.asf", TINY_ASF);
-    let amc = write(&d, "tiny.amc", &TINY_AMC.replace("thigh 0 0 0", "thigh 0 0"));
+    let amc = write(
+        &d,
+        "tiny.amc",
+        &TINY_AMC.replace("thigh 0 0 0", "thigh 0 0"),
+    );
     let out = d.join("p.npy").to_string_lossy().into_owned();
     let o = walkreach(&["fk", "--asf", &asf, "--amc", &amc, "--out", &out]);
     assert_eq!(o.status.code(), Some(1));
-    assert!(stderr(&o).contains("tiny.amc, line 6: bone 'thigh' has 3 degrees of freedom, but this line gives 2 values"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains(
+            "tiny.amc, line 6: bone 'thigh' has 3 degrees of freedom, but this line gives 2 values"
+        ),
+        "{}",
+        stderr(&o)
+    );
     assert!(!Path::new(&out).exists(), "no output on failure");
-    let o = walkreach(&["fk", "--asf", "/nonexistent.asf", "--amc", &amc, "--out", &out]);
+    let o = walkreach(&[
+        "fk",
+        "--asf",
+        "/nonexistent.asf",
+        "--amc",
+        &amc,
+        "--out",
+        &out,
+    ]);
     assert_eq!(o.status.code(), Some(1));
-    assert!(stderr(&o).contains("/nonexistent.asf: cannot read"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("/nonexistent.asf: cannot read"),
+        "{}",
+        stderr(&o)
+    );
     let good = write(&d, "good.amc", TINY_AMC);
     for fps in ["0", "-3", "NaN", "1000"] {
-        let o = walkreach(&["fk", "--asf", &asf, "--amc", &good, &format!("--fps={fps}"), "--out", &out]);
+        let o = walkreach(&[
+            "fk",
+            "--asf",
+            &asf,
+            "--amc",
+            &good,
+            &format!("--fps={fps}"),
+            "--out",
+            &out,
+        ]);
         assert_eq!(o.status.code(), Some(1), "--fps {fps}");
         assert!(stderr(&o).contains("--fps must be"), "{}", stderr(&o));
     }

@@ -1,0 +1,289 @@
+//! Kovar's windowed point-cloud distance with the closed-form floor alignment.
+//!
+//! D(i, j) compares frames A[i … i+k−1] with B[j−k+1 … j] — the frames a transition from A_i
+//! to B_j blends — after the rigid floor motion of B (rotation θ about Y, translation x0, z0)
+//! that best aligns B's window to A's: D = min Σ_t Σ_joints w·|a − T(b)|². The minimum has a
+//! closed form (algorithms.md §2): with A = Σw(xa·zb − xb·za) − (X̄a·Z̄b − X̄b·Z̄a)/W,
+//! B = Σw(xa·xb + za·zb) − (X̄a·X̄b + Z̄a·Z̄b)/W, Sa = Σw(xa²+za²) − (X̄a²+Z̄a²)/W (Sb alike),
+//! Y = Σw(ya−yb)²:  D = Y + Sa + Sb − 2·√(A²+B²),  θ = atan2(A, B).
+//!
+//! Every term is a window sum of per-frame-pair products (3 over the joints) or per-frame
+//! sums, so [`distance_block`] walks each diagonal (i+t, j−k+1+t) once with running sums:
+//! O(N_A·N_B·J) in all, against O(N_A·N_B·k·J) for [`naive_block`], which evaluates the
+//! transform explicitly and is kept as the test oracle (and `--naive`).
+//! Coordinates are re-centred per clip and accumulated in f64: floor positions in metres
+//! squared over long windows would lose f32 precision.
+
+use crate::fk::Poses;
+
+/// One clip's point cloud at the working rate, re-centred on the floor.
+#[derive(Debug, Clone)]
+pub struct Cloud {
+    pub frames: usize,
+    pub joints: usize,
+    /// The floor offset subtracted from x and z (metres).
+    pub centre: (f64, f64),
+    x: Vec<f64>,
+    y: Vec<f64>,
+    z: Vec<f64>,
+    /// Weighted copies (w·x …) for the pair products.
+    wx: Vec<f64>,
+    wy: Vec<f64>,
+    wz: Vec<f64>,
+    /// Prefix sums over frames of Σw·x, Σw·z, Σw(x²+z²), Σw·y²: window sums in O(1).
+    pre: Vec<[f64; 4]>,
+}
+
+/// A floor transform: rotation θ about +Y then translation (x0, z0), applied to B as
+/// x' = x·cosθ + z·sinθ + x0, z' = −x·sinθ + z·cosθ + z0.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct FloorTransform {
+    pub theta: f64,
+    pub x0: f64,
+    pub z0: f64,
+}
+
+impl FloorTransform {
+    pub const IDENTITY: FloorTransform = FloorTransform {
+        theta: 0.0,
+        x0: 0.0,
+        z0: 0.0,
+    };
+
+    pub fn apply(&self, x: f64, z: f64) -> (f64, f64) {
+        let (s, c) = self.theta.sin_cos();
+        (x * c + z * s + self.x0, -x * s + z * c + self.z0)
+    }
+
+    /// `self ∘ other`: first other, then self.
+    pub fn then(&self, outer: &FloorTransform) -> FloorTransform {
+        let (x0, z0) = outer.apply(self.x0, self.z0);
+        FloorTransform {
+            theta: self.theta + outer.theta,
+            x0,
+            z0,
+        }
+    }
+
+    /// The rotation as a quaternion about +Y (glam's Ry has the same sign convention).
+    pub fn rotation(&self) -> glam::DQuat {
+        glam::DQuat::from_rotation_y(self.theta)
+    }
+}
+
+impl Cloud {
+    /// `weights`: one per joint (≥ 0, not all zero).
+    pub fn new(poses: &Poses, weights: &[f64]) -> Cloud {
+        let (frames, joints) = (poses.frames, poses.joints);
+        assert_eq!(weights.len(), joints, "one weight per joint");
+        let n = (frames * joints).max(1) as f64;
+        let (mut cx, mut cz) = (0.0, 0.0);
+        for p in &poses.positions {
+            cx += p.x as f64;
+            cz += p.z as f64;
+        }
+        let centre = (cx / n, cz / n);
+        let mut c = Cloud {
+            frames,
+            joints,
+            centre,
+            x: Vec::with_capacity(frames * joints),
+            y: Vec::with_capacity(frames * joints),
+            z: Vec::with_capacity(frames * joints),
+            wx: Vec::with_capacity(frames * joints),
+            wy: Vec::with_capacity(frames * joints),
+            wz: Vec::with_capacity(frames * joints),
+            pre: Vec::with_capacity(frames + 1),
+        };
+        let mut acc = [0.0f64; 4];
+        c.pre.push(acc);
+        for f in 0..frames {
+            for (j, &w) in weights.iter().enumerate() {
+                let p = poses.positions[f * joints + j];
+                let (x, y, z) = (p.x as f64 - centre.0, p.y as f64, p.z as f64 - centre.1);
+                c.x.push(x);
+                c.y.push(y);
+                c.z.push(z);
+                c.wx.push(w * x);
+                c.wy.push(w * y);
+                c.wz.push(w * z);
+                acc[0] += w * x;
+                acc[1] += w * z;
+                acc[2] += w * (x * x + z * z);
+                acc[3] += w * y * y;
+            }
+            c.pre.push(acc);
+        }
+        c
+    }
+
+    /// Σ over frames [a, a+k) of the per-frame sums.
+    fn window(&self, a: usize, k: usize) -> [f64; 4] {
+        let (hi, lo) = (self.pre[a + k], self.pre[a]);
+        [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], hi[3] - lo[3]]
+    }
+
+    /// Original (un-centred) position of a joint.
+    pub fn position(&self, f: usize, j: usize) -> (f64, f64, f64) {
+        let i = f * self.joints + j;
+        (
+            self.x[i] + self.centre.0,
+            self.y[i],
+            self.z[i] + self.centre.1,
+        )
+    }
+}
+
+/// Pair products of frame a of A with frame b of B: Σw(xa·xb + za·zb), Σw(xa·zb − xb·za), Σw·ya·yb.
+#[inline]
+fn pair(a: &Cloud, fa: usize, b: &Cloud, fb: usize) -> [f64; 3] {
+    let j = a.joints;
+    let (ia, ib) = (fa * j, fb * j);
+    let (wxa, wza, wya) = (&a.wx[ia..ia + j], &a.wz[ia..ia + j], &a.wy[ia..ia + j]);
+    let (xb, zb, yb) = (&b.x[ib..ib + j], &b.z[ib..ib + j], &b.y[ib..ib + j]);
+    let (mut dot, mut cross, mut yy) = (0.0, 0.0, 0.0);
+    for q in 0..j {
+        dot += wxa[q] * xb[q] + wza[q] * zb[q];
+        cross += wxa[q] * zb[q] - wza[q] * xb[q];
+        yy += wya[q] * yb[q];
+    }
+    [dot, cross, yy]
+}
+
+/// The closed-form minimum and its transform, from window sums (`wsum` = k·Σw).
+#[inline]
+fn closed_form(wa: [f64; 4], wb: [f64; 4], s: [f64; 3], wsum: f64) -> (f64, f64, f64) {
+    let big_a = s[1] - (wa[0] * wb[1] - wb[0] * wa[1]) / wsum;
+    let big_b = s[0] - (wa[0] * wb[0] + wa[1] * wb[1]) / wsum;
+    let sa = wa[2] - (wa[0] * wa[0] + wa[1] * wa[1]) / wsum;
+    let sb = wb[2] - (wb[0] * wb[0] + wb[1] * wb[1]) / wsum;
+    let y = wa[3] + wb[3] - 2.0 * s[2];
+    let d = (y + sa + sb - 2.0 * (big_a * big_a + big_b * big_b).sqrt()).max(0.0);
+    (d, big_a, big_b)
+}
+
+/// Rows `rows` of the D matrix between two clips as RMS metres, row-major
+/// `[rows.len() × b.frames]` (row i at `i − rows.start`); NaN where a window does not fit
+/// (i > FA−k or j < k−1). Working in strips of rows, callers never hold N × N.
+pub fn distance_block(
+    a: &Cloud,
+    b: &Cloud,
+    k: usize,
+    weight_sum: f64,
+    rows: std::ops::Range<usize>,
+    out: &mut [f32],
+) {
+    let (na, nb) = (a.frames, b.frames);
+    assert_eq!(
+        out.len(),
+        rows.len() * nb,
+        "one output row per requested row"
+    );
+    assert!(rows.end <= na, "rows inside clip A");
+    out.fill(f32::NAN);
+    let row0 = rows.start;
+    if k == 0 || na < k || nb < k {
+        return;
+    }
+    let wsum = k as f64 * weight_sum;
+    let last_i = na - k; // rows with a full A window
+    let (r0, r1) = (rows.start, rows.end.min(last_i + 1));
+    if r0 >= r1 {
+        return;
+    }
+    let mut ring = vec![[0.0f64; 3]; k];
+    // A diagonal: B-window start s = i + d, d ∈ [−(r1−1), nb−k − r0].
+    for d in -(r1 as isize - 1)..=(nb as isize - k as isize - r0 as isize) {
+        let i_start = r0.max((-d).max(0) as usize);
+        let i_end = (r1 - 1).min((nb as isize - k as isize - d) as usize);
+        if i_start > i_end {
+            continue;
+        }
+        let mut s = [0.0f64; 3];
+        for t in 0..k {
+            let p = pair(a, i_start + t, b, (i_start as isize + d) as usize + t);
+            ring[t] = p;
+            s[0] += p[0];
+            s[1] += p[1];
+            s[2] += p[2];
+        }
+        for i in i_start..=i_end {
+            let sb = (i as isize + d) as usize;
+            if i > i_start {
+                let slot = (i - i_start - 1) % k;
+                let p = pair(a, i + k - 1, b, sb + k - 1);
+                let old = ring[slot];
+                s[0] += p[0] - old[0];
+                s[1] += p[1] - old[1];
+                s[2] += p[2] - old[2];
+                ring[slot] = p;
+            }
+            let (dist, _, _) = closed_form(a.window(i, k), b.window(sb, k), s, wsum);
+            let j = sb + k - 1;
+            out[(i - row0) * nb + j] = (dist / wsum).sqrt() as f32;
+        }
+    }
+}
+
+/// The aligning transform for one window pair, in the clips' original coordinates.
+pub fn alignment(
+    a: &Cloud,
+    b: &Cloud,
+    k: usize,
+    weight_sum: f64,
+    i: usize,
+    j: usize,
+) -> (f64, FloorTransform) {
+    let sb = j + 1 - k;
+    let mut s = [0.0; 3];
+    for t in 0..k {
+        let p = pair(a, i + t, b, sb + t);
+        s[0] += p[0];
+        s[1] += p[1];
+        s[2] += p[2];
+    }
+    let wsum = k as f64 * weight_sum;
+    let (wa, wb) = (a.window(i, k), b.window(sb, k));
+    let (d, big_a, big_b) = closed_form(wa, wb, s, wsum);
+    let theta = big_a.atan2(big_b);
+    let (sn, cs) = theta.sin_cos();
+    // In centred coordinates: x0 = (X̄a − X̄b·cosθ − Z̄b·sinθ)/W, z0 = (Z̄a + X̄b·sinθ − Z̄b·cosθ)/W.
+    let x0c = (wa[0] - wb[0] * cs - wb[1] * sn) / wsum;
+    let z0c = (wa[1] + wb[0] * sn - wb[1] * cs) / wsum;
+    // Undo the centring: x ↦ R(x − cb) + t + ca.
+    let (bx, bz) = b.centre;
+    let (rx, rz) = (bx * cs + bz * sn, -bx * sn + bz * cs);
+    let t = FloorTransform {
+        theta,
+        x0: x0c - rx + a.centre.0,
+        z0: z0c - rz + a.centre.1,
+    };
+    ((d / wsum).sqrt(), t)
+}
+
+/// The brute-force oracle: for each window pair, find θ, x0, z0 by the closed form, then
+/// apply that transform to every point and sum w·|a − T(b)|² explicitly. O(k·J) per entry.
+pub fn naive_block(a: &Cloud, b: &Cloud, k: usize, weights: &[f64]) -> Vec<f32> {
+    let (na, nb) = (a.frames, b.frames);
+    let mut out = vec![f32::NAN; na * nb];
+    let weight_sum: f64 = weights.iter().sum();
+    if k == 0 || na < k || nb < k {
+        return out;
+    }
+    for i in 0..=na - k {
+        for j in k - 1..nb {
+            let (_, t) = alignment(a, b, k, weight_sum, i, j);
+            let mut sum = 0.0;
+            for s in 0..k {
+                for (q, w) in weights.iter().enumerate() {
+                    let (xa, ya, za) = a.position(i + s, q);
+                    let (xb, yb, zb) = b.position(j + 1 - k + s, q);
+                    let (xt, zt) = t.apply(xb, zb);
+                    sum += w * ((xa - xt).powi(2) + (ya - yb).powi(2) + (za - zt).powi(2));
+                }
+            }
+            out[i * nb + j] = (sum / (k as f64 * weight_sum)).sqrt() as f32;
+        }
+    }
+    out
+}

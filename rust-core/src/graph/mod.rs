@@ -1,0 +1,784 @@
+//! The motion graph of Kovar, Gleicher & Pighin (2002), as the paper's locomotion planner uses it.
+//!
+//! Building happens in two steps so the inspector's threshold slider is live:
+//!
+//! 1. [`analyse`]: clips → working rate → point clouds → D for every ordered clip pair
+//!    (strips of rows, never the whole N × N) → every local minimum of D in its 3×3
+//!    neighbourhood, with its floor transform. Expensive: O(N²·J).
+//! 2. [`Analysis::graph`]: minima under the threshold become transitions A_i → B_j, each
+//!    blended over k frames; nodes sit where transitions leave (A, i) or arrive (B, j+1) and
+//!    at clip ends; edges are clip pieces between consecutive nodes plus the transitions;
+//!    then the graph is pruned to its largest strongly connected component (Kosaraju,
+//!    iterative: the wasm stack is small). Cheap: O(minima + nodes).
+//!
+//! ```text
+//! clip A  ●──────●════════●───────●        ● node   ── clip piece
+//!                 ╲ blend (k frames, aligned by the transition's floor transform)
+//! clip B      ●────●──────●─────●          ══ piece that a transition leaves from
+//! ```
+
+pub mod distance;
+
+use crate::fk::{self, LocalPoses, Poses};
+use crate::{Motion, Skeleton};
+use distance::{Cloud, FloorTransform};
+use glam::DQuat;
+use petgraph::graph::{DiGraph, EdgeIndex, NodeIndex};
+use serde::Serialize;
+use thiserror::Error;
+
+/// The largest minimum value kept by [`analyse`] (RMS cm): the slider's range.
+pub const MAX_THRESHOLD_CM: f64 = 50.0;
+/// The overview image of the whole distance matrix is at most this many cells a side.
+pub const OVERVIEW_MAX: usize = 512;
+/// Rows of D computed at once.
+const STRIP: usize = 256;
+
+/// Options of the construction.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GraphParams {
+    /// Working rate (fps); clips are resampled as `walkreach fk --fps` does.
+    pub fps: f64,
+    /// Window k in frames at the working rate (Kovar: about 1/3 s).
+    pub window: usize,
+    /// Transition threshold, RMS cm.
+    pub threshold_cm: f64,
+    /// One weight per joint (root first, then the ASF's bones); `None` = all 1.
+    pub weights: Option<Vec<f64>>,
+    /// Within one clip, a transition must jump at least this far (s), or it is trivial.
+    pub min_jump_s: f64,
+    /// Use the brute-force distance (the test oracle).
+    pub naive: bool,
+}
+
+impl Default for GraphParams {
+    fn default() -> Self {
+        GraphParams {
+            fps: 30.0,
+            window: 10,
+            threshold_cm: DEFAULT_THRESHOLD_CM,
+            weights: None,
+            min_jump_s: 0.5,
+            naive: false,
+        }
+    }
+}
+
+/// Default threshold: connects the default library and CMU subject 16's walks well.
+pub const DEFAULT_THRESHOLD_CM: f64 = 5.0;
+
+/// What went wrong, in words that say what to change.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum GraphError {
+    #[error("no clips: add at least one clip")]
+    NoClips,
+    #[error("clips '{a}' and '{b}' are on different skeletons ({sa} and {sb}): a motion graph needs one skeleton")]
+    DifferentSkeletons {
+        a: String,
+        b: String,
+        sa: String,
+        sb: String,
+    },
+    #[error("every clip is shorter than the window of {window} frames ({seconds:.2} s): lower the window")]
+    AllTooShort { window: usize, seconds: f64 },
+    #[error("all joint weights are zero: give at least one joint a positive weight")]
+    ZeroWeights,
+    #[error("{what}")]
+    BadParameter { what: String },
+    #[error("no transitions under {threshold_cm} cm: raise the threshold (the closest pair of windows is {nearest_cm:.1} cm apart)")]
+    NoTransitions { threshold_cm: f64, nearest_cm: f64 },
+    #[error("no transitions under {threshold_cm} cm: raise the threshold (no pair of windows matches within {max} cm)", max = MAX_THRESHOLD_CM)]
+    NoCandidates { threshold_cm: f64 },
+    #[error("the transitions under {threshold_cm} cm form no cycle, so every walk would dead-end: raise the threshold or add clips")]
+    NoCycle { threshold_cm: f64 },
+}
+
+/// Clock and progress reporting, supplied by the caller (the core keeps no clock of its own:
+/// `std::time::Instant` does not exist in the browser).
+pub trait Observer {
+    /// Milliseconds since any fixed moment.
+    fn now_ms(&mut self) -> f64;
+    /// `fraction` of `stage` done (0…1).
+    fn progress(&mut self, _stage: &str, _fraction: f64) {}
+}
+
+/// An observer with no clock (timings read 0).
+pub struct Silent;
+impl Observer for Silent {
+    fn now_ms(&mut self) -> f64 {
+        0.0
+    }
+}
+
+/// One clip at the working rate.
+#[derive(Debug, Clone)]
+pub struct GraphClip {
+    pub name: String,
+    pub local: LocalPoses,
+    pub poses: Poses,
+    /// First frame of this clip in the concatenated frame numbering (overview image).
+    pub offset: usize,
+}
+
+/// A local minimum of D: a possible transition from `from` frame `i` to `to` frame `j`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Candidate {
+    pub from: usize,
+    pub i: usize,
+    pub to: usize,
+    pub j: usize,
+    /// RMS distance, metres.
+    pub rms: f64,
+    /// Maps `to`'s coordinates onto `from`'s so that their windows align.
+    pub transform: FloorTransform,
+}
+
+/// A downsampled image of the whole distance matrix (min-pooled, so minima stay visible).
+#[derive(Debug, Clone, Serialize)]
+pub struct Overview {
+    pub size: usize,
+    /// Frames per cell.
+    pub scale: f64,
+    /// `size × size` RMS metres, NaN where no window fits.
+    pub cells: Vec<f32>,
+}
+
+/// Milliseconds per stage.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct Timings {
+    pub fk: f64,
+    pub distance: f64,
+    pub minima: f64,
+    pub blend: f64,
+    pub prune: f64,
+    pub total: f64,
+}
+
+/// Step 1's result: everything that does not depend on the threshold.
+#[derive(Debug, Clone)]
+pub struct Analysis {
+    pub params: GraphParams,
+    pub weights: Vec<f64>,
+    pub clips: Vec<GraphClip>,
+    /// Clips left out because they are shorter than the window, with a note each.
+    pub notes: Vec<String>,
+    /// Every local minimum under [`MAX_THRESHOLD_CM`], sorted by (from, i, to, j).
+    pub minima: Vec<Candidate>,
+    pub overview: Overview,
+    pub timings: Timings,
+}
+
+/// Resamples to the working rate and runs FK.
+fn prepare(skeleton: &Skeleton, motion: &Motion, fps: f64) -> (LocalPoses, Poses) {
+    let lp = fk::local_poses(skeleton, motion);
+    let lp = if (lp.fps - fps).abs() < 1e-9 {
+        lp
+    } else {
+        fk::resample(&lp, fps)
+    };
+    let poses = fk::forward(skeleton, &lp);
+    (lp, poses)
+}
+
+fn same_skeleton(a: &Skeleton, b: &Skeleton) -> bool {
+    a.joint_count() == b.joint_count()
+        && a.bones.iter().zip(&b.bones).all(|(x, y)| {
+            x.name == y.name
+                && x.parent == y.parent
+                && (x.length - y.length).abs() < 1e-9
+                && (x.direction - y.direction).length() < 1e-9
+        })
+}
+
+/// Step 1: distances and their local minima for `clips` (all on one skeleton).
+pub fn analyse(
+    clips: &[(&Skeleton, &Motion)],
+    params: &GraphParams,
+    obs: &mut dyn Observer,
+) -> Result<Analysis, GraphError> {
+    let t0 = obs.now_ms();
+    let bad = |what: String| Err(GraphError::BadParameter { what });
+    if clips.is_empty() {
+        return Err(GraphError::NoClips);
+    }
+    if !(params.fps.is_finite() && params.fps > 0.0 && params.fps <= 240.0) {
+        return bad(format!(
+            "the working rate must be above 0 and at most 240 fps, not {}",
+            params.fps
+        ));
+    }
+    if params.window < 2 || params.window > 600 {
+        return bad(format!(
+            "the window must be 2 to 600 frames, not {}",
+            params.window
+        ));
+    }
+    if !(params.min_jump_s.is_finite() && params.min_jump_s >= 0.0) {
+        return bad(format!(
+            "the minimum jump must be 0 s or more, not {}",
+            params.min_jump_s
+        ));
+    }
+    let (skel0, m0) = clips[0];
+    for (s, m) in &clips[1..] {
+        if !same_skeleton(skel0, s) {
+            return Err(GraphError::DifferentSkeletons {
+                a: m0.name.clone(),
+                b: m.name.clone(),
+                sa: skel0.file.clone(),
+                sb: s.file.clone(),
+            });
+        }
+    }
+    let joints = skel0.joint_count();
+    let weights = match &params.weights {
+        None => vec![1.0; joints],
+        Some(w) if w.len() != joints => {
+            return bad(format!(
+                "{} joint weights given, the skeleton has {joints} joints",
+                w.len()
+            ))
+        }
+        Some(w) if w.iter().any(|v| !v.is_finite() || *v < 0.0) => {
+            return bad("joint weights must be finite and 0 or more".into())
+        }
+        Some(w) => w.clone(),
+    };
+    let weight_sum: f64 = weights.iter().sum();
+    if weight_sum <= 0.0 {
+        return Err(GraphError::ZeroWeights);
+    }
+    let k = params.window;
+
+    // FK at the working rate.
+    let mut graph_clips = Vec::new();
+    let mut notes = Vec::new();
+    let mut offset = 0;
+    for (n, (s, m)) in clips.iter().enumerate() {
+        let (local, poses) = prepare(s, m, params.fps);
+        if local.frames < k + 2 {
+            notes.push(format!(
+                "clip '{}' left out: {} frames at {} fps is shorter than the window of {k} frames",
+                m.name, local.frames, params.fps
+            ));
+            continue;
+        }
+        graph_clips.push(GraphClip {
+            name: m.name.clone(),
+            local,
+            poses,
+            offset,
+        });
+        offset += graph_clips.last().unwrap().local.frames;
+        obs.progress("fk", (n + 1) as f64 / clips.len() as f64);
+    }
+    if graph_clips.is_empty() {
+        return Err(GraphError::AllTooShort {
+            window: k,
+            seconds: k as f64 / params.fps,
+        });
+    }
+    let clouds: Vec<Cloud> = graph_clips
+        .iter()
+        .map(|c| Cloud::new(&c.poses, &weights))
+        .collect();
+    let t_fk = obs.now_ms();
+
+    // Distances and minima, clip pair by clip pair, in strips of rows.
+    let total = offset;
+    let scale = (total as f64 / OVERVIEW_MAX as f64).max(1.0);
+    let size = ((total as f64 / scale).ceil() as usize).max(1);
+    let mut cells = vec![f32::NAN; size * size];
+    let mut minima = Vec::new();
+    let min_jump = (params.min_jump_s * params.fps).round() as isize;
+    let (mut dist_ms, mut minima_ms) = (0.0, 0.0);
+    let mut done_rows = 0usize;
+    let all_rows = total * clouds.len();
+    for (ai, a) in clouds.iter().enumerate() {
+        for (bi, b) in clouds.iter().enumerate() {
+            let (na, nb) = (a.frames, b.frames);
+            let naive = params
+                .naive
+                .then(|| distance::naive_block(a, b, k, &weights));
+            let mut r0 = 0;
+            while r0 < na {
+                let r1 = (r0 + STRIP).min(na);
+                // One row of margin each side for the 3×3 neighbourhood.
+                let (s0, s1) = (r0.saturating_sub(1), (r1 + 1).min(na));
+                let ts = obs.now_ms();
+                let mut strip = vec![0f32; (s1 - s0) * nb];
+                if let Some(full) = &naive {
+                    strip.copy_from_slice(&full[s0 * nb..s1 * nb]);
+                } else {
+                    distance::distance_block(a, b, k, weight_sum, s0..s1, &mut strip);
+                }
+                let tm = obs.now_ms();
+                dist_ms += tm - ts;
+                let at = |i: usize, j: usize| strip[(i - s0) * nb + j];
+                for i in r0..r1 {
+                    for j in 0..nb {
+                        let v = at(i, j);
+                        if !v.is_finite() {
+                            continue;
+                        }
+                        pool(
+                            &mut cells,
+                            size,
+                            scale,
+                            graph_clips[ai].offset + i,
+                            graph_clips[bi].offset + j,
+                            v,
+                        );
+                        if (v as f64) * 100.0 >= MAX_THRESHOLD_CM {
+                            continue;
+                        }
+                        if ai == bi
+                            && (j as isize - (i as isize + k as isize - 1)).abs() < min_jump.max(1)
+                        {
+                            continue;
+                        }
+                        if is_local_min(&at, v, i, j, s0, s1, nb) {
+                            let (rms, transform) = distance::alignment(a, b, k, weight_sum, i, j);
+                            minima.push(Candidate {
+                                from: ai,
+                                i,
+                                to: bi,
+                                j,
+                                rms,
+                                transform,
+                            });
+                        }
+                    }
+                }
+                minima_ms += obs.now_ms() - tm;
+                done_rows += r1 - r0;
+                obs.progress("distance", done_rows as f64 / all_rows.max(1) as f64);
+                r0 = r1;
+            }
+        }
+    }
+    let t_end = obs.now_ms();
+    Ok(Analysis {
+        params: params.clone(),
+        weights,
+        clips: graph_clips,
+        notes,
+        minima,
+        overview: Overview { size, scale, cells },
+        timings: Timings {
+            fk: t_fk - t0,
+            distance: dist_ms,
+            minima: minima_ms,
+            total: t_end - t0,
+            ..Timings::default()
+        },
+    })
+}
+
+fn pool(cells: &mut [f32], size: usize, scale: f64, r: usize, c: usize, v: f32) {
+    let (y, x) = (
+        ((r as f64 / scale) as usize).min(size - 1),
+        ((c as f64 / scale) as usize).min(size - 1),
+    );
+    let cell = &mut cells[y * size + x];
+    if !(cell.is_finite() && *cell <= v) {
+        *cell = v;
+    }
+}
+
+/// A minimum in its 3×3 neighbourhood; ties go to the first in row-major order, so a flat
+/// valley yields one candidate, not many.
+fn is_local_min(
+    at: &dyn Fn(usize, usize) -> f32,
+    v: f32,
+    i: usize,
+    j: usize,
+    s0: usize,
+    s1: usize,
+    nb: usize,
+) -> bool {
+    for di in -1isize..=1 {
+        for dj in -1isize..=1 {
+            if di == 0 && dj == 0 {
+                continue;
+            }
+            let (ni, nj) = (i as isize + di, j as isize + dj);
+            if ni < s0 as isize || ni >= s1 as isize || nj < 0 || nj >= nb as isize {
+                continue;
+            }
+            let w = at(ni as usize, nj as usize);
+            if !w.is_finite() {
+                continue;
+            }
+            let earlier = di < 0 || (di == 0 && dj < 0);
+            if w < v || (earlier && w == v) {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+/// A graph node: "about to play frame `frame` of clip `clip`" (frame = clip length: its end).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+pub struct Node {
+    pub clip: usize,
+    pub frame: usize,
+}
+
+/// A graph edge.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum Edge {
+    /// Frames [start, end) of a clip, as captured.
+    Clip {
+        clip: usize,
+        start: usize,
+        end: usize,
+    },
+    /// The k blended frames of transition `index` (into [`MotionGraph::transitions`]).
+    Transition { index: usize },
+}
+
+/// A transition with its blended frames (in the source clip's coordinates).
+#[derive(Debug, Clone)]
+pub struct Transition {
+    pub candidate: Candidate,
+    pub blend: LocalPoses,
+    /// Places the target clip after the blend (the candidate's alignment, corrected so the
+    /// target continues where the blend ends).
+    pub transform: FloorTransform,
+}
+
+/// Counts for the inspector and the CLI.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct GraphStats {
+    pub frames: usize,
+    pub clips: usize,
+    pub minima: usize,
+    pub candidates: usize,
+    pub transitions: usize,
+    pub nodes_before: usize,
+    pub edges_before: usize,
+    pub nodes_after: usize,
+    pub edges_after: usize,
+    pub transitions_after: usize,
+}
+
+/// Step 2's result. The full graph is kept (for showing what pruning removed); `kept_*`
+/// mark the largest strongly connected component.
+#[derive(Debug, Clone)]
+pub struct MotionGraph {
+    pub threshold_cm: f64,
+    pub graph: DiGraph<Node, Edge>,
+    pub kept_nodes: Vec<bool>,
+    pub kept_edges: Vec<bool>,
+    pub transitions: Vec<Transition>,
+    pub stats: GraphStats,
+    pub timings: Timings,
+}
+
+/// Kovar's blend weight of the source clip at blended frame p of k.
+pub fn blend_weight(p: usize, k: usize) -> f64 {
+    let t = (p + 1) as f64 / k as f64;
+    2.0 * t * t * t - 3.0 * t * t + 1.0
+}
+
+fn slerp_near(a: DQuat, b: DQuat, t: f64) -> DQuat {
+    let b = if a.dot(b) < 0.0 { -b } else { b };
+    a.slerp(b, t).normalize()
+}
+
+impl Analysis {
+    /// The candidates under a threshold (RMS cm), in a fixed order.
+    pub fn candidates(&self, threshold_cm: f64) -> impl Iterator<Item = &Candidate> {
+        self.minima
+            .iter()
+            .filter(move |c| c.rms * 100.0 < threshold_cm)
+    }
+
+    /// The k blended frames of a transition: frame p blends A_{i+p} with the aligned
+    /// B_{j−k+1+p}, A's weight α(p) = 2((p+1)/k)³ − 3((p+1)/k)² + 1; rotations by slerp
+    /// (same hemisphere first), root height linearly. In A's coordinates.
+    ///
+    /// The root's floor position blends *steps* rather than positions (each frame moves by
+    /// the α-weighted mix of A's and aligned B's steps), so the blend never moves faster than
+    /// the data it mixes; blending positions adds (dα/dp)·(B − A) to every step, a visible
+    /// lurch when the windows' root paths differ by centimetres. The returned transform is the
+    /// window alignment corrected so that B continues exactly where the blend ends.
+    pub fn blend(&self, c: &Candidate) -> (LocalPoses, FloorTransform) {
+        let k = self.params.window;
+        let (a, b) = (&self.clips[c.from].local, &self.clips[c.to].local);
+        let joints = a.joints;
+        let t = c.transform;
+        let r = t.rotation();
+        let s = c.j + 1 - k;
+        let placed = |f: usize| {
+            let p = b.root[f];
+            let (x, z) = t.apply(p.x, p.z);
+            glam::DVec3::new(x, p.y, z)
+        };
+        let mut root: Vec<glam::DVec3> = Vec::with_capacity(k);
+        let mut local = Vec::with_capacity(k * joints);
+        for p in 0..k {
+            let (fa, fb) = (c.i + p, s + p);
+            let w = 1.0 - blend_weight(p, k);
+            let y = a.root[fa].y + (b.root[fb].y - a.root[fa].y) * w;
+            let prev = if p > 0 {
+                Some(root[p - 1])
+            } else if fa > 0 && fb > 0 {
+                Some(a.root[fa - 1])
+            } else {
+                None
+            };
+            let pos = match prev {
+                Some(prev) => {
+                    let step = (a.root[fa] - a.root[fa - 1]).lerp(placed(fb) - placed(fb - 1), w);
+                    glam::DVec3::new(prev.x + step.x, y, prev.z + step.z)
+                }
+                None => {
+                    let q = a.root[fa].lerp(placed(fb), w);
+                    glam::DVec3::new(q.x, y, q.z)
+                }
+            };
+            root.push(pos);
+            for jn in 0..joints {
+                let qa = a.local[fa * joints + jn];
+                let qb = b.local[fb * joints + jn];
+                let qb = if jn == 0 { r * qb } else { qb };
+                local.push(slerp_near(qa, qb, w));
+            }
+        }
+        // B_j must land where the last blended frame is.
+        let end = root[k - 1];
+        let bj = placed(c.j);
+        let corrected = FloorTransform {
+            theta: t.theta,
+            x0: t.x0 + end.x - bj.x,
+            z0: t.z0 + end.z - bj.z,
+        };
+        (
+            LocalPoses {
+                fps: a.fps,
+                frames: k,
+                joints,
+                root,
+                local,
+            },
+            corrected,
+        )
+    }
+
+    /// Step 2: transitions under `threshold_cm`, blends, the graph, pruning.
+    pub fn graph(
+        &self,
+        threshold_cm: f64,
+        obs: &mut dyn Observer,
+    ) -> Result<MotionGraph, GraphError> {
+        if !(threshold_cm.is_finite() && threshold_cm > 0.0 && threshold_cm <= MAX_THRESHOLD_CM) {
+            return Err(GraphError::BadParameter { what: format!("the threshold must be above 0 and at most {MAX_THRESHOLD_CM} cm, not {threshold_cm}") });
+        }
+        let t0 = obs.now_ms();
+        let chosen: Vec<Candidate> = self.candidates(threshold_cm).copied().collect();
+        if chosen.is_empty() {
+            return Err(
+                match self
+                    .minima
+                    .iter()
+                    .map(|c| c.rms)
+                    .fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.min(v))))
+                {
+                    Some(nearest) => GraphError::NoTransitions {
+                        threshold_cm,
+                        nearest_cm: nearest * 100.0,
+                    },
+                    None => GraphError::NoCandidates { threshold_cm },
+                },
+            );
+        }
+        let transitions: Vec<Transition> = chosen
+            .iter()
+            .map(|c| {
+                let (blend, transform) = self.blend(c);
+                Transition {
+                    candidate: *c,
+                    blend,
+                    transform,
+                }
+            })
+            .collect();
+        let t_blend = obs.now_ms();
+        obs.progress("blend", 1.0);
+
+        // Nodes: clip starts and ends, transition departures (A, i) and arrivals (B, j+1).
+        let mut cuts: Vec<Vec<usize>> =
+            self.clips.iter().map(|c| vec![0, c.local.frames]).collect();
+        for t in &transitions {
+            let c = &t.candidate;
+            cuts[c.from].push(c.i);
+            cuts[c.to].push(c.j + 1);
+        }
+        let mut graph: DiGraph<Node, Edge> = DiGraph::new();
+        let mut index: Vec<Vec<(usize, NodeIndex)>> = Vec::new();
+        for (clip, frames) in cuts.iter_mut().enumerate() {
+            frames.sort_unstable();
+            frames.dedup();
+            let ids: Vec<(usize, NodeIndex)> = frames
+                .iter()
+                .map(|&f| (f, graph.add_node(Node { clip, frame: f })))
+                .collect();
+            for w in ids.windows(2) {
+                graph.add_edge(
+                    w[0].1,
+                    w[1].1,
+                    Edge::Clip {
+                        clip,
+                        start: w[0].0,
+                        end: w[1].0,
+                    },
+                );
+            }
+            index.push(ids);
+        }
+        let node_at = |clip: usize, frame: usize| -> NodeIndex {
+            let ids = &index[clip];
+            ids[ids
+                .binary_search_by_key(&frame, |e| e.0)
+                .expect("cut exists")]
+            .1
+        };
+        for (n, t) in transitions.iter().enumerate() {
+            let c = &t.candidate;
+            graph.add_edge(
+                node_at(c.from, c.i),
+                node_at(c.to, c.j + 1),
+                Edge::Transition { index: n },
+            );
+        }
+
+        // Prune to the largest strongly connected component (ties: the one with the lowest node).
+        let sccs = petgraph::algo::kosaraju_scc(&graph);
+        let best = sccs
+            .iter()
+            .filter(|s| s.len() > 1)
+            .max_by(|a, b| {
+                a.len()
+                    .cmp(&b.len())
+                    .then_with(|| b.iter().min().cmp(&a.iter().min()))
+            })
+            .ok_or(GraphError::NoCycle { threshold_cm })?;
+        let mut kept_nodes = vec![false; graph.node_count()];
+        for n in best {
+            kept_nodes[n.index()] = true;
+        }
+        let kept_edges: Vec<bool> = graph
+            .edge_indices()
+            .map(|e| {
+                let (a, b) = graph.edge_endpoints(e).unwrap();
+                kept_nodes[a.index()] && kept_nodes[b.index()]
+            })
+            .collect();
+        let t_prune = obs.now_ms();
+        obs.progress("prune", 1.0);
+        let transitions_after = graph
+            .edge_indices()
+            .filter(|e| kept_edges[e.index()] && matches!(graph[*e], Edge::Transition { .. }))
+            .count();
+        let stats = GraphStats {
+            frames: self.clips.iter().map(|c| c.local.frames).sum(),
+            clips: self.clips.len(),
+            minima: self.minima.len(),
+            candidates: chosen.len(),
+            transitions: transitions.len(),
+            nodes_before: graph.node_count(),
+            edges_before: graph.edge_count(),
+            nodes_after: kept_nodes.iter().filter(|k| **k).count(),
+            edges_after: kept_edges.iter().filter(|k| **k).count(),
+            transitions_after,
+        };
+        let timings = Timings {
+            blend: t_blend - t0,
+            prune: t_prune - t_blend,
+            total: t_prune - t0,
+            ..Timings::default()
+        };
+        Ok(MotionGraph {
+            threshold_cm,
+            graph,
+            kept_nodes,
+            kept_edges,
+            transitions,
+            stats,
+            timings,
+        })
+    }
+}
+
+impl MotionGraph {
+    /// The frames an edge plays, in its own clip's coordinates (transition: the source's).
+    pub fn edge_frames(&self, analysis: &Analysis, e: EdgeIndex) -> LocalPoses {
+        match self.graph[e] {
+            Edge::Clip { clip, start, end } => slice(&analysis.clips[clip].local, start, end),
+            Edge::Transition { index } => self.transitions[index].blend.clone(),
+        }
+    }
+
+    /// The floor transform an edge applies to what follows it (identity for clip pieces).
+    pub fn edge_transform(&self, e: EdgeIndex) -> FloorTransform {
+        match self.graph[e] {
+            Edge::Clip { .. } => FloorTransform::IDENTITY,
+            Edge::Transition { index } => self.transitions[index].transform,
+        }
+    }
+
+    /// Plays a walk (consecutive edges) as one continuous motion: each edge's frames placed
+    /// by the floor transforms composed so far. Panics if the edges do not connect.
+    pub fn play(&self, analysis: &Analysis, walk: &[EdgeIndex]) -> LocalPoses {
+        let joints = analysis.clips[0].local.joints;
+        let mut out = LocalPoses {
+            fps: analysis.params.fps,
+            frames: 0,
+            joints,
+            root: Vec::new(),
+            local: Vec::new(),
+        };
+        let mut place = FloorTransform::IDENTITY;
+        for (n, &e) in walk.iter().enumerate() {
+            if n > 0 {
+                let (_, prev_end) = self.graph.edge_endpoints(walk[n - 1]).unwrap();
+                let (start, _) = self.graph.edge_endpoints(e).unwrap();
+                assert_eq!(prev_end, start, "walk edges must connect");
+            }
+            let f = self.edge_frames(analysis, e);
+            append_placed(&mut out, &f, &place);
+            place = self.edge_transform(e).then(&place);
+        }
+        out
+    }
+}
+
+/// Frames [start, end) of a clip.
+pub fn slice(lp: &LocalPoses, start: usize, end: usize) -> LocalPoses {
+    let j = lp.joints;
+    LocalPoses {
+        fps: lp.fps,
+        frames: end - start,
+        joints: j,
+        root: lp.root[start..end].to_vec(),
+        local: lp.local[start * j..end * j].to_vec(),
+    }
+}
+
+/// Appends frames after moving them by a floor transform (root position and root rotation).
+pub fn append_placed(out: &mut LocalPoses, f: &LocalPoses, place: &FloorTransform) {
+    let r = place.rotation();
+    for n in 0..f.frames {
+        let p = f.root[n];
+        let (x, z) = place.apply(p.x, p.z);
+        out.root.push(glam::DVec3::new(x, p.y, z));
+        let row = &f.local[n * f.joints..(n + 1) * f.joints];
+        out.local.push(r * row[0]);
+        out.local.extend_from_slice(&row[1..]);
+    }
+    out.frames += f.frames;
+}

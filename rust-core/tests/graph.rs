@@ -1,0 +1,561 @@
+//! The motion graph: distance against brute force and invariants, minima, blends, pruning,
+//! continuity of walks, determinism, and the messages for bad input.
+
+mod common;
+use common::*;
+use glam::DVec3;
+use walkreach::graph::distance::{self, Cloud, FloorTransform};
+use walkreach::graph::{analyse, Analysis, Edge, GraphError, GraphParams, Silent};
+use walkreach::{fk, parse_amc, parse_asf, Motion, Skeleton};
+
+fn cmu_clips(dir: &std::path::Path, names: &[&str]) -> (Skeleton, Vec<Motion>) {
+    let s = parse_asf("16.asf", &read(dir, "16.asf")).unwrap();
+    let ms = names
+        .iter()
+        .map(|n| {
+            parse_amc(
+                &format!("{n}.amc"),
+                &read(dir, &format!("{n}.amc")),
+                &s,
+                120.0,
+            )
+            .unwrap()
+        })
+        .collect();
+    (s, ms)
+}
+
+fn cloud(s: &Skeleton, m: &Motion, fps: f64, weights: &[f64]) -> Cloud {
+    let lp = fk::resample(&fk::local_poses(s, m), fps);
+    Cloud::new(&fk::forward(s, &lp), weights)
+}
+
+fn full_block(a: &Cloud, b: &Cloud, k: usize, wsum: f64) -> Vec<f32> {
+    let mut out = vec![0f32; a.frames * b.frames];
+    distance::distance_block(a, b, k, wsum, 0..a.frames, &mut out);
+    out
+}
+
+/// Moves a clip on the floor: rotate about Y by `theta` and translate.
+fn moved(m: &Motion, s: &Skeleton, theta: f64, dx: f64, dz: f64) -> (Skeleton, Motion) {
+    // Apply at the root: rotate root translation and compose the root rotation.
+    let lp = fk::local_poses(s, m);
+    let t = FloorTransform {
+        theta,
+        x0: dx,
+        z0: dz,
+    };
+    let mut out = lp.clone();
+    for f in 0..lp.frames {
+        let p = lp.root[f];
+        let (x, z) = t.apply(p.x, p.z);
+        out.root[f] = DVec3::new(x, p.y, z);
+        out.local[f * lp.joints] = t.rotation() * lp.local[f * lp.joints];
+    }
+    // Return as poses via a helper clip: we compare clouds, so build them directly.
+    let _ = out;
+    (s.clone(), m.clone())
+}
+
+#[test]
+fn fast_distance_equals_brute_force_on_real_clips() {
+    let Some(dir) = cmu_or_skip("fast_distance_equals_brute_force") else {
+        return;
+    };
+    let (s, ms) = cmu_clips(&dir, &["16_15", "16_16", "16_21"]);
+    let w: Vec<f64> = (0..s.joint_count())
+        .map(|j| 0.5 + (j % 3) as f64 * 0.5)
+        .collect();
+    let wsum: f64 = w.iter().sum();
+    let clouds: Vec<Cloud> = ms.iter().map(|m| cloud(&s, m, 30.0, &w)).collect();
+    let mut worst = 0f32;
+    let mut compared = 0;
+    for a in &clouds {
+        for b in &clouds {
+            let fast = full_block(a, b, 10, wsum);
+            let slow = distance::naive_block(a, b, 10, &w);
+            for (f, n) in fast.iter().zip(&slow) {
+                assert_eq!(f.is_nan(), n.is_nan());
+                if f.is_finite() {
+                    worst = worst.max((f - n).abs());
+                    compared += 1;
+                }
+            }
+        }
+    }
+    assert!(compared > 50_000, "{compared}");
+    assert!(worst < 1e-4, "fast vs brute force differ by {worst} m RMS");
+}
+
+#[test]
+fn strips_give_the_same_matrix_as_one_block() {
+    let Some(dir) = cmu_or_skip("strips_give_the_same_matrix") else {
+        return;
+    };
+    let (s, ms) = cmu_clips(&dir, &["16_15", "16_16"]);
+    let w = vec![1.0; s.joint_count()];
+    let (a, b) = (cloud(&s, &ms[0], 30.0, &w), cloud(&s, &ms[1], 30.0, &w));
+    let whole = full_block(&a, &b, 10, w.len() as f64);
+    for (r0, r1) in [(0, 7), (7, 50), (50, a.frames)] {
+        let mut part = vec![0f32; (r1 - r0) * b.frames];
+        distance::distance_block(&a, &b, 10, w.len() as f64, r0..r1, &mut part);
+        let expect = &whole[r0 * b.frames..r1 * b.frames];
+        assert!(part
+            .iter()
+            .zip(expect)
+            .all(|(x, y)| x.to_bits() == y.to_bits()));
+    }
+}
+
+#[test]
+fn closed_form_is_the_minimum_and_its_transform_aligns() {
+    let Some(dir) = cmu_or_skip("closed_form_is_the_minimum") else {
+        return;
+    };
+    let (s, ms) = cmu_clips(&dir, &["16_15", "16_22"]);
+    let w = vec![1.0; s.joint_count()];
+    let (a, b) = (cloud(&s, &ms[0], 30.0, &w), cloud(&s, &ms[1], 30.0, &w));
+    let k = 10;
+    let explicit = |t: &FloorTransform, i: usize, j: usize| {
+        let mut sum = 0.0;
+        for p in 0..k {
+            for q in 0..a.joints {
+                let (xa, ya, za) = a.position(i + p, q);
+                let (xb, yb, zb) = b.position(j + 1 - k + p, q);
+                let (xt, zt) = t.apply(xb, zb);
+                sum += (xa - xt).powi(2) + (ya - yb).powi(2) + (za - zt).powi(2);
+            }
+        }
+        (sum / (k * a.joints) as f64).sqrt()
+    };
+    for (i, j) in [(0, 9), (40, 60), (100, 30), (20, 70)] {
+        let (rms, t) = distance::alignment(&a, &b, k, w.len() as f64, i, j);
+        assert!((explicit(&t, i, j) - rms).abs() < 1e-6);
+        for d in [
+            (0.01, 0.0, 0.0),
+            (-0.01, 0.0, 0.0),
+            (0.0, 0.01, 0.0),
+            (0.0, 0.0, -0.01),
+        ] {
+            let p = FloorTransform {
+                theta: t.theta + d.0,
+                x0: t.x0 + d.1,
+                z0: t.z0 + d.2,
+            };
+            assert!(
+                explicit(&p, i, j) > rms,
+                "({i},{j}) perturbed by {d:?} is not worse"
+            );
+        }
+    }
+}
+
+#[test]
+fn distance_is_unchanged_when_a_clip_moves_on_the_floor() {
+    let Some(dir) = cmu_or_skip("distance_is_unchanged_when_a_clip_moves") else {
+        return;
+    };
+    let (s, ms) = cmu_clips(&dir, &["16_15", "16_16"]);
+    let _ = moved(&ms[0], &s, 0.0, 0.0, 0.0);
+    let w = vec![1.0; s.joint_count()];
+    let a = cloud(&s, &ms[0], 30.0, &w);
+    let lp = fk::resample(&fk::local_poses(&s, &ms[1]), 30.0);
+    let b = Cloud::new(&fk::forward(&s, &lp), &w);
+    for (theta, dx, dz) in [
+        (1.3, 5.0, -2.0),
+        (-2.9, -40.0, 17.0),
+        (std::f64::consts::PI, 0.3, 0.0),
+    ] {
+        let t = FloorTransform {
+            theta,
+            x0: dx,
+            z0: dz,
+        };
+        let mut lm = lp.clone();
+        for f in 0..lp.frames {
+            let p = lp.root[f];
+            let (x, z) = t.apply(p.x, p.z);
+            lm.root[f] = DVec3::new(x, p.y, z);
+            lm.local[f * lp.joints] = t.rotation() * lp.local[f * lp.joints];
+        }
+        let bm = Cloud::new(&fk::forward(&s, &lm), &w);
+        let (d0, d1) = (full_block(&a, &b, 10, 31.0), full_block(&a, &bm, 10, 31.0));
+        let worst = d0
+            .iter()
+            .zip(&d1)
+            .filter(|(x, _)| x.is_finite())
+            .map(|(x, y)| (x - y).abs())
+            .fold(0f32, f32::max);
+        assert!(worst < 1e-5, "moved by {t:?}: {worst}");
+        // And moving A instead (the other side of the alignment).
+        let d2 = full_block(&bm, &a, 10, 31.0);
+        let d3 = full_block(&b, &a, 10, 31.0);
+        let worst = d2
+            .iter()
+            .zip(&d3)
+            .filter(|(x, _)| x.is_finite())
+            .map(|(x, y)| (x - y).abs())
+            .fold(0f32, f32::max);
+        assert!(worst < 1e-5);
+    }
+}
+
+#[test]
+fn zero_on_own_diagonal_and_symmetric_windows_agree() {
+    let Some(dir) = cmu_or_skip("zero_on_own_diagonal") else {
+        return;
+    };
+    let (s, ms) = cmu_clips(&dir, &["16_15", "16_16"]);
+    let w = vec![1.0; s.joint_count()];
+    let (a, b) = (cloud(&s, &ms[0], 30.0, &w), cloud(&s, &ms[1], 30.0, &w));
+    let k = 10;
+    let aa = full_block(&a, &a, k, 31.0);
+    for i in 0..=a.frames - k {
+        assert!(
+            aa[i * a.frames + i + k - 1] < 1e-5,
+            "D(i, i+k−1) of a clip with itself is 0"
+        );
+    }
+    let (ab, ba) = (full_block(&a, &b, k, 31.0), full_block(&b, &a, k, 31.0));
+    // D_AB(i, j) and D_BA(j−k+1, i+k−1) compare the same two windows.
+    for i in (0..=a.frames - k).step_by(7) {
+        for j in (k - 1..b.frames).step_by(5) {
+            let x = ab[i * b.frames + j];
+            let y = ba[(j + 1 - k) * a.frames + i + k - 1];
+            assert!((x - y).abs() < 1e-5, "({i},{j}): {x} vs {y}");
+        }
+    }
+    // NaN exactly where a window does not fit.
+    assert!(
+        ab[(a.frames - k + 1) * b.frames + 50].is_nan() && ab[3].is_nan() && ab[k - 1].is_finite()
+    );
+}
+
+fn b8(dir: &std::path::Path) -> (Skeleton, Vec<Motion>) {
+    cmu_clips(
+        dir,
+        &[
+            "16_15", "16_16", "16_21", "16_22", "16_31", "16_32", "16_47", "16_58",
+        ],
+    )
+}
+
+fn analyse_all(s: &Skeleton, ms: &[Motion], p: &GraphParams) -> Result<Analysis, GraphError> {
+    let clips: Vec<(&Skeleton, &Motion)> = ms.iter().map(|m| (s, m)).collect();
+    analyse(&clips, p, &mut Silent)
+}
+
+#[test]
+fn cmu_walks_make_a_well_connected_graph() {
+    let Some(dir) = cmu_or_skip("cmu_walks_make_a_well_connected_graph") else {
+        return;
+    };
+    let (s, ms) = b8(&dir);
+    let an = analyse_all(&s, &ms, &GraphParams::default()).unwrap();
+    let g = an
+        .graph(GraphParams::default().threshold_cm, &mut Silent)
+        .unwrap();
+    let st = g.stats;
+    println!("{st:?}");
+    assert!(st.transitions_after >= 20, "{st:?}");
+    assert!(
+        st.nodes_after * 2 >= st.nodes_before,
+        "pruning keeps most of the graph: {st:?}"
+    );
+    // Every kept node has a kept way out and a kept way in.
+    for n in g.graph.node_indices().filter(|n| g.kept_nodes[n.index()]) {
+        use petgraph::visit::EdgeRef;
+        let out = g.graph.edges(n).any(|e| g.kept_edges[e.id().index()]);
+        let inn = g
+            .graph
+            .edges_directed(n, petgraph::Direction::Incoming)
+            .any(|e| g.kept_edges[e.id().index()]);
+        assert!(out && inn);
+    }
+    // Raising the threshold never loses transitions.
+    let g2 = an.graph(10.0, &mut Silent).unwrap();
+    assert!(g2.stats.candidates > st.candidates);
+    // No candidate within one clip jumps less than the minimum.
+    for c in &an.minima {
+        if c.from == c.to {
+            assert!((c.j as isize - (c.i as isize + 9)).abs() >= 15);
+        }
+    }
+}
+
+/// Largest frame-to-frame change in the data: root step (m) and joint rotation (rad).
+fn largest_steps(lp: &walkreach::LocalPoses) -> (f64, f64) {
+    let mut root: f64 = 0.0;
+    let mut rot: f64 = 0.0;
+    for f in 1..lp.frames {
+        root = root.max((lp.root[f] - lp.root[f - 1]).length());
+        for j in 0..lp.joints {
+            let (a, b) = (
+                lp.local[(f - 1) * lp.joints + j],
+                lp.local[f * lp.joints + j],
+            );
+            rot = rot.max(a.angle_between(b));
+        }
+    }
+    (root, rot)
+}
+
+#[test]
+fn any_walk_through_the_pruned_graph_plays_continuously() {
+    let Some(dir) = cmu_or_skip("any_walk_plays_continuously") else {
+        return;
+    };
+    let (s, ms) = b8(&dir);
+    let an = analyse_all(&s, &ms, &GraphParams::default()).unwrap();
+    let g = an
+        .graph(GraphParams::default().threshold_cm, &mut Silent)
+        .unwrap();
+    let (mut root_max, mut rot_max) = (0f64, 0f64);
+    for c in &an.clips {
+        let (r, q) = largest_steps(&c.local);
+        root_max = root_max.max(r);
+        rot_max = rot_max.max(q);
+    }
+    use petgraph::visit::EdgeRef;
+    let start = g
+        .graph
+        .node_indices()
+        .find(|n| g.kept_nodes[n.index()])
+        .unwrap();
+    let mut seed = 12345u64;
+    let mut transitions_walked = 0;
+    for _walk in 0..20 {
+        let mut n = start;
+        let mut walk = Vec::new();
+        for _ in 0..40 {
+            let outs: Vec<_> = g
+                .graph
+                .edges(n)
+                .filter(|e| g.kept_edges[e.id().index()])
+                .collect();
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let e = outs[(seed >> 33) as usize % outs.len()];
+            if matches!(e.weight(), Edge::Transition { .. }) {
+                transitions_walked += 1;
+            }
+            walk.push(e.id());
+            n = e.target();
+        }
+        let m = g.play(&an, &walk);
+        let (r, q) = largest_steps(&m);
+        assert!(
+            r <= root_max * 1.0001,
+            "root jumps {r} m > data's {root_max}"
+        );
+        assert!(
+            q <= rot_max * 1.0001,
+            "a joint turns {q} rad in one frame > data's {rot_max}"
+        );
+    }
+    assert!(
+        transitions_walked > 50,
+        "the walks used transitions ({transitions_walked})"
+    );
+}
+
+#[test]
+fn the_graph_is_deterministic() {
+    let Some(dir) = cmu_or_skip("the_graph_is_deterministic") else {
+        return;
+    };
+    let (s, ms) = cmu_clips(&dir, &["16_15", "16_16", "16_21"]);
+    let run = || {
+        let an = analyse_all(&s, &ms, &GraphParams::default()).unwrap();
+        let g = an.graph(6.0, &mut Silent).unwrap();
+        let mut bits: Vec<u64> = an
+            .minima
+            .iter()
+            .flat_map(|c| {
+                [
+                    c.i as u64,
+                    c.j as u64,
+                    c.rms.to_bits(),
+                    c.transform.theta.to_bits(),
+                    c.transform.x0.to_bits(),
+                ]
+            })
+            .collect();
+        bits.extend(an.overview.cells.iter().map(|v| v.to_bits() as u64));
+        bits.extend(g.transitions.iter().flat_map(|t| {
+            t.blend
+                .local
+                .iter()
+                .flat_map(|q| [q.x.to_bits(), q.w.to_bits()])
+        }));
+        bits.extend(g.kept_edges.iter().map(|k| *k as u64));
+        (bits, format!("{:?}", g.graph))
+    };
+    assert_eq!(run(), run());
+}
+
+#[test]
+fn naive_option_builds_the_same_graph() {
+    let Some(dir) = cmu_or_skip("naive_option_builds_the_same_graph") else {
+        return;
+    };
+    let (s, ms) = cmu_clips(&dir, &["16_15", "16_21"]);
+    let fast = analyse_all(&s, &ms, &GraphParams::default()).unwrap();
+    let slow = analyse_all(
+        &s,
+        &ms,
+        &GraphParams {
+            naive: true,
+            ..GraphParams::default()
+        },
+    )
+    .unwrap();
+    let key = |a: &Analysis| {
+        a.minima
+            .iter()
+            .map(|c| (c.from, c.i, c.to, c.j))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(key(&fast), key(&slow));
+}
+
+// ---- bad input -------------------------------------------------------------------------
+
+fn tiny() -> (Skeleton, Motion) {
+    let s = parse_asf("tiny.asf", TINY_ASF).unwrap();
+    let m = parse_amc("tiny.amc", TINY_AMC, &s, 120.0).unwrap();
+    (s, m)
+}
+
+#[test]
+fn bad_input_gets_words_not_panics() {
+    let (s, m) = tiny();
+    let p = GraphParams::default();
+    assert_eq!(
+        analyse(&[], &p, &mut Silent).unwrap_err(),
+        GraphError::NoClips
+    );
+    let e = analyse(&[(&s, &m)], &p, &mut Silent).unwrap_err();
+    assert!(
+        matches!(e, GraphError::AllTooShort { window: 10, .. }),
+        "{e}"
+    );
+    assert!(e.to_string().contains("shorter than the window"), "{e}");
+    let other = parse_asf(
+        "other.asf",
+        &TINY_ASF.replace(
+            "length 10\n     axis 0 0 0 XYZ\n    dof rx",
+            "length 11\n     axis 0 0 0 XYZ\n    dof rx",
+        ),
+    )
+    .unwrap();
+    let e = analyse(&[(&s, &m), (&other, &m)], &p, &mut Silent).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("different skeletons (tiny.asf and other.asf)"),
+        "{e}"
+    );
+    let zero = GraphParams {
+        weights: Some(vec![0.0; 5]),
+        ..p.clone()
+    };
+    assert_eq!(
+        analyse(&[(&s, &m)], &zero, &mut Silent).unwrap_err(),
+        GraphError::ZeroWeights
+    );
+    for bad in [
+        GraphParams {
+            fps: f64::NAN,
+            ..p.clone()
+        },
+        GraphParams {
+            window: 0,
+            ..p.clone()
+        },
+        GraphParams {
+            weights: Some(vec![1.0; 3]),
+            ..p.clone()
+        },
+        GraphParams {
+            weights: Some(vec![f64::NAN; 5]),
+            ..p.clone()
+        },
+    ] {
+        assert!(matches!(
+            analyse(&[(&s, &m)], &bad, &mut Silent).unwrap_err(),
+            GraphError::BadParameter { .. }
+        ));
+    }
+}
+
+#[test]
+fn thresholds_with_no_transition_say_what_to_do() {
+    let Some(dir) = cmu_or_skip("thresholds_with_no_transition") else {
+        return;
+    };
+    let (s, ms) = cmu_clips(&dir, &["16_15"]);
+    let an = analyse_all(&s, &ms, &GraphParams::default()).unwrap();
+    let e = an.graph(0.01, &mut Silent).unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with("no transitions under 0.01 cm: raise the threshold (the closest pair"),
+        "{e}"
+    );
+    for t in [f64::NAN, -1.0, 0.0, 1e9] {
+        assert!(matches!(
+            an.graph(t, &mut Silent).unwrap_err(),
+            GraphError::BadParameter { .. }
+        ));
+    }
+    // One clip alone still loops on itself.
+    let g = an.graph(8.0, &mut Silent).unwrap();
+    assert!(g.stats.transitions_after >= 1, "{:?}", g.stats);
+}
+
+#[test]
+fn short_clips_are_left_out_with_a_note() {
+    let Some(dir) = cmu_or_skip("short_clips_are_left_out") else {
+        return;
+    };
+    let (s, ms) = cmu_clips(&dir, &["16_15", "16_16"]);
+    let (_, tiny_m) = tiny();
+    let _ = tiny_m;
+    let mut short = ms[1].clone();
+    short.frames = 20; // 5 frames at 30 fps
+    short.values.truncate(20 * short.channels);
+    short.name = "short".into();
+    let an = analyse(
+        &[(&s, &ms[0]), (&s, &short)],
+        &GraphParams::default(),
+        &mut Silent,
+    )
+    .unwrap();
+    assert_eq!(an.clips.len(), 1);
+    assert!(
+        an.notes[0].contains("clip 'short' left out"),
+        "{:?}",
+        an.notes
+    );
+}
+
+#[test]
+fn long_inputs_get_a_bounded_overview() {
+    let Some(dir) = cmu_or_skip("long_inputs_get_a_bounded_overview") else {
+        return;
+    };
+    let (s, ms) = cmu_clips(
+        &dir,
+        &[
+            "16_15", "16_16", "16_21", "16_22", "16_31", "16_32", "16_47", "16_58", "16_11",
+            "16_12", "16_13", "16_14",
+        ],
+    );
+    let an = analyse_all(&s, &ms, &GraphParams::default()).unwrap();
+    let frames: usize = an.clips.iter().map(|c| c.local.frames).sum();
+    assert!(frames > 512);
+    assert!(
+        an.overview.size <= 512 && an.overview.cells.len() == an.overview.size * an.overview.size
+    );
+    assert!(an.overview.cells.iter().any(|v| v.is_finite()));
+}
