@@ -201,3 +201,116 @@ fn fk_failures_exit_non_zero_with_words() {
         assert!(stderr(&o).contains("--fps must be"), "{}", stderr(&o));
     }
 }
+
+fn b8_args(dir: &Path) -> Vec<String> {
+    let mut v = vec![
+        "--asf".to_string(),
+        dir.join("16.asf").to_string_lossy().into_owned(),
+    ];
+    for n in [
+        "16_15", "16_16", "16_21", "16_22", "16_31", "16_32", "16_47", "16_58",
+    ] {
+        v.push("--amc".into());
+        v.push(dir.join(format!("{n}.amc")).to_string_lossy().into_owned());
+    }
+    v
+}
+
+#[test]
+fn distance_writes_the_matrix_with_nan_outside_windows() {
+    let Some(dir) = cmu_or_skip("distance_writes_the_matrix") else {
+        return;
+    };
+    let d = tmp("distance");
+    let out = d.join("d.npy").to_string_lossy().into_owned();
+    let (asf, a, b) = (
+        dir.join("16.asf"),
+        dir.join("16_15.amc"),
+        dir.join("16_16.amc"),
+    );
+    let args = [
+        "distance",
+        "--asf",
+        asf.to_str().unwrap(),
+        "--amc",
+        a.to_str().unwrap(),
+        "--amc",
+        b.to_str().unwrap(),
+        "--out",
+        &out,
+        "--json",
+    ];
+    let o = walkreach(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (shape, data) = read_npy(&out);
+    assert_eq!(shape[0], 118);
+    let cols = shape[1] as usize;
+    assert!(data[0].is_nan(), "j < k−1 has no window");
+    assert!(data[9].is_finite());
+    assert!(
+        data[(118 - 9) * cols + 50].is_nan(),
+        "i > FA−k has no window"
+    );
+    // --naive gives the same matrix within 1e-4 m.
+    let naive_out = d.join("n.npy").to_string_lossy().into_owned();
+    let mut nargs = args.to_vec();
+    nargs[8] = &naive_out;
+    nargs.push("--naive");
+    assert!(walkreach(&nargs).status.success());
+    let (_, naive) = read_npy(&naive_out);
+    let worst = data
+        .iter()
+        .zip(&naive)
+        .filter(|(x, _)| x.is_finite())
+        .map(|(x, y)| (x - y).abs())
+        .fold(0f32, f32::max);
+    assert!(worst < 1e-4, "{worst}");
+    // One clip is not a pair.
+    let o = walkreach(&[
+        "distance",
+        "--asf",
+        asf.to_str().unwrap(),
+        "--amc",
+        a.to_str().unwrap(),
+        "--out",
+        &out,
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("exactly two clips"));
+}
+
+#[test]
+fn graph_reports_counts_and_stage_timings() {
+    let Some(dir) = cmu_or_skip("graph_reports_counts") else {
+        return;
+    };
+    let mut args = vec!["graph".to_string()];
+    args.extend(b8_args(&dir));
+    args.push("--json".into());
+    let argv: Vec<&str> = args.iter().map(String::as_str).collect();
+    let o = walkreach(&argv);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v = json(&o);
+    let st = &v["stats"];
+    assert_eq!(st["clips"], 8);
+    assert!(st["frames"].as_u64().unwrap() > 800);
+    assert!(
+        st["nodes_after"].as_u64().unwrap() > 0
+            && st["nodes_after"].as_u64() <= st["nodes_before"].as_u64()
+    );
+    assert!(st["transitions"].as_u64().unwrap() >= st["transitions_after"].as_u64().unwrap());
+    for stage in ["fk", "distance", "minima", "blend", "prune", "total"] {
+        assert!(v["timings_ms"][stage].as_f64().unwrap() >= 0.0, "{stage}");
+    }
+    assert!(v["timings_ms"]["total"].as_f64().unwrap() > 0.0);
+    // A threshold with nothing under it: words and exit 1.
+    let mut bad: Vec<&str> = argv[..argv.len() - 1].to_vec();
+    bad.extend(["--threshold-cm", "0.01"]);
+    let o = walkreach(&bad);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("no transitions under 0.01 cm: raise the threshold"),
+        "{}",
+        stderr(&o)
+    );
+}

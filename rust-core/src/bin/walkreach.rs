@@ -4,7 +4,8 @@ use clap::{Parser, Subcommand};
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use walkreach::{fk, library, parse_amc, parse_asf, synth, write_amc, write_asf, Skeleton};
+use walkreach::graph::{self, GraphParams, Observer};
+use walkreach::{fk, library, parse_amc, parse_asf, synth, write_amc, write_asf, Motion, Skeleton};
 
 #[derive(Parser)]
 #[command(
@@ -54,6 +55,47 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Kovar's windowed point-cloud distance between two clips, as RMS metres.
+    ///
+    /// Writes float32 [FA, FB] (frames at the working rate); NaN where a window does not fit.
+    Distance {
+        #[arg(long)]
+        asf: PathBuf,
+        /// Exactly two: clip A (rows) then clip B (columns).
+        #[arg(long, num_args = 1, required = true)]
+        amc: Vec<PathBuf>,
+        #[command(flatten)]
+        graph: GraphArgs,
+        #[arg(long)]
+        out: PathBuf,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Builds the motion graph and reports its size before and after pruning, with timings.
+    Graph {
+        #[arg(long)]
+        asf: PathBuf,
+        #[arg(long, num_args = 1.., required = true)]
+        amc: Vec<PathBuf>,
+        #[command(flatten)]
+        graph: GraphArgs,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Times graph construction (fast and brute force) and prints a Markdown table row set.
+    Bench {
+        #[arg(long)]
+        asf: PathBuf,
+        #[arg(long, num_args = 1.., required = true)]
+        amc: Vec<PathBuf>,
+        #[command(flatten)]
+        graph: GraphArgs,
+        /// Repetitions (the median is reported).
+        #[arg(long, default_value_t = 9)]
+        runs: usize,
+        #[arg(long)]
+        json: bool,
+    },
     /// Writes the default clip library (skeleton, AMC clips, manifest.json, README.md). Deterministic.
     Synth {
         #[arg(long)]
@@ -61,6 +103,57 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+}
+
+/// Options shared by every command that builds distances or graphs.
+#[derive(clap::Args, Clone)]
+struct GraphArgs {
+    /// Capture rate of the AMC files.
+    #[arg(long, default_value_t = 120.0)]
+    source_fps: f64,
+    /// Working rate: clips are resampled as `fk --fps` does.
+    #[arg(long, default_value_t = 30.0)]
+    fps: f64,
+    /// Window k in frames at the working rate (default: a third of a second).
+    #[arg(long)]
+    window: Option<usize>,
+    /// Transition threshold, RMS cm.
+    #[arg(long, default_value_t = graph::DEFAULT_THRESHOLD_CM)]
+    threshold_cm: f64,
+    /// Use the brute-force O(N²·k·J) distance (the test oracle).
+    #[arg(long)]
+    naive: bool,
+}
+
+impl GraphArgs {
+    fn params(&self) -> GraphParams {
+        GraphParams {
+            fps: self.fps,
+            window: self
+                .window
+                .unwrap_or_else(|| ((self.fps / 3.0).round() as usize).max(2)),
+            threshold_cm: self.threshold_cm,
+            naive: self.naive,
+            ..GraphParams::default()
+        }
+    }
+}
+
+/// Wall-clock observer for the shell.
+struct Clock(std::time::Instant);
+impl Observer for Clock {
+    fn now_ms(&mut self) -> f64 {
+        self.0.elapsed().as_secs_f64() * 1000.0
+    }
+}
+
+fn load_clips(asf: &Path, amcs: &[PathBuf], fps: f64) -> Result<(Skeleton, Vec<Motion>), Failure> {
+    let s = load_asf(asf)?;
+    let ms = amcs
+        .iter()
+        .map(|p| Ok(parse_amc(&file_name(p), &read(p)?, &s, fps)?))
+        .collect::<Result<Vec<_>, Failure>>()?;
+    Ok((s, ms))
 }
 
 /// A failure worth one line on stderr.
@@ -107,6 +200,26 @@ fn main() -> ExitCode {
             json,
         } => fk_cmd(&asf, &amc, source_fps, fps, &out, joints, json),
         Command::Synth { out, json } => synth_cmd(&out, json),
+        Command::Distance {
+            asf,
+            amc,
+            graph,
+            out,
+            json,
+        } => distance_cmd(&asf, &amc, &graph, &out, json),
+        Command::Graph {
+            asf,
+            amc,
+            graph,
+            json,
+        } => graph_cmd(&asf, &amc, &graph, json),
+        Command::Bench {
+            asf,
+            amc,
+            graph,
+            runs,
+            json,
+        } => bench_cmd(&asf, &amc, &graph, runs, json),
     };
     match result {
         Ok(code) => code,
@@ -322,6 +435,173 @@ fn synth_cmd(out: &Path, json: bool) -> Result<ExitCode, Failure> {
             manifest.clips.len(),
             manifest.skeleton,
             out.display()
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn distance_cmd(
+    asf: &Path,
+    amcs: &[PathBuf],
+    g: &GraphArgs,
+    out: &Path,
+    json: bool,
+) -> Result<ExitCode, Failure> {
+    if amcs.len() != 2 {
+        return Err(Failure(format!(
+            "distance compares exactly two clips: give --amc A --amc B ({} given)",
+            amcs.len()
+        )));
+    }
+    let (s, ms) = load_clips(asf, amcs, g.source_fps)?;
+    let p = g.params();
+    let clips: Vec<(&Skeleton, &Motion)> = ms.iter().map(|m| (&s, m)).collect();
+    // The analysis validates the options and resamples; its clouds are rebuilt here.
+    let an = graph::analyse(&clips, &p, &mut Clock(std::time::Instant::now()))?;
+    if an.clips.len() != 2 {
+        return Err(Failure(an.notes.join("; ")));
+    }
+    let clouds: Vec<graph::distance::Cloud> = an
+        .clips
+        .iter()
+        .map(|c| graph::distance::Cloud::new(&c.poses, &an.weights))
+        .collect();
+    let (a, b) = (&clouds[0], &clouds[1]);
+    let d = if p.naive {
+        graph::distance::naive_block(a, b, p.window, &an.weights)
+    } else {
+        let mut d = vec![0f32; a.frames * b.frames];
+        graph::distance::distance_block(
+            a,
+            b,
+            p.window,
+            an.weights.iter().sum(),
+            0..a.frames,
+            &mut d,
+        );
+        d
+    };
+    write_npy(out, &d, &[a.frames as u64, b.frames as u64])?;
+    let finite: Vec<f32> = d.iter().copied().filter(|v| v.is_finite()).collect();
+    let min = finite.iter().copied().fold(f32::INFINITY, f32::min);
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(
+                &json!({"out": out.display().to_string(), "rows": a.frames, "cols": b.frames, "fps": p.fps, "window": p.window, "min_rms_m": min})
+            )?
+        );
+    } else {
+        eprintln!(
+            "wrote {}: {} × {} RMS metres (float32) at {} fps, window {}; closest windows {:.2} cm",
+            out.display(),
+            a.frames,
+            b.frames,
+            p.fps,
+            p.window,
+            min * 100.0
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn graph_cmd(asf: &Path, amcs: &[PathBuf], g: &GraphArgs, json: bool) -> Result<ExitCode, Failure> {
+    let (s, ms) = load_clips(asf, amcs, g.source_fps)?;
+    let p = g.params();
+    let clips: Vec<(&Skeleton, &Motion)> = ms.iter().map(|m| (&s, m)).collect();
+    let mut clock = Clock(std::time::Instant::now());
+    let an = graph::analyse(&clips, &p, &mut clock)?;
+    let mg = an.graph(p.threshold_cm, &mut clock)?;
+    let mut t = an.timings;
+    t.blend = mg.timings.blend;
+    t.prune = mg.timings.prune;
+    t.total += mg.timings.total;
+    let st = mg.stats;
+    for n in &an.notes {
+        eprintln!("note: {n}");
+    }
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(
+                &json!({"params": p, "stats": st, "timings_ms": t, "notes": an.notes})
+            )?
+        );
+    } else {
+        eprintln!(
+            "{} clips, {} frames at {} fps, window {}, threshold {} cm",
+            st.clips, st.frames, p.fps, p.window, p.threshold_cm
+        );
+        eprintln!(
+            "{} local minima, {} candidates under the threshold, {} transitions",
+            st.minima, st.candidates, st.transitions
+        );
+        eprintln!("before pruning: {} nodes, {} edges; largest strongly connected component: {} nodes, {} edges ({} transitions)", st.nodes_before, st.edges_before, st.nodes_after, st.edges_after, st.transitions_after);
+        eprintln!(
+            "ms: fk {:.1}, distance {:.1}, minima {:.1}, blend {:.1}, prune {:.1}, total {:.1}",
+            t.fk, t.distance, t.minima, t.blend, t.prune, t.total
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(|a, b| a.total_cmp(b));
+    v[v.len() / 2]
+}
+
+fn bench_cmd(
+    asf: &Path,
+    amcs: &[PathBuf],
+    g: &GraphArgs,
+    runs: usize,
+    json: bool,
+) -> Result<ExitCode, Failure> {
+    let (s, ms) = load_clips(asf, amcs, g.source_fps)?;
+    let clips: Vec<(&Skeleton, &Motion)> = ms.iter().map(|m| (&s, m)).collect();
+    let runs = runs.max(1);
+    let time = |naive: bool, runs: usize| -> Result<(f64, graph::GraphStats), Failure> {
+        let p = GraphParams {
+            naive,
+            ..g.params()
+        };
+        let mut times = Vec::new();
+        let mut stats = None;
+        for _ in 0..runs {
+            let mut clock = Clock(std::time::Instant::now());
+            let an = graph::analyse(&clips, &p, &mut clock)?;
+            let mg = an.graph(p.threshold_cm, &mut clock)?;
+            times.push(clock.now_ms());
+            stats = Some(mg.stats);
+        }
+        Ok((median(times), stats.unwrap()))
+    };
+    let (fast, st) = time(false, runs)?;
+    let (slow, _) = time(true, runs.min(3))?;
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|c| {
+            c.lines()
+                .find(|l| l.starts_with("model name"))
+                .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into());
+    let cores = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(
+                &json!({"clips": st.clips, "frames": st.frames, "fast_ms": fast, "naive_ms": slow, "speedup": slow / fast, "cpu": cpu, "cores": cores, "runs": runs})
+            )?
+        );
+    } else {
+        println!("| graph build, {} clips, {} frames at {} fps | fast (median of {runs}) | brute force | speed-up |", st.clips, st.frames, g.fps);
+        println!("|---|---|---|---|");
+        println!(
+            "| native, {cpu}, {cores} cores | {fast:.1} ms | {slow:.1} ms | {:.1}× |",
+            slow / fast
         );
     }
     Ok(ExitCode::SUCCESS)

@@ -114,6 +114,8 @@ impl Observer for Silent {
 #[derive(Debug, Clone)]
 pub struct GraphClip {
     pub name: String,
+    /// Index of this clip in the list given to [`analyse`] (short clips are left out).
+    pub source: usize,
     pub local: LocalPoses,
     pub poses: Poses,
     /// First frame of this clip in the concatenated frame numbering (overview image).
@@ -265,6 +267,7 @@ pub fn analyse(
         }
         graph_clips.push(GraphClip {
             name: m.name.clone(),
+            source: n,
             local,
             poses,
             offset,

@@ -9,8 +9,10 @@
 //! is a fresh copy owned by JavaScript (safe to transfer to the page).
 
 use std::sync::Mutex;
+use walkreach::graph::{self, Analysis, Edge, GraphParams, MotionGraph, Observer};
 use walkreach::{fk, parse_amc, parse_asf, Motion, Poses, Skeleton};
 use wasm_bindgen::prelude::*;
+use wasm_bindgen::JsCast;
 
 static PANIC_MESSAGE: Mutex<Option<String>> = Mutex::new(None);
 
@@ -66,6 +68,64 @@ struct Clip {
 pub struct Library {
     skeletons: Vec<Skeleton>,
     clips: Vec<Clip>,
+    /// The last graph build: its clips (library ids), analysis and graph.
+    built: Option<Built>,
+}
+
+struct Built {
+    clip_ids: Vec<u32>,
+    skeleton: usize,
+    analysis: Analysis,
+    graph: Option<MotionGraph>,
+    /// Why the current threshold gives no graph, if it does not.
+    graph_error: Option<String>,
+}
+
+/// `performance.now()` for timings and a JS callback `(stage, fraction) => void` for progress.
+struct JsObserver<'a> {
+    performance: Option<js_sys::Function>,
+    target: JsValue,
+    progress: Option<&'a js_sys::Function>,
+    last: f64,
+}
+
+impl<'a> JsObserver<'a> {
+    fn new(progress: Option<&'a js_sys::Function>) -> Self {
+        let target = js_sys::Reflect::get(&js_sys::global(), &"performance".into())
+            .unwrap_or(JsValue::UNDEFINED);
+        let performance = js_sys::Reflect::get(&target, &"now".into())
+            .ok()
+            .and_then(|f| f.dyn_into::<js_sys::Function>().ok());
+        JsObserver {
+            performance,
+            target,
+            progress,
+            last: -1.0,
+        }
+    }
+}
+
+impl Observer for JsObserver<'_> {
+    fn now_ms(&mut self) -> f64 {
+        match &self.performance {
+            Some(f) => f
+                .call0(&self.target)
+                .ok()
+                .and_then(|v| v.as_f64())
+                .unwrap_or(0.0),
+            None => js_sys::Date::now(),
+        }
+    }
+    fn progress(&mut self, stage: &str, fraction: f64) {
+        // At most a hundred messages a stage.
+        if (fraction - self.last).abs() < 0.01 && fraction < 1.0 {
+            return;
+        }
+        self.last = fraction;
+        if let Some(f) = self.progress {
+            let _ = f.call2(&JsValue::NULL, &stage.into(), &fraction.into());
+        }
+    }
 }
 
 fn js_err(e: impl std::fmt::Display) -> JsError {
@@ -143,7 +203,266 @@ impl Library {
     }
 }
 
+#[wasm_bindgen]
 impl Library {
+    /// Builds the motion graph over `clip_ids` (one skeleton). `params_json`:
+    /// `{"fps": 30, "window": 10, "threshold_cm": 5, "weights": [..] | null}` (all optional).
+    /// `progress(stage, fraction)` is called during the build. Returns [`Library::graph_json`].
+    pub fn build_graph(
+        &mut self,
+        clip_ids: Vec<u32>,
+        params_json: &str,
+        progress: Option<js_sys::Function>,
+    ) -> Result<String, JsError> {
+        let v: serde_json::Value = serde_json::from_str(params_json)
+            .map_err(|e| JsError::new(&format!("graph options: {e}")))?;
+        let mut p = GraphParams::default();
+        if let Some(f) = v["fps"].as_f64() {
+            p.fps = f;
+            p.window = ((f / 3.0).round() as usize).max(2);
+        }
+        if let Some(k) = v["window"].as_u64() {
+            p.window = k as usize;
+        }
+        if let Some(t) = v["threshold_cm"].as_f64() {
+            p.threshold_cm = t;
+        }
+        if let Some(w) = v["weights"].as_array() {
+            p.weights = Some(w.iter().map(|x| x.as_f64().unwrap_or(f64::NAN)).collect());
+        }
+        let mut clips = Vec::new();
+        for &id in &clip_ids {
+            let c = self.clip(id)?;
+            clips.push((&self.skeletons[c.skeleton], &c.motion));
+        }
+        let skeleton = clip_ids
+            .first()
+            .map(|&id| self.clips[id as usize].skeleton)
+            .unwrap_or(0);
+        let mut obs = JsObserver::new(progress.as_ref());
+        let analysis = graph::analyse(&clips, &p, &mut obs).map_err(js_err)?;
+        let (graph, graph_error) = match analysis.graph(p.threshold_cm, &mut obs) {
+            Ok(g) => (Some(g), None),
+            Err(e) => (None, Some(e.to_string())),
+        };
+        self.built = Some(Built {
+            clip_ids,
+            skeleton,
+            analysis,
+            graph,
+            graph_error,
+        });
+        self.graph_json()
+    }
+
+    /// Re-thresholds the last build (no distances recomputed). Returns [`Library::graph_json`].
+    pub fn set_threshold(&mut self, threshold_cm: f64) -> Result<String, JsError> {
+        let b = self
+            .built
+            .as_mut()
+            .ok_or_else(|| JsError::new("no graph built yet"))?;
+        let mut obs = JsObserver::new(None);
+        match b.analysis.graph(threshold_cm, &mut obs) {
+            Ok(g) => {
+                b.graph = Some(g);
+                b.graph_error = None;
+            }
+            Err(e) => {
+                b.graph = None;
+                b.graph_error = Some(e.to_string());
+            }
+        }
+        b.analysis.params.threshold_cm = threshold_cm;
+        self.graph_json()
+    }
+
+    /// The last build as JSON: `{clips: [{id, name, frames}], params, timings_ms, notes,
+    /// error: string|null, stats, nodes: [{clip, frame, kept}], edges: [{kind, from, to,
+    /// clip?, start?, end?, transition?, kept}], transitions: [{from, i, to, j, rms_cm, kept}],
+    /// overview: {size, scale}}`. Frames are at the working rate. `error` says why the
+    /// current threshold gives no graph (the analysis is still there to re-threshold).
+    pub fn graph_json(&self) -> Result<String, JsError> {
+        let b = self
+            .built
+            .as_ref()
+            .ok_or_else(|| JsError::new("no graph built yet"))?;
+        let an = &b.analysis;
+        let clips: Vec<serde_json::Value> = an
+            .clips
+            .iter()
+            .map(|c| {
+                let id = b.clip_ids[c.source];
+                serde_json::json!({"id": id, "name": c.name, "frames": c.local.frames})
+            })
+            .collect();
+        let mut timings = an.timings;
+        let mut out = serde_json::json!({
+            "clips": clips,
+            "params": an.params,
+            "notes": an.notes,
+            "error": b.graph_error,
+            "minima": an.minima.len(),
+            "overview": {"size": an.overview.size, "scale": an.overview.scale},
+        });
+        if let Some(g) = &b.graph {
+            timings.blend = g.timings.blend;
+            timings.prune = g.timings.prune;
+            timings.total += g.timings.total;
+            let nodes: Vec<serde_json::Value> = g
+                .graph
+                .node_indices()
+                .map(|n| serde_json::json!({"clip": g.graph[n].clip, "frame": g.graph[n].frame, "kept": g.kept_nodes[n.index()]}))
+                .collect();
+            let mut kept_transition = vec![false; g.transitions.len()];
+            let edges: Vec<serde_json::Value> = g
+                .graph
+                .edge_indices()
+                .map(|e| {
+                    let (a, z) = g.graph.edge_endpoints(e).unwrap();
+                    let kept = g.kept_edges[e.index()];
+                    match g.graph[e] {
+                        Edge::Clip { clip, start, end } => serde_json::json!({"kind": "clip", "from": a.index(), "to": z.index(), "clip": clip, "start": start, "end": end, "kept": kept}),
+                        Edge::Transition { index } => {
+                            kept_transition[index] = kept;
+                            serde_json::json!({"kind": "transition", "from": a.index(), "to": z.index(), "transition": index, "kept": kept})
+                        }
+                    }
+                })
+                .collect();
+            let transitions: Vec<serde_json::Value> = g
+                .transitions
+                .iter()
+                .zip(&kept_transition)
+                .map(|(t, kept)| {
+                    let c = &t.candidate;
+                    serde_json::json!({"from": c.from, "i": c.i, "to": c.to, "j": c.j, "rms_cm": c.rms * 100.0, "kept": kept})
+                })
+                .collect();
+            out["stats"] = serde_json::to_value(g.stats).unwrap_or_default();
+            out["nodes"] = nodes.into();
+            out["edges"] = edges.into();
+            out["transitions"] = transitions.into();
+        }
+        out["timings_ms"] = serde_json::to_value(timings).unwrap_or_default();
+        Ok(out.to_string())
+    }
+
+    /// The overview image of the whole distance matrix: size × size RMS metres (NaN: no window).
+    pub fn graph_overview(&self) -> Result<Vec<f32>, JsError> {
+        Ok(self
+            .built
+            .as_ref()
+            .ok_or_else(|| JsError::new("no graph built yet"))?
+            .analysis
+            .overview
+            .cells
+            .clone())
+    }
+
+    /// The D matrix of graph clips a (rows) and b (columns), indices into the build's clips:
+    /// a.frames × b.frames RMS metres. The minima of that pair are in
+    /// [`Library::pair_minima`].
+    pub fn pair_matrix(&self, a: usize, b: usize) -> Result<Vec<f32>, JsError> {
+        let an = &self
+            .built
+            .as_ref()
+            .ok_or_else(|| JsError::new("no graph built yet"))?
+            .analysis;
+        let (ca, cb) = (an.clips.get(a), an.clips.get(b));
+        let (Some(ca), Some(cb)) = (ca, cb) else {
+            return Err(JsError::new("no such clip in the graph"));
+        };
+        let cloud_a = graph::distance::Cloud::new(&ca.poses, &an.weights);
+        let cloud_b = graph::distance::Cloud::new(&cb.poses, &an.weights);
+        let mut d = vec![0f32; cloud_a.frames * cloud_b.frames];
+        graph::distance::distance_block(
+            &cloud_a,
+            &cloud_b,
+            an.params.window,
+            an.weights.iter().sum(),
+            0..cloud_a.frames,
+            &mut d,
+        );
+        Ok(d)
+    }
+
+    /// Every local minimum (below 50 cm) between graph clips a and b: `[[i, j, rms_cm], …]`.
+    pub fn pair_minima(&self, a: usize, b: usize) -> Result<String, JsError> {
+        let an = &self
+            .built
+            .as_ref()
+            .ok_or_else(|| JsError::new("no graph built yet"))?
+            .analysis;
+        let v: Vec<[f64; 3]> = an
+            .minima
+            .iter()
+            .filter(|c| c.from == a && c.to == b)
+            .map(|c| [c.i as f64, c.j as f64, c.rms * 100.0])
+            .collect();
+        Ok(serde_json::to_string(&v).unwrap_or_default())
+    }
+
+    /// Plays transition `index`: `context` frames of the source clip before it, the k blended
+    /// frames, `context` frames of the target after it — one continuous motion at the working
+    /// rate, as a pose buffer (frames × joints × 7). [`Library::transition_info`] says where
+    /// each part starts.
+    pub fn transition_poses(&self, index: usize, context: usize) -> Result<Vec<f32>, JsError> {
+        let (b, lp) = self.transition_motion(index, context)?;
+        Ok(fk::forward(&self.skeletons[b.skeleton], &lp).to_buffer())
+    }
+
+    /// `{"fps", "frames", "blend_start", "blend_end", "rms_cm", "from", "to", "i", "j"}` for
+    /// [`Library::transition_poses`] with the same arguments.
+    pub fn transition_info(&self, index: usize, context: usize) -> Result<String, JsError> {
+        let (b, lp) = self.transition_motion(index, context)?;
+        let g = b.graph.as_ref().unwrap();
+        let c = g.transitions[index].candidate;
+        let before = context.min(c.i);
+        Ok(serde_json::json!({
+            "fps": lp.fps, "frames": lp.frames, "blend_start": before, "blend_end": before + b.analysis.params.window,
+            "rms_cm": c.rms * 100.0, "from": c.from, "to": c.to, "i": c.i, "j": c.j,
+        })
+        .to_string())
+    }
+}
+
+impl Library {
+    fn transition_motion(
+        &self,
+        index: usize,
+        context: usize,
+    ) -> Result<(&Built, walkreach::LocalPoses), JsError> {
+        let b = self
+            .built
+            .as_ref()
+            .ok_or_else(|| JsError::new("no graph built yet"))?;
+        let g = b
+            .graph
+            .as_ref()
+            .ok_or_else(|| JsError::new(b.graph_error.clone().unwrap_or_default().as_str()))?;
+        let t = g
+            .transitions
+            .get(index)
+            .ok_or_else(|| JsError::new(&format!("no transition {index}")))?;
+        let c = t.candidate;
+        let an = &b.analysis;
+        let (a, z) = (&an.clips[c.from].local, &an.clips[c.to].local);
+        let before = graph::slice(a, c.i.saturating_sub(context), c.i);
+        let after = graph::slice(z, c.j + 1, (c.j + 1 + context).min(z.frames));
+        let mut lp = walkreach::LocalPoses {
+            fps: a.fps,
+            frames: 0,
+            joints: a.joints,
+            root: Vec::new(),
+            local: Vec::new(),
+        };
+        let id = graph::distance::FloorTransform::IDENTITY;
+        graph::append_placed(&mut lp, &before, &id);
+        graph::append_placed(&mut lp, &t.blend, &id);
+        graph::append_placed(&mut lp, &after, &t.transform);
+        Ok((b, lp))
+    }
+
     fn skeleton(&self, id: u32) -> Result<&Skeleton, JsError> {
         self.skeletons
             .get(id as usize)
