@@ -21,11 +21,19 @@ use crate::fk::Poses;
 pub struct Cloud {
     pub frames: usize,
     pub joints: usize,
+    /// Joints padded with zero-weight entries to a multiple of [`LANES`], the row stride.
+    stride: usize,
     /// The floor offset subtracted from x and z (metres).
     pub centre: (f64, f64),
     x: Vec<f64>,
     y: Vec<f64>,
     z: Vec<f64>,
+    /// Joint-major copies (`xt[j * frames + f]`) for the row-at-a-time pair products.
+    xt: Vec<f64>,
+    yt: Vec<f64>,
+    zt: Vec<f64>,
+    /// Weights per joint.
+    w: Vec<f64>,
     /// Weighted copies (w·x …) for the pair products.
     wx: Vec<f64>,
     wy: Vec<f64>,
@@ -33,6 +41,10 @@ pub struct Cloud {
     /// Prefix sums over frames of Σw·x, Σw·z, Σw(x²+z²), Σw·y²: window sums in O(1).
     pre: Vec<[f64; 4]>,
 }
+
+/// Independent partial sums in [`pair`]: floating-point reductions only vectorise when the
+/// code keeps separate accumulators (the compiler may not reorder additions itself).
+const LANES: usize = 4;
 
 /// A floor transform: rotation θ about +Y then translation (x0, z0), applied to B as
 /// x' = x·cosθ + z·sinθ + x0, z' = −x·sinθ + z·cosθ + z0.
@@ -83,10 +95,16 @@ impl Cloud {
             cz += p.z as f64;
         }
         let centre = (cx / n, cz / n);
+        let stride = joints.div_ceil(LANES) * LANES;
         let mut c = Cloud {
             frames,
             joints,
+            stride,
             centre,
+            xt: vec![0.0; frames * joints],
+            yt: vec![0.0; frames * joints],
+            zt: vec![0.0; frames * joints],
+            w: weights.to_vec(),
             x: Vec::with_capacity(frames * joints),
             y: Vec::with_capacity(frames * joints),
             z: Vec::with_capacity(frames * joints),
@@ -104,6 +122,9 @@ impl Cloud {
                 c.x.push(x);
                 c.y.push(y);
                 c.z.push(z);
+                c.xt[j * frames + f] = x;
+                c.yt[j * frames + f] = y;
+                c.zt[j * frames + f] = z;
                 c.wx.push(w * x);
                 c.wy.push(w * y);
                 c.wz.push(w * z);
@@ -111,6 +132,11 @@ impl Cloud {
                 acc[1] += w * z;
                 acc[2] += w * (x * x + z * z);
                 acc[3] += w * y * y;
+            }
+            for v in [
+                &mut c.x, &mut c.y, &mut c.z, &mut c.wx, &mut c.wy, &mut c.wz,
+            ] {
+                v.resize((f + 1) * stride, 0.0);
             }
             c.pre.push(acc);
         }
@@ -125,7 +151,7 @@ impl Cloud {
 
     /// Original (un-centred) position of a joint.
     pub fn position(&self, f: usize, j: usize) -> (f64, f64, f64) {
-        let i = f * self.joints + j;
+        let i = f * self.stride + j;
         (
             self.x[i] + self.centre.0,
             self.y[i],
@@ -137,17 +163,21 @@ impl Cloud {
 /// Pair products of frame a of A with frame b of B: Σw(xa·xb + za·zb), Σw(xa·zb − xb·za), Σw·ya·yb.
 #[inline]
 fn pair(a: &Cloud, fa: usize, b: &Cloud, fb: usize) -> [f64; 3] {
-    let j = a.joints;
-    let (ia, ib) = (fa * j, fb * j);
-    let (wxa, wza, wya) = (&a.wx[ia..ia + j], &a.wz[ia..ia + j], &a.wy[ia..ia + j]);
-    let (xb, zb, yb) = (&b.x[ib..ib + j], &b.z[ib..ib + j], &b.y[ib..ib + j]);
-    let (mut dot, mut cross, mut yy) = (0.0, 0.0, 0.0);
-    for q in 0..j {
-        dot += wxa[q] * xb[q] + wza[q] * zb[q];
-        cross += wxa[q] * zb[q] - wza[q] * xb[q];
-        yy += wya[q] * yb[q];
+    let n = a.stride;
+    let (ia, ib) = (fa * n, fb * n);
+    let (wxa, wza, wya) = (&a.wx[ia..ia + n], &a.wz[ia..ia + n], &a.wy[ia..ia + n]);
+    let (xb, zb, yb) = (&b.x[ib..ib + n], &b.z[ib..ib + n], &b.y[ib..ib + n]);
+    let (mut dot, mut cross, mut yy) = ([0.0f64; LANES], [0.0f64; LANES], [0.0f64; LANES]);
+    for q in (0..n).step_by(LANES) {
+        for l in 0..LANES {
+            let (wx, wz, x, z) = (wxa[q + l], wza[q + l], xb[q + l], zb[q + l]);
+            dot[l] += wx * x + wz * z;
+            cross[l] += wx * z - wz * x;
+            yy[l] += wya[q + l] * yb[q + l];
+        }
     }
-    [dot, cross, yy]
+    let sum = |v: [f64; LANES]| (v[0] + v[1]) + (v[2] + v[3]);
+    [sum(dot), sum(cross), sum(yy)]
 }
 
 /// The closed-form minimum and its transform, from window sums (`wsum` = k·Σw).
@@ -191,36 +221,80 @@ pub fn distance_block(
     if r0 >= r1 {
         return;
     }
-    let mut ring = vec![[0.0f64; 3]; k];
-    // A diagonal: B-window start s = i + d, d ∈ [−(r1−1), nb−k − r0].
-    for d in -(r1 as isize - 1)..=(nb as isize - k as isize - r0 as isize) {
-        let i_start = r0.max((-d).max(0) as usize);
-        let i_end = (r1 - 1).min((nb as isize - k as isize - d) as usize);
-        if i_start > i_end {
-            continue;
-        }
-        let mut s = [0.0f64; 3];
-        for t in 0..k {
-            let p = pair(a, i_start + t, b, (i_start as isize + d) as usize + t);
-            ring[t] = p;
-            s[0] += p[0];
-            s[1] += p[1];
-            s[2] += p[2];
-        }
-        for i in i_start..=i_end {
-            let sb = (i as isize + d) as usize;
-            if i > i_start {
-                let slot = (i - i_start - 1) % k;
-                let p = pair(a, i + k - 1, b, sb + k - 1);
-                let old = ring[slot];
-                s[0] += p[0] - old[0];
-                s[1] += p[1] - old[1];
-                s[2] += p[2] - old[2];
-                ring[slot] = p;
+    // P: the pair products of A's frames r0 … r1+k−2 with every frame of B, one A frame at a
+    // time. The inner loop runs over B's frames (joint-major copies), so it has no reduction
+    // and vectorises.
+    let prows = r1 - r0 + k - 1;
+    let mut pd = vec![0.0f64; prows * nb];
+    let mut pc = vec![0.0f64; prows * nb];
+    let mut py = vec![0.0f64; prows * nb];
+    for pr in 0..prows {
+        let fa = r0 + pr;
+        let (rd, rc, ry) = (
+            &mut pd[pr * nb..(pr + 1) * nb],
+            &mut pc[pr * nb..(pr + 1) * nb],
+            &mut py[pr * nb..(pr + 1) * nb],
+        );
+        for q in 0..a.joints {
+            if a.w[q] == 0.0 {
+                continue;
             }
-            let (dist, _, _) = closed_form(a.window(i, k), b.window(sb, k), s, wsum);
-            let j = sb + k - 1;
-            out[(i - row0) * nb + j] = (dist / wsum).sqrt() as f32;
+            let at = fa * a.stride + q;
+            let (wx, wz, wy) = (a.wx[at], a.wz[at], a.wy[at]);
+            let (xt, zt, yt) = (
+                &b.xt[q * nb..(q + 1) * nb],
+                &b.zt[q * nb..(q + 1) * nb],
+                &b.yt[q * nb..(q + 1) * nb],
+            );
+            for n in 0..nb {
+                let (x, z) = (xt[n], zt[n]);
+                rd[n] += wx * x + wz * z;
+                rc[n] += wx * z - wz * x;
+                ry[n] += wy * yt[n];
+            }
+        }
+    }
+    // Window sums W_i[s] = Σ_t P[i+t][s+t] for B-window starts s, row by row:
+    // W_i[s] = W_{i−1}[s−1] + P[i+k−1][s+k−1] − P[i−1][s−1] (a running sum along each diagonal).
+    let ns = nb - k + 1;
+    let direct = |pr: usize, s: usize| -> [f64; 3] {
+        let mut w = [0.0; 3];
+        for t in 0..k {
+            let at = (pr + t) * nb + s + t;
+            w[0] += pd[at];
+            w[1] += pc[at];
+            w[2] += py[at];
+        }
+        w
+    };
+    let mut cur = vec![[0.0f64; 3]; ns];
+    let mut prev = vec![[0.0f64; 3]; ns];
+    let wb: Vec<[f64; 4]> = (0..ns).map(|s| b.window(s, k)).collect();
+    for i in r0..r1 {
+        let pr = i - r0;
+        if pr == 0 {
+            for (s, c) in cur.iter_mut().enumerate() {
+                *c = direct(0, s);
+            }
+        } else {
+            std::mem::swap(&mut cur, &mut prev);
+            cur[0] = direct(pr, 0);
+            let (add, sub) = ((pr + k - 1) * nb + k - 1, (pr - 1) * nb);
+            for s in 1..ns {
+                let (o, n) = (prev[s - 1], add + s);
+                let m = sub + s - 1;
+                cur[s] = [
+                    o[0] + pd[n] - pd[m],
+                    o[1] + pc[n] - pc[m],
+                    o[2] + py[n] - py[m],
+                ];
+            }
+        }
+        let wa = a.window(i, k);
+        let row = &mut out[(i - row0) * nb..(i - row0 + 1) * nb];
+        for s in 0..ns {
+            let (dist, _, _) = closed_form(wa, wb[s], cur[s], wsum);
+            row[s + k - 1] = (dist / wsum).sqrt() as f32;
         }
     }
 }

@@ -317,40 +317,39 @@ pub fn analyse(
                 }
                 let tm = obs.now_ms();
                 dist_ms += tm - ts;
-                let at = |i: usize, j: usize| strip[(i - s0) * nb + j];
+                let cap = (MAX_THRESHOLD_CM / 100.0) as f32;
+                // Overview cell of each column of this clip pair.
+                let col_cell: Vec<usize> = (0..nb)
+                    .map(|j| cell_of(graph_clips[bi].offset + j, scale, size))
+                    .collect();
                 for i in r0..r1 {
-                    for j in 0..nb {
-                        let v = at(i, j);
-                        if !v.is_finite() {
+                    let row_cell = cell_of(graph_clips[ai].offset + i, scale, size) * size;
+                    let row = &strip[(i - s0) * nb..(i - s0 + 1) * nb];
+                    for (j, &v) in row.iter().enumerate() {
+                        if v.is_nan() {
                             continue;
                         }
-                        pool(
-                            &mut cells,
-                            size,
-                            scale,
-                            graph_clips[ai].offset + i,
-                            graph_clips[bi].offset + j,
-                            v,
-                        );
-                        if (v as f64) * 100.0 >= MAX_THRESHOLD_CM {
-                            continue;
+                        let cell = &mut cells[row_cell + col_cell[j]];
+                        if cell.is_nan() || v < *cell {
+                            *cell = v;
                         }
-                        if ai == bi
-                            && (j as isize - (i as isize + k as isize - 1)).abs() < min_jump.max(1)
+                        if v >= cap
+                            || (ai == bi
+                                && (j as isize - (i as isize + k as isize - 1)).abs()
+                                    < min_jump.max(1))
+                            || !is_local_min(&strip, nb, v, i - s0, j)
                         {
                             continue;
                         }
-                        if is_local_min(&at, v, i, j, s0, s1, nb) {
-                            let (rms, transform) = distance::alignment(a, b, k, weight_sum, i, j);
-                            minima.push(Candidate {
-                                from: ai,
-                                i,
-                                to: bi,
-                                j,
-                                rms,
-                                transform,
-                            });
-                        }
+                        let (rms, transform) = distance::alignment(a, b, k, weight_sum, i, j);
+                        minima.push(Candidate {
+                            from: ai,
+                            i,
+                            to: bi,
+                            j,
+                            rms,
+                            transform,
+                        });
                     }
                 }
                 minima_ms += obs.now_ms() - tm;
@@ -378,42 +377,28 @@ pub fn analyse(
     })
 }
 
-fn pool(cells: &mut [f32], size: usize, scale: f64, r: usize, c: usize, v: f32) {
-    let (y, x) = (
-        ((r as f64 / scale) as usize).min(size - 1),
-        ((c as f64 / scale) as usize).min(size - 1),
-    );
-    let cell = &mut cells[y * size + x];
-    if !(cell.is_finite() && *cell <= v) {
-        *cell = v;
-    }
+fn cell_of(frame: usize, scale: f64, size: usize) -> usize {
+    ((frame as f64 / scale) as usize).min(size - 1)
 }
 
-/// A minimum in its 3×3 neighbourhood; ties go to the first in row-major order, so a flat
-/// valley yields one candidate, not many.
-fn is_local_min(
-    at: &dyn Fn(usize, usize) -> f32,
-    v: f32,
-    i: usize,
-    j: usize,
-    s0: usize,
-    s1: usize,
-    nb: usize,
-) -> bool {
-    for di in -1isize..=1 {
+/// A minimum in its 3×3 neighbourhood within a strip (`r` is the row inside it); ties go to
+/// the first in row-major order, so a flat valley yields one candidate, not many.
+fn is_local_min(strip: &[f32], nb: usize, v: f32, r: usize, j: usize) -> bool {
+    let rows = strip.len() / nb;
+    for dr in -1isize..=1 {
+        let rr = r as isize + dr;
+        if rr < 0 || rr >= rows as isize {
+            continue;
+        }
+        let row = &strip[rr as usize * nb..(rr as usize + 1) * nb];
         for dj in -1isize..=1 {
-            if di == 0 && dj == 0 {
+            let jj = j as isize + dj;
+            if (dr == 0 && dj == 0) || jj < 0 || jj >= nb as isize {
                 continue;
             }
-            let (ni, nj) = (i as isize + di, j as isize + dj);
-            if ni < s0 as isize || ni >= s1 as isize || nj < 0 || nj >= nb as isize {
-                continue;
-            }
-            let w = at(ni as usize, nj as usize);
-            if !w.is_finite() {
-                continue;
-            }
-            let earlier = di < 0 || (di == 0 && dj < 0);
+            let w = row[jj as usize];
+            // NaN compares false both ways: never beats v.
+            let earlier = dr < 0 || (dr == 0 && dj < 0);
             if w < v || (earlier && w == v) {
                 return false;
             }
