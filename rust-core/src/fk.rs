@@ -179,3 +179,76 @@ pub fn resample(lp: &LocalPoses, fps: f64) -> LocalPoses {
         local,
     }
 }
+
+/// The inverse of [`local_poses`]: channel values (radians, metres) that reproduce `lp`
+/// on `skeleton`, ready for [`crate::write_amc`]. Angles are unwrapped frame to frame so a
+/// channel never jumps by a full turn.
+pub fn to_motion(skeleton: &Skeleton, lp: &LocalPoses, name: &str) -> Motion {
+    use crate::skeleton::decompose;
+    let channels = skeleton.channel_count();
+    let offsets = skeleton.channel_offsets();
+    let mut values = vec![0.0; lp.frames * channels];
+    let c_root = skeleton.root.axis_rotation;
+    let root_rots: Vec<Channel> = skeleton
+        .root
+        .order
+        .iter()
+        .copied()
+        .filter(|c| c.is_rotation())
+        .collect();
+    for f in 0..lp.frames {
+        let row = &mut values[f * channels..(f + 1) * channels];
+        let local = &lp.local[f * lp.joints..(f + 1) * lp.joints];
+        let angles = decompose(c_root.inverse() * local[0] * c_root, &root_rots);
+        let mut r = 0;
+        for (k, ch) in skeleton.root.order.iter().enumerate() {
+            row[k] = match ch {
+                Channel::Tx => lp.root[f].x,
+                Channel::Ty => lp.root[f].y,
+                Channel::Tz => lp.root[f].z,
+                _ => {
+                    r += 1;
+                    angles[r - 1]
+                }
+            };
+        }
+        for (b, bone) in skeleton.bones.iter().enumerate() {
+            if bone.dofs.is_empty() {
+                continue;
+            }
+            let c = bone.axis_rotation;
+            let angles = decompose(c.inverse() * local[b + 1] * c, &bone.dofs);
+            row[offsets[b]..offsets[b] + bone.dofs.len()].copy_from_slice(&angles);
+        }
+    }
+    // Unwrap: keep each rotation channel within half a turn of its previous value.
+    let is_rot: Vec<bool> = skeleton
+        .root
+        .order
+        .iter()
+        .map(|c| c.is_rotation())
+        .chain(
+            skeleton
+                .bones
+                .iter()
+                .flat_map(|b| b.dofs.iter().map(|_| true)),
+        )
+        .collect();
+    for f in 1..lp.frames {
+        for (ch, rot) in is_rot.iter().enumerate() {
+            if *rot {
+                let prev = values[(f - 1) * channels + ch];
+                let v = &mut values[f * channels + ch];
+                *v -= std::f64::consts::TAU * ((*v - prev) / std::f64::consts::TAU).round();
+            }
+        }
+    }
+    Motion {
+        name: name.to_string(),
+        file: format!("{name}.amc"),
+        fps: lp.fps,
+        frames: lp.frames,
+        channels,
+        values,
+    }
+}

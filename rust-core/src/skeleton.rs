@@ -206,3 +206,51 @@ impl Skeleton {
             .collect()
     }
 }
+
+/// The dof angles (radians, in `dofs` order) of a rotation composed as [`compose`] does:
+/// the exact inverse for three dofs; for fewer, the closest angles about those axes (a
+/// rotation with a component about a missing axis — a blend, say — loses that component).
+pub fn decompose(q: DQuat, dofs: &[Channel]) -> Vec<f64> {
+    use glam::EulerRot as E;
+    let letter = |c: Channel| match c {
+        Channel::Rx => 'x',
+        Channel::Ry => 'y',
+        _ => 'z',
+    };
+    let third = |a: Channel, b: Channel| {
+        [Channel::Rx, Channel::Ry, Channel::Rz]
+            .into_iter()
+            .find(|c| *c != a && *c != b)
+            .unwrap()
+    };
+    match dofs {
+        [] => Vec::new(),
+        [c] => {
+            let axis = match c {
+                Channel::Rx => DVec3::X,
+                Channel::Ry => DVec3::Y,
+                _ => DVec3::Z,
+            };
+            let q = if q.w < 0.0 { -q } else { q };
+            vec![2.0 * q.xyz().dot(axis).atan2(q.w)]
+        }
+        [a, b] => {
+            let full = decompose(q, &[*a, *b, third(*a, *b)]);
+            vec![full[0], full[1]]
+        }
+        [a, b, c, ..] => {
+            let order: String = [letter(*a), letter(*b), letter(*c)].iter().collect();
+            // Extrinsic order = first listed applied first, as `compose` composes.
+            let rot = match order.as_str() {
+                "xyz" => E::XYZEx,
+                "xzy" => E::XZYEx,
+                "yxz" => E::YXZEx,
+                "yzx" => E::YZXEx,
+                "zxy" => E::ZXYEx,
+                _ => E::ZYXEx,
+            };
+            let (x, y, z) = q.to_euler(rot);
+            vec![x, y, z]
+        }
+    }
+}

@@ -214,3 +214,58 @@ proptest! {
         prop_assert!((p.position(0, 0).as_dvec3() - DVec3::new(t[0], t[1], t[2])).length() < 1e-5);
     }
 }
+
+#[test]
+fn decompose_inverts_compose_for_every_order() {
+    use walkreach::skeleton::decompose;
+    let orders = [
+        [Channel::Rx, Channel::Ry, Channel::Rz],
+        [Channel::Rx, Channel::Rz, Channel::Ry],
+        [Channel::Ry, Channel::Rx, Channel::Rz],
+        [Channel::Ry, Channel::Rz, Channel::Rx],
+        [Channel::Rz, Channel::Rx, Channel::Ry],
+        [Channel::Rz, Channel::Ry, Channel::Rx],
+    ];
+    for order in orders {
+        let angles = [0.4, -1.1, 2.3];
+        let q = compose(order.iter().copied().zip(angles));
+        let back = decompose(q, &order);
+        for (a, b) in angles.iter().zip(&back) {
+            assert!((a - b).abs() < 1e-9, "{order:?}: {angles:?} → {back:?}");
+        }
+    }
+    let q = compose([(Channel::Rx, 0.7), (Channel::Rz, -0.2)]);
+    let back = decompose(q, &[Channel::Rx, Channel::Rz]);
+    assert!((back[0] - 0.7).abs() < 1e-9 && (back[1] + 0.2).abs() < 1e-9);
+    assert!((decompose(compose([(Channel::Ry, -2.5)]), &[Channel::Ry])[0] + 2.5).abs() < 1e-9);
+}
+
+#[test]
+fn to_motion_inverts_local_poses_on_real_clips() {
+    let Some(dir) = cmu_or_skip("to_motion_inverts_local_poses") else {
+        return;
+    };
+    let (s, m) = load(&dir, "16.asf", "16_15.amc");
+    let lp = fk::local_poses(&s, &m);
+    let back = fk::to_motion(&s, &lp, "16_15");
+    let a = motion_poses(&s, &m);
+    let b = motion_poses(&s, &back);
+    let worst = a
+        .positions
+        .iter()
+        .zip(&b.positions)
+        .map(|(p, q)| (*p - *q).length())
+        .fold(0f32, f32::max);
+    assert!(worst < 1e-5, "{worst}");
+    // And through the AMC text.
+    let text = walkreach::write_amc(&s, &back);
+    let again = parse_amc("x.amc", &text, &s, 120.0).unwrap();
+    let c = motion_poses(&s, &again);
+    let worst = a
+        .positions
+        .iter()
+        .zip(&c.positions)
+        .map(|(p, q)| (*p - *q).length())
+        .fold(0f32, f32::max);
+    assert!(worst < 1e-4, "{worst}");
+}
