@@ -12,6 +12,7 @@ pub mod error;
 pub mod fk;
 pub mod graph;
 pub mod library;
+pub mod plan;
 pub mod skeleton;
 pub mod synth;
 

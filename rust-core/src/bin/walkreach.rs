@@ -82,6 +82,30 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Plans a walk along a floor path (`{"points": [[x, z], …]}` in metres) through the motion graph.
+    Plan {
+        #[arg(long)]
+        asf: PathBuf,
+        #[arg(long, num_args = 1.., required = true)]
+        amc: Vec<PathBuf>,
+        #[arg(long)]
+        path: PathBuf,
+        #[command(flatten)]
+        graph: GraphArgs,
+        /// How far each search looks ahead (s).
+        #[arg(long, default_value_t = 2.0)]
+        horizon_s: f64,
+        /// How much of each search's best walk is kept (s).
+        #[arg(long, default_value_t = 1.0)]
+        commit_s: f64,
+        #[arg(long, default_value_t = 2_000_000)]
+        max_expansions: u64,
+        /// Writes the walk as AMC on the same skeleton (at the working rate).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[arg(long)]
+        json: bool,
+    },
     /// Times graph construction (fast and brute force) and prints a Markdown table row set.
     Bench {
         #[arg(long)]
@@ -213,6 +237,27 @@ fn main() -> ExitCode {
             graph,
             json,
         } => graph_cmd(&asf, &amc, &graph, json),
+        Command::Plan {
+            asf,
+            amc,
+            path,
+            graph,
+            horizon_s,
+            commit_s,
+            max_expansions,
+            out,
+            json,
+        } => plan_cmd(
+            &asf,
+            &amc,
+            &path,
+            &graph,
+            horizon_s,
+            commit_s,
+            max_expansions,
+            out.as_deref(),
+            json,
+        ),
         Command::Bench {
             asf,
             amc,
@@ -603,6 +648,137 @@ fn bench_cmd(
             "| native, {cpu}, {cores} cores | {fast:.1} ms | {slow:.1} ms | {:.1}× |",
             slow / fast
         );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Reads `{"points": [[x, z], …]}`.
+fn read_path(p: &Path) -> Result<Vec<(f64, f64)>, Failure> {
+    let text = read(p)?;
+    let v: Value = serde_json::from_str(&text)
+        .map_err(|e| Failure(format!("{}: not JSON: {e}", p.display())))?;
+    let pts = v["points"].as_array().ok_or_else(|| {
+        Failure(format!(
+            "{}: expected {{\"points\": [[x, z], …]}}",
+            p.display()
+        ))
+    })?;
+    pts.iter()
+        .enumerate()
+        .map(|(i, q)| {
+            match q
+                .as_array()
+                .map(|a| a.iter().map(|x| x.as_f64()).collect::<Vec<_>>())
+            {
+                Some(a) if a.len() == 2 && a[0].is_some() && a[1].is_some() => {
+                    Ok((a[0].unwrap(), a[1].unwrap()))
+                }
+                _ => Err(Failure(format!(
+                    "{}: point {i} is not a pair of numbers [x, z]",
+                    p.display()
+                ))),
+            }
+        })
+        .collect()
+}
+
+#[allow(clippy::too_many_arguments)]
+fn plan_cmd(
+    asf: &Path,
+    amcs: &[PathBuf],
+    path: &Path,
+    g: &GraphArgs,
+    horizon_s: f64,
+    commit_s: f64,
+    max_expansions: u64,
+    out: Option<&Path>,
+    json: bool,
+) -> Result<ExitCode, Failure> {
+    use walkreach::plan;
+    let points = read_path(path)?;
+    let floor =
+        plan::FloorPath::new(&points).map_err(|e| Failure(format!("{}: {e}", path.display())))?;
+    let (s, ms) = load_clips(asf, amcs, g.source_fps)?;
+    let p = g.params();
+    let clips: Vec<(&Skeleton, &Motion)> = ms.iter().map(|m| (&s, m)).collect();
+    let mut clock = Clock(std::time::Instant::now());
+    let an = graph::analyse(&clips, &p, &mut clock)?;
+    let mg = an.graph(p.threshold_cm, &mut clock)?;
+    let t_graph = clock.now_ms();
+    let pg = plan::PlanGraph::new(&an, &mg);
+    let params = plan::PlanParams {
+        fps: p.fps,
+        horizon_s,
+        commit_s,
+        max_expansions,
+        ..plan::PlanParams::default()
+    };
+    let result = plan::plan(&pg, &floor, &params, &mut clock)?;
+    let motion = plan::synthesize(&an, &mg, &pg, &result);
+    if let Some(out) = out {
+        let m = fk::to_motion(
+            &s,
+            &motion,
+            &out.file_stem()
+                .map(|x| x.to_string_lossy().into_owned())
+                .unwrap_or_default(),
+        );
+        std::fs::write(out, write_amc(&s, &m))
+            .map_err(|e| Failure(format!("{}: cannot write: {e}", out.display())))?;
+    }
+    let edges: Vec<Value> = result
+        .edges
+        .iter()
+        .map(|&e| match mg.graph[pg.edges[e].source.unwrap()] {
+            graph::Edge::Clip { clip, start, end } => json!({"kind": "clip", "clip": an.clips[clip].name, "start": start, "end": end}),
+            graph::Edge::Transition { index } => {
+                let c = mg.transitions[index].candidate;
+                json!({"kind": "transition", "from": an.clips[c.from].name, "i": c.i, "to": an.clips[c.to].name, "j": c.j, "rms_cm": c.rms * 100.0})
+            }
+        })
+        .collect();
+    for n in &result.notes {
+        eprintln!("note: {n}");
+    }
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&json!({
+                "edges": edges, "f": result.f, "mean_deviation_cm": result.mean_deviation_cm, "max_deviation_cm": result.max_deviation_cm,
+                "arc_length_m": result.arc_length, "path_length_m": floor.length(), "frames": result.frames, "fps": p.fps,
+                "timings_ms": {"graph": t_graph, "plan": result.stats.ms}, "stats": result.stats, "notes": result.notes,
+            }))?
+        );
+    } else {
+        eprintln!(
+            "walk of {} edges, {} frames ({:.1} s at {} fps), {:.2} m of a {:.2} m path",
+            result.edges.len(),
+            result.frames,
+            result.frames as f64 / p.fps,
+            p.fps,
+            result.arc_length,
+            floor.length()
+        );
+        eprintln!(
+            "deviation: mean {:.1} cm, max {:.1} cm; f(w) = {:.2}",
+            result.mean_deviation_cm, result.max_deviation_cm, result.f
+        );
+        eprintln!(
+            "search: {} expanded, {} cut, {} commits, {:.1} ms (graph {:.1} ms)",
+            result.stats.expanded,
+            result.stats.cut,
+            result.stats.committed_steps,
+            result.stats.ms,
+            t_graph
+        );
+        if let Some(out) = out {
+            eprintln!(
+                "wrote {} ({} frames at {} fps)",
+                out.display(),
+                motion.frames,
+                p.fps
+            );
+        }
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -722,6 +722,16 @@ impl MotionGraph {
     /// Plays a walk (consecutive edges) as one continuous motion: each edge's frames placed
     /// by the floor transforms composed so far. Panics if the edges do not connect.
     pub fn play(&self, analysis: &Analysis, walk: &[EdgeIndex]) -> LocalPoses {
+        self.play_from(analysis, walk, FloorTransform::IDENTITY)
+    }
+
+    /// [`MotionGraph::play`] with the first edge placed by `place`.
+    pub fn play_from(
+        &self,
+        analysis: &Analysis,
+        walk: &[EdgeIndex],
+        mut place: FloorTransform,
+    ) -> LocalPoses {
         let joints = analysis.clips[0].local.joints;
         let mut out = LocalPoses {
             fps: analysis.params.fps,
@@ -730,7 +740,6 @@ impl MotionGraph {
             root: Vec::new(),
             local: Vec::new(),
         };
-        let mut place = FloorTransform::IDENTITY;
         for (n, &e) in walk.iter().enumerate() {
             if n > 0 {
                 let (_, prev_end) = self.graph.edge_endpoints(walk[n - 1]).unwrap();

@@ -1,0 +1,593 @@
+//! The locomotion planner (the paper's §4.1, eq. 1–2): the graph walk whose root path best
+//! follows a path drawn on the floor, found by branch and bound.
+//!
+//! A walk w = [e1 … en] is scored f(w) = Σ g(w, e), where g sums over the frames of e the
+//! floor distance |p′(s) − p(s)| between the walk's root p′ and the target path's point p(s) at
+//! the same arc length s (the root's travelled floor distance by that frame). g ≥ 0, so f only
+//! grows along a walk: a partial walk whose f already reaches the best complete walk's f is
+//! cut. Children are tried in order of their own g (greedy), so a good bound comes early.
+//!
+//! As Kovar et al. did, the search looks a horizon ahead (`horizon_s` of frames), commits the
+//! first `commit_s` of the best walk found, and searches again from there, until the walk's
+//! arc length reaches the path's length. Expansions and time are capped; at a cap the best
+//! walk so far is returned with a note.
+//!
+//! The search runs on a [`PlanGraph`]: the pruned motion graph reduced to what the search
+//! needs (each edge's root track on the floor and the floor transform it applies), so tests can
+//! also build small graphs by hand.
+
+use crate::graph::distance::FloorTransform;
+use crate::graph::{Analysis, MotionGraph, Observer};
+use crate::LocalPoses;
+use petgraph::graph::EdgeIndex;
+use serde::Serialize;
+use thiserror::Error;
+
+/// Paths longer than this are refused (a planner for rooms and yards, not cities).
+pub const MAX_PATH_M: f64 = 1000.0;
+
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum PlanError {
+    #[error("the path is empty: draw a path on the floor (at least two points)")]
+    Empty,
+    #[error("the path has one point: it needs at least two distinct points")]
+    OnePoint,
+    #[error("path point {index} is not a finite number ({x}, {z})")]
+    NotFinite { index: usize, x: f64, z: f64 },
+    #[error("the path is {length:.0} m long; walkreach plans paths up to {max:.0} m", max = MAX_PATH_M)]
+    TooLong { length: f64 },
+    #[error("the motion graph has no walk to search: build a graph with transitions first")]
+    NoGraph,
+    #[error("{what}")]
+    BadParameter { what: String },
+}
+
+/// A polyline on the floor, parameterised by arc length.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FloorPath {
+    pub points: Vec<(f64, f64)>,
+    /// Arc length at each point.
+    pub cum: Vec<f64>,
+}
+
+impl FloorPath {
+    /// Checks and prepares a path: finite points, at least two distinct, at most [`MAX_PATH_M`].
+    /// Repeated consecutive points are dropped.
+    pub fn new(points: &[(f64, f64)]) -> Result<FloorPath, PlanError> {
+        if points.is_empty() {
+            return Err(PlanError::Empty);
+        }
+        if let Some((index, &(x, z))) = points
+            .iter()
+            .enumerate()
+            .find(|(_, p)| !(p.0.is_finite() && p.1.is_finite()))
+        {
+            return Err(PlanError::NotFinite { index, x, z });
+        }
+        let mut pts: Vec<(f64, f64)> = vec![points[0]];
+        for &p in &points[1..] {
+            let q = *pts.last().unwrap();
+            if (p.0 - q.0).hypot(p.1 - q.1) > 1e-9 {
+                pts.push(p);
+            }
+        }
+        if pts.len() < 2 {
+            return Err(PlanError::OnePoint);
+        }
+        let mut cum = vec![0.0];
+        for w in pts.windows(2) {
+            cum.push(cum.last().unwrap() + (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1));
+        }
+        let length = *cum.last().unwrap();
+        if length > MAX_PATH_M {
+            return Err(PlanError::TooLong { length });
+        }
+        Ok(FloorPath { points: pts, cum })
+    }
+
+    pub fn length(&self) -> f64 {
+        *self.cum.last().unwrap()
+    }
+
+    /// The point at arc length s (clamped to the ends).
+    pub fn at(&self, s: f64) -> (f64, f64) {
+        if s <= 0.0 {
+            return self.points[0];
+        }
+        if s >= self.length() {
+            return *self.points.last().unwrap();
+        }
+        let k = self
+            .cum
+            .partition_point(|&c| c <= s)
+            .clamp(1, self.points.len() - 1);
+        let (a, b) = (self.points[k - 1], self.points[k]);
+        let t = (s - self.cum[k - 1]) / (self.cum[k] - self.cum[k - 1]);
+        (a.0 + (b.0 - a.0) * t, a.1 + (b.1 - a.1) * t)
+    }
+
+    /// Direction of the first segment as a heading atan2(dx, dz).
+    pub fn start_heading(&self) -> f64 {
+        let (a, b) = (self.points[0], self.points[1]);
+        (b.0 - a.0).atan2(b.1 - a.1)
+    }
+}
+
+/// One searchable edge: its root's floor positions in its own coordinates and what it does
+/// to the placement of what follows.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanEdge {
+    pub from: usize,
+    pub to: usize,
+    pub track: Vec<(f64, f64)>,
+    /// Heading (atan2(dx, dz) of the root's forward axis) at the first frame.
+    pub heading: f64,
+    pub after: FloorTransform,
+    /// The motion-graph edge this stands for (`None` in hand-built test graphs).
+    pub source: Option<EdgeIndex>,
+}
+
+/// What the search sees of a motion graph.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanGraph {
+    pub edges: Vec<PlanEdge>,
+    /// Node → its out-edges, in a fixed order.
+    pub out: Vec<Vec<usize>>,
+    /// Edges a walk may start with.
+    pub starts: Vec<usize>,
+}
+
+/// The root's heading in a frame: its forward axis (+z) turned by its rotation, on the floor.
+pub fn heading_of(q: glam::DQuat) -> f64 {
+    let f = q * glam::DVec3::Z;
+    f.x.atan2(f.z)
+}
+
+impl PlanGraph {
+    /// The pruned graph's kept edges. Every kept node's out-edges are start candidates.
+    pub fn new(analysis: &Analysis, mg: &MotionGraph) -> PlanGraph {
+        let mut edges = Vec::new();
+        let mut out = vec![Vec::new(); mg.graph.node_count()];
+        for e in mg.graph.edge_indices() {
+            if !mg.kept_edges[e.index()] {
+                continue;
+            }
+            let (a, b) = mg.graph.edge_endpoints(e).unwrap();
+            let f = mg.edge_frames(analysis, e);
+            let track = f.root.iter().map(|p| (p.x, p.z)).collect();
+            let heading = heading_of(f.local[0]);
+            out[a.index()].push(edges.len());
+            edges.push(PlanEdge {
+                from: a.index(),
+                to: b.index(),
+                track,
+                heading,
+                after: mg.edge_transform(e),
+                source: Some(e),
+            });
+        }
+        let starts = (0..edges.len())
+            .filter(|&e| {
+                matches!(
+                    mg.graph[edges[e].source.unwrap()],
+                    crate::graph::Edge::Clip { .. }
+                )
+            })
+            .collect();
+        PlanGraph { edges, out, starts }
+    }
+}
+
+/// Options of the search.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PlanParams {
+    /// Frame rate of the graph's edges.
+    pub fps: f64,
+    /// How far each search looks ahead (s).
+    pub horizon_s: f64,
+    /// How much of each search's best walk is kept (s).
+    pub commit_s: f64,
+    /// Cap on expansions over the whole plan.
+    pub max_expansions: u64,
+    /// Cap on time (ms, by the observer's clock) over the whole plan.
+    pub max_ms: f64,
+}
+
+impl Default for PlanParams {
+    fn default() -> Self {
+        PlanParams {
+            fps: 30.0,
+            horizon_s: 2.0,
+            commit_s: 1.0,
+            max_expansions: 2_000_000,
+            max_ms: 10_000.0,
+        }
+    }
+}
+
+/// Search statistics.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct SearchStats {
+    /// Walks extended by one edge (children evaluated).
+    pub expanded: u64,
+    /// Walks abandoned because their f reached the best complete walk's.
+    pub cut: u64,
+    /// Horizon searches whose prefix was committed.
+    pub committed_steps: u64,
+    pub ms: f64,
+}
+
+/// The planned walk.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    pub edges: Vec<usize>,
+    /// Places the first edge's coordinates in the world.
+    pub start: FloorTransform,
+    /// f(w) over the frames up to the path's end.
+    pub f: f64,
+    pub mean_deviation_cm: f64,
+    pub max_deviation_cm: f64,
+    /// Arc length the root travels over the frames kept.
+    pub arc_length: f64,
+    /// Frames of the walk up to where it reaches the path's end.
+    pub frames: usize,
+    pub stats: SearchStats,
+    pub notes: Vec<String>,
+}
+
+/// Where a walk stands after its last edge.
+#[derive(Debug, Clone, Copy)]
+struct State {
+    node: usize,
+    place: FloorTransform,
+    last: (f64, f64),
+    arc: f64,
+    frames: usize,
+    f: f64,
+    done: bool,
+}
+
+/// Plays edge `e` from `st`: adds g over its frames, counting frames only up to `limit`
+/// (a horizon) and only until the arc length reaches the path's length.
+fn step(g: &PlanGraph, path: &FloorPath, st: &State, e: usize, limit: usize) -> State {
+    let edge = &g.edges[e];
+    let mut s = *st;
+    let len = path.length();
+    for &(x, z) in &edge.track {
+        if s.done || s.frames >= limit {
+            break;
+        }
+        let p = st.place.apply(x, z);
+        s.arc += (p.0 - s.last.0).hypot(p.1 - s.last.1);
+        s.last = p;
+        let q = path.at(s.arc);
+        s.f += (p.0 - q.0).hypot(p.1 - q.1);
+        s.frames += 1;
+        if s.arc >= len {
+            s.done = true;
+        }
+    }
+    s.place = edge.after.then(&st.place);
+    s.node = edge.to;
+    s
+}
+
+/// The placement that puts edge `e`'s first frame at the path's start, facing along it.
+fn start_place(g: &PlanGraph, path: &FloorPath, e: usize) -> FloorTransform {
+    let edge = &g.edges[e];
+    let theta = path.start_heading() - edge.heading;
+    let r = FloorTransform {
+        theta,
+        x0: 0.0,
+        z0: 0.0,
+    };
+    let (x, z) = r.apply(edge.track[0].0, edge.track[0].1);
+    let p0 = path.points[0];
+    FloorTransform {
+        theta,
+        x0: p0.0 - x,
+        z0: p0.1 - z,
+    }
+}
+
+fn start_state(g: &PlanGraph, path: &FloorPath, e: usize) -> State {
+    let place = start_place(g, path, e);
+    let p0 = path.points[0];
+    State {
+        node: g.edges[e].from,
+        place,
+        last: p0,
+        arc: 0.0,
+        frames: 0,
+        f: 0.0,
+        done: false,
+    }
+}
+
+/// The best walk of one horizon: edges from `from` (or from any start when `None`) until
+/// `limit` frames are counted or the path ends. Iterative depth-first branch and bound.
+fn search_horizon(
+    g: &PlanGraph,
+    path: &FloorPath,
+    from: Option<State>,
+    limit: usize,
+    stats: &mut SearchStats,
+    budget: &mut dyn FnMut(&SearchStats) -> bool,
+) -> Option<(Vec<usize>, State)> {
+    // Each stack frame: the walk's state and its children sorted by g, with a cursor.
+    struct Level {
+        children: Vec<(f64, usize, State)>,
+        next: usize,
+    }
+    let expand = |st: &State, edges: &[usize], limit: usize| -> Vec<(f64, usize, State)> {
+        let mut c: Vec<(f64, usize, State)> = edges
+            .iter()
+            .map(|&e| {
+                let n = step(g, path, st, e, limit);
+                (n.f - st.f, e, n)
+            })
+            .collect();
+        c.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        c
+    };
+    let root_children: Vec<(f64, usize, State)> = match from {
+        Some(st) => expand(&st, &g.out[st.node], limit),
+        None => {
+            let mut c: Vec<(f64, usize, State)> = g
+                .starts
+                .iter()
+                .map(|&e| {
+                    let s0 = start_state(g, path, e);
+                    let n = step(g, path, &s0, e, limit);
+                    (n.f, e, n)
+                })
+                .collect();
+            c.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            c
+        }
+    };
+    stats.expanded += 1;
+    let mut stack = vec![Level {
+        children: root_children,
+        next: 0,
+    }];
+    let mut walk: Vec<usize> = Vec::new();
+    let mut best: Option<(f64, Vec<usize>, State)> = None;
+    let base = from.map_or(0.0, |s| s.f);
+    while let Some(top) = stack.last_mut() {
+        if top.next >= top.children.len() {
+            stack.pop();
+            walk.pop();
+            continue;
+        }
+        let (_, e, child) = top.children[top.next];
+        top.next += 1;
+        let bound = best.as_ref().map_or(f64::INFINITY, |b| b.0);
+        if child.f - base >= bound {
+            // Children are sorted by g: the rest of this level is no better.
+            stats.cut += (top.children.len() - top.next + 1) as u64;
+            top.next = top.children.len();
+            continue;
+        }
+        let complete = child.done || child.frames >= limit;
+        if complete {
+            let mut w = walk.clone();
+            w.push(e);
+            best = Some((child.f - base, w, child));
+            continue;
+        }
+        if !budget(stats) {
+            break;
+        }
+        let children = expand(&child, &g.out[child.node], limit);
+        stats.expanded += 1;
+        if children.is_empty() {
+            continue;
+        }
+        walk.push(e);
+        stack.push(Level { children, next: 0 });
+    }
+    best.map(|(_, w, st)| (w, st))
+}
+
+/// Plans a walk along `path` on `g`. The observer's clock enforces `max_ms`.
+pub fn plan(
+    g: &PlanGraph,
+    path: &FloorPath,
+    p: &PlanParams,
+    obs: &mut dyn Observer,
+) -> Result<Plan, PlanError> {
+    let bad = |what: String| Err(PlanError::BadParameter { what });
+    if !(p.fps.is_finite() && p.fps > 0.0) {
+        return bad(format!("the frame rate must be above 0, not {}", p.fps));
+    }
+    if !(p.horizon_s.is_finite() && p.horizon_s > 0.0 && p.horizon_s <= 30.0) {
+        return bad(format!(
+            "the horizon must be above 0 and at most 30 s, not {}",
+            p.horizon_s
+        ));
+    }
+    if !(p.commit_s.is_finite() && p.commit_s > 0.0 && p.commit_s <= p.horizon_s) {
+        return bad(format!(
+            "the commit time must be above 0 and at most the horizon, not {}",
+            p.commit_s
+        ));
+    }
+    if g.starts.is_empty() {
+        return Err(PlanError::NoGraph);
+    }
+    let t0 = obs.now_ms();
+    let horizon = ((p.horizon_s * p.fps).round() as usize).max(1);
+    let commit = ((p.commit_s * p.fps).round() as usize).max(1);
+    let mut stats = SearchStats::default();
+    let mut notes = Vec::new();
+    let mut capped = false;
+    let mut edges: Vec<usize> = Vec::new();
+    let mut state: Option<State> = None;
+    let mut start = FloorTransform::IDENTITY;
+    // Frames and arc of the whole walk grow as prefixes are committed.
+    loop {
+        let counted = state.map_or(0, |s| s.frames);
+        let mut clock_check = 0u32;
+        let mut over = false;
+        let max_exp = p.max_expansions;
+        let max_ms = p.max_ms;
+        let mut budget = |st: &SearchStats| {
+            if st.expanded >= max_exp {
+                over = true;
+                return false;
+            }
+            clock_check += 1;
+            if clock_check % 256 == 0 && obs.now_ms() - t0 > max_ms {
+                over = true;
+                return false;
+            }
+            true
+        };
+        let found = search_horizon(g, path, state, counted + horizon, &mut stats, &mut budget);
+        let Some((walk, _)) = found else {
+            notes.push("the search found no walk within its budget".into());
+            break;
+        };
+        if over && !capped {
+            capped = true;
+            notes.push(format!(
+                "search capped ({} expansions, {:.0} ms): the walk is the best found so far",
+                stats.expanded,
+                obs.now_ms() - t0
+            ));
+        }
+        // Replay the walk, committing edges up to `commit` frames past where we were.
+        let mut st = match state {
+            Some(s) => s,
+            None => {
+                start = start_place(g, path, walk[0]);
+                start_state(g, path, walk[0])
+            }
+        };
+        let mut took = 0;
+        for &e in &walk {
+            st = step(g, path, &st, e, usize::MAX);
+            edges.push(e);
+            took += 1;
+            if st.done || st.frames >= counted + commit {
+                break;
+            }
+        }
+        stats.committed_steps += 1;
+        if st.done {
+            break;
+        }
+        if capped {
+            // Out of budget: keep the rest of the best walk found, then stop.
+            edges.extend(walk.iter().skip(took));
+            notes.push("the walk stops short of the path's end".into());
+            break;
+        }
+        state = Some(st);
+    }
+    stats.ms = obs.now_ms() - t0;
+    let mut plan = Plan {
+        edges,
+        start,
+        f: 0.0,
+        mean_deviation_cm: 0.0,
+        max_deviation_cm: 0.0,
+        arc_length: 0.0,
+        frames: 0,
+        stats,
+        notes,
+    };
+    evaluate(g, path, &mut plan);
+    Ok(plan)
+}
+
+/// Recomputes f, deviations, arc length and frames of a plan's walk from scratch.
+pub fn evaluate(g: &PlanGraph, path: &FloorPath, plan: &mut Plan) {
+    let (mut sum, mut max, mut n) = (0.0f64, 0.0f64, 0usize);
+    let mut place = plan.start;
+    let mut last = path.points[0];
+    let mut arc = 0.0;
+    'outer: for &e in &plan.edges {
+        let edge = &g.edges[e];
+        for &(x, z) in &edge.track {
+            let p = place.apply(x, z);
+            arc += (p.0 - last.0).hypot(p.1 - last.1);
+            last = p;
+            let q = path.at(arc);
+            let d = (p.0 - q.0).hypot(p.1 - q.1);
+            sum += d;
+            max = max.max(d);
+            n += 1;
+            if arc >= path.length() {
+                break 'outer;
+            }
+        }
+        place = edge.after.then(&place);
+    }
+    plan.f = sum;
+    plan.mean_deviation_cm = if n > 0 { sum / n as f64 * 100.0 } else { 0.0 };
+    plan.max_deviation_cm = max * 100.0;
+    plan.arc_length = arc;
+    plan.frames = n;
+}
+
+/// The planned walk as one continuous motion in world coordinates, cut where it reaches
+/// the path's end.
+pub fn synthesize(analysis: &Analysis, mg: &MotionGraph, g: &PlanGraph, plan: &Plan) -> LocalPoses {
+    let walk: Vec<EdgeIndex> = plan
+        .edges
+        .iter()
+        .filter_map(|&e| g.edges[e].source)
+        .collect();
+    let mut m = mg.play_from(analysis, &walk, plan.start);
+    m.frames = m.frames.min(plan.frames);
+    m.root.truncate(m.frames);
+    m.local.truncate(m.frames * m.joints);
+    m
+}
+
+/// Exhaustive search of one horizon from the path's start (the test oracle for
+/// branch and bound): the lowest f over every walk that completes within `limit` frames.
+pub fn exhaustive_first_horizon(
+    g: &PlanGraph,
+    path: &FloorPath,
+    limit: usize,
+) -> Option<(f64, Vec<usize>)> {
+    let mut best: Option<(f64, Vec<usize>)> = None;
+    let mut stack: Vec<(State, Vec<usize>)> = g
+        .starts
+        .iter()
+        .map(|&e| {
+            let s0 = start_state(g, path, e);
+            (step(g, path, &s0, e, limit), vec![e])
+        })
+        .collect();
+    while let Some((st, w)) = stack.pop() {
+        if st.done || st.frames >= limit {
+            if best
+                .as_ref()
+                .is_none_or(|b| st.f < b.0 || (st.f == b.0 && w < b.1))
+            {
+                best = Some((st.f, w));
+            }
+            continue;
+        }
+        for &e in &g.out[st.node] {
+            let mut w2 = w.clone();
+            w2.push(e);
+            stack.push((step(g, path, &st, e, limit), w2));
+        }
+    }
+    best
+}
+
+/// The first horizon's best walk by branch and bound (for the property test).
+pub fn branch_and_bound_first_horizon(
+    g: &PlanGraph,
+    path: &FloorPath,
+    limit: usize,
+) -> Option<(f64, Vec<usize>)> {
+    let mut stats = SearchStats::default();
+    search_horizon(g, path, None, limit, &mut stats, &mut |_| true).map(|(w, st)| (st.f, w))
+}
