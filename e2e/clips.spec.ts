@@ -1,0 +1,139 @@
+// The clip page as a person uses it: the default library, playback, adding ASF/AMC files by drop
+// and by file dialog, a file the core rejects, and a crash of the core.
+import fs from 'node:fs';
+import path from 'node:path';
+import { NO_CMU, clips, cmuDir, dropFiles, errors, expect, hasCmu, openPage, test } from './fixtures';
+
+const cmuFile = (name: string) => ({ name, text: fs.readFileSync(path.join(cmuDir, name), 'utf8') });
+
+test('the page loads and lists the default clips', async ({ page }) => {
+  await openPage(page);
+  const list = await clips(page);
+  expect(list.length).toBeGreaterThan(0);
+  for (const clip of list) {
+    expect(clip.source).toBe('default');
+    expect(clip.frames).toBeGreaterThan(0);
+    expect(clip.fps).toBeGreaterThan(0);
+  }
+  const items = page.getByTestId('clip-list').locator('button.clip');
+  await expect(items).toHaveCount(list.length);
+  await expect(items.first()).toContainText(list[0]!.name);
+  expect(await errors(page)).toEqual([]);
+});
+
+test('a default clip plays: the pose changes over time', async ({ page }) => {
+  await openPage(page);
+  await expect.poll(() => page.evaluate(() => window.__walkreach!.current.playing)).toBe(true);
+  const first = await page.evaluate(() => window.__walkreach!.pose());
+  expect(first.length % 3).toBe(0);
+  expect(first.length).toBeGreaterThan(3);
+  expect(first.every(Number.isFinite)).toBe(true);
+  await expect
+    .poll(async () => {
+      const now = await page.evaluate(() => window.__walkreach!.pose());
+      return now.some((v, i) => Math.abs(v - first[i]!) > 1e-4);
+    })
+    .toBe(true);
+  // Real time at the clip's fps: about `fps` frames per second of wall time (loose bounds: the
+  // renderer is software and the machine may be busy; the cursor follows the clock, not frames).
+  const sample = () =>
+    page.evaluate(() => ({ frame: window.__walkreach!.current.frame, t: performance.now() }));
+  const clip = (await clips(page))[0]!;
+  const a = await sample();
+  await page.waitForTimeout(1000);
+  const b = await sample();
+  const span = clip.frames - 1;
+  const advanced = (b.frame - a.frame + span) % span;
+  const expected = ((b.t - a.t) / 1000) * clip.fps;
+  expect(advanced).toBeGreaterThan(expected * 0.6);
+  expect(advanced).toBeLessThan(expected * 1.4);
+
+  // Pausing holds the frame; the slider scrubs to a frame.
+  await page.getByRole('button', { name: 'Pause' }).click();
+  const held = await page.evaluate(() => window.__walkreach!.current.frame);
+  await page.waitForTimeout(300);
+  expect(await page.evaluate(() => window.__walkreach!.current)).toMatchObject({ frame: held, playing: false });
+  await page.getByRole('slider', { name: 'Frame' }).fill('10');
+  await expect.poll(() => page.evaluate(() => window.__walkreach!.current.frame)).toBe(10);
+});
+
+test('dropping 16.asf with 16_15.amc adds a clip of 471 frames', async ({ page }) => {
+  test.skip(!hasCmu, NO_CMU);
+  await openPage(page);
+  const before = (await clips(page)).length;
+  await dropFiles(page, [cmuFile('16.asf'), cmuFile('16_15.amc')]);
+  await expect.poll(async () => (await clips(page)).length).toBe(before + 1);
+  const added = (await clips(page)).at(-1)!;
+  expect(added).toEqual({ name: '16_15', frames: 471, fps: 120, source: 'user' });
+  await expect(page.getByTestId('clip-list')).toContainText('16_15');
+  await expect.poll(() => page.evaluate(() => window.__walkreach!.current.clip)).toBe('16_15');
+  expect(await errors(page)).toEqual([]);
+});
+
+test('picking 16.asf and 16_15.amc in the file dialog adds a clip of 471 frames', async ({ page }) => {
+  test.skip(!hasCmu, NO_CMU);
+  await openPage(page);
+  const before = (await clips(page)).length;
+  await page.getByTestId('file-input').setInputFiles([path.join(cmuDir, '16.asf'), path.join(cmuDir, '16_15.amc')]);
+  await expect.poll(async () => (await clips(page)).length).toBe(before + 1);
+  expect((await clips(page)).at(-1)).toEqual({ name: '16_15', frames: 471, fps: 120, source: 'user' });
+});
+
+test('a malformed AMC shows an error naming the file and line, and the library is unchanged', async ({ page }) => {
+  test.skip(!hasCmu, NO_CMU);
+  await openPage(page);
+  const before = await clips(page);
+  // Line 5 holds a word where the core expects a number.
+  const bad = [':FULLY-SPECIFIED', ':DEGREES', '1', 'root 0 17 0 0 0 0', 'lowerback 1 two 3', ''].join('\n');
+  await dropFiles(page, [cmuFile('16.asf'), { name: 'broken.amc', text: bad }]);
+  await expect.poll(async () => (await errors(page)).length).toBeGreaterThan(0);
+  const [message] = await errors(page);
+  expect(message).toContain('broken.amc');
+  expect(message).toMatch(/line 5\b/);
+  const panel = page.getByTestId('error-panel');
+  await expect(panel).toBeVisible();
+  await expect(panel).toContainText('broken.amc');
+  expect(await clips(page)).toEqual(before);
+});
+
+test('an AMC dropped on its own pairs with the skeleton added last', async ({ page }) => {
+  test.skip(!hasCmu, NO_CMU);
+  await openPage(page);
+  const before = (await clips(page)).length;
+  await dropFiles(page, [cmuFile('16.asf')]);
+  await expect(page.getByTestId('status')).toContainText('16.asf');
+  await dropFiles(page, [cmuFile('16_15.amc')]);
+  await expect.poll(async () => (await clips(page)).length).toBe(before + 1);
+  expect((await clips(page)).at(-1)).toMatchObject({ name: '16_15', frames: 471 });
+  expect(await errors(page)).toEqual([]);
+});
+
+test('files that are neither .asf nor .amc are refused in words', async ({ page }) => {
+  await openPage(page);
+  const before = await clips(page);
+  await dropFiles(page, [{ name: 'notes.txt', text: 'hello' }]);
+  await expect.poll(async () => (await errors(page)).length).toBe(1);
+  expect((await errors(page))[0]).toMatch(/notes\.txt.*\.asf.*\.amc/);
+  await expect(page.getByTestId('error-panel')).toBeVisible();
+  expect(await clips(page)).toEqual(before);
+});
+
+test('a core panic shows the crash banner, keeps the view, and the core comes back', async ({ page }) => {
+  await openPage(page);
+  const before = await clips(page);
+  await page.evaluate(() => window.__walkreach!.debugPanic());
+  await expect.poll(() => page.evaluate(() => window.__walkreach!.crashed)).toContain('debug_panic');
+  const banner = page.getByTestId('crash-banner');
+  await expect(banner).toBeVisible();
+  await expect(banner).toContainText('The core crashed: ');
+  await expect(banner).toContainText('debug_panic');
+  // Not a blank page: the view and the library are still there.
+  await expect(page.locator('#viewport canvas')).toBeVisible();
+  expect(await clips(page)).toEqual(before);
+  // The restarted core reads files again.
+  await expect.poll(() => page.evaluate(() => window.__walkreach!.ready)).toBe(true);
+  if (hasCmu) {
+    await dropFiles(page, [cmuFile('16.asf'), cmuFile('16_15.amc')]);
+    await expect.poll(async () => (await clips(page)).length).toBe(before.length + 1);
+  }
+});

@@ -1,0 +1,55 @@
+// The test fixture for every spec: fails a test on any console error or uncaught page error
+// (from the page or its workers), and offers helpers that read the page's test hooks
+// (`window.__walkreach`, see web/src/testing.ts).
+import fs from 'node:fs';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { test as base, expect, type Page } from '@playwright/test';
+
+export { expect };
+
+export const test = base.extend<{ consoleProblems: string[] }>({
+  consoleProblems: [
+    async ({ page }, use) => {
+      const problems: string[] = [];
+      page.on('console', (message) => {
+        if (message.type() === 'error') problems.push(`console error: ${message.text()}`);
+      });
+      page.on('pageerror', (error) => problems.push(`page error: ${error.message}`));
+      page.on('worker', (worker) => {
+        worker.on('console', (message) => {
+          if (message.type() === 'error') problems.push(`worker console error: ${message.text()}`);
+        });
+      });
+      await use(problems);
+      expect(problems, 'the page logged errors').toEqual([]);
+    },
+    { auto: true },
+  ],
+});
+
+/** The CMU sample clips beside the repository (../shared), or null when they are not there. */
+const here = path.dirname(fileURLToPath(import.meta.url));
+export const cmuDir = path.resolve(here, '../../shared/clips/cmu');
+export const hasCmu = fs.existsSync(path.join(cmuDir, '16.asf')) && fs.existsSync(path.join(cmuDir, '16_15.amc'));
+export const NO_CMU = `the CMU sample clips are not at ${cmuDir}`;
+
+/** Opens the page and waits for the core and the default library. */
+export async function openPage(page: Page): Promise<void> {
+  await page.goto('/');
+  await expect.poll(() => page.evaluate(() => window.__walkreach?.ready ?? false)).toBe(true);
+}
+
+export const clips = (page: Page) => page.evaluate(() => window.__walkreach!.clips);
+export const errors = (page: Page) => page.evaluate(() => window.__walkreach!.errors);
+
+/** Simulates dropping text files on the page: a real DataTransfer carrying File objects. */
+export async function dropFiles(page: Page, files: { name: string; text: string }[]): Promise<void> {
+  const transfer = await page.evaluateHandle((list) => {
+    const dt = new DataTransfer();
+    for (const f of list) dt.items.add(new File([f.text], f.name, { type: 'text/plain' }));
+    return dt;
+  }, files);
+  await page.dispatchEvent('#viewport', 'dragenter', { dataTransfer: transfer });
+  await page.dispatchEvent('#viewport', 'drop', { dataTransfer: transfer });
+}

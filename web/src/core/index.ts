@@ -1,0 +1,115 @@
+/**
+ * The hand-written TypeScript layer over the wasm-bindgen glue (web/src/wasm/pkg/, built by
+ * scripts/build-wasm.sh). Only the worker imports this module; the page talks to the worker.
+ *
+ * Ownership: `Core` owns one wasm `Library` for the life of the worker and never frees it
+ * (the worker lives as long as the page, or until the core crashes and the page replaces the
+ * worker, which drops the whole instance). Pose buffers returned here are copies owned by the
+ * caller, free to transfer to the page.
+ *
+ * Errors: parse errors come back from the core as thrown JS errors whose message names the file
+ * and line; `CoreError` carries that message. A Rust panic surfaces as a
+ * `WebAssembly.RuntimeError`; `CoreCrash` carries the panic message, and after it this
+ * `Core` must not be used again.
+ */
+
+import init, {
+  Library,
+  core_version,
+  debug_panic,
+  install_panic_hook,
+  take_panic_message,
+} from '../wasm/pkg/walkreach_wasm.js';
+import type { ClipInfo, PoseBuffer, SkeletonInfo } from './types';
+
+export type { ClipInfo, PoseBuffer, SkeletonInfo } from './types';
+export { POSE_STRIDE } from './types';
+
+/** A file the core could not parse. `message` is the core's own, e.g. "16.asf, line 12: …". */
+export class CoreError extends Error {
+  override name = 'CoreError';
+}
+
+/** The core panicked; the wasm instance is unusable from now on. */
+export class CoreCrash extends Error {
+  override name = 'CoreCrash';
+}
+
+/** Text of anything thrown across the boundary (wasm-bindgen may throw Errors or plain strings). */
+function messageOf(thrown: unknown): string {
+  if (thrown instanceof Error) return thrown.message;
+  return String(thrown);
+}
+
+export class Core {
+  private readonly library: Library;
+  private crashed = false;
+
+  private constructor() {
+    this.library = new Library();
+  }
+
+  /** Fetches and instantiates the wasm module (once per worker) and installs the panic hook. */
+  static async load(): Promise<Core> {
+    await init();
+    install_panic_hook();
+    return new Core();
+  }
+
+  get version(): string {
+    return core_version();
+  }
+
+  /** Parses an ASF. */
+  addSkeleton(fileName: string, text: string): { id: number; info: SkeletonInfo } {
+    return this.call(() => {
+      const id = this.library.add_skeleton(fileName, text);
+      const info = JSON.parse(this.library.skeleton_info(id)) as SkeletonInfo;
+      return { id, info };
+    });
+  }
+
+  /** Parses an AMC against a skeleton and runs forward kinematics over every frame. */
+  addClip(
+    skeleton: number,
+    fileName: string,
+    text: string,
+    fps: number,
+  ): { id: number; info: ClipInfo; poses: PoseBuffer } {
+    return this.call(() => {
+      const id = this.library.add_clip(skeleton, fileName, text, fps);
+      const info = JSON.parse(this.library.clip_info(id)) as ClipInfo;
+      const poses = this.library.clip_pose_buffer(id);
+      return { id, info, poses };
+    });
+  }
+
+  /** Panics inside the core on purpose (tests of the crash path). Always throws `CoreCrash`. */
+  debugPanic(): never {
+    this.call(() => debug_panic());
+    throw new CoreCrash('debug_panic returned without panicking');
+  }
+
+  /**
+   * Runs one call into the core, sorting what it throws: a trap becomes `CoreCrash` (with the
+   * Rust panic message), anything else `CoreError`.
+   */
+  private call<T>(body: () => T): T {
+    if (this.crashed) throw new CoreCrash('the core already crashed');
+    try {
+      return body();
+    } catch (thrown) {
+      if (thrown instanceof WebAssembly.RuntimeError) {
+        this.crashed = true;
+        let panic: string | undefined;
+        try {
+          panic = take_panic_message();
+        } catch {
+          panic = undefined;
+        }
+        throw new CoreCrash(panic ?? thrown.message);
+      }
+      throw new CoreError(messageOf(thrown));
+    }
+  }
+}

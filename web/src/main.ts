@@ -1,0 +1,480 @@
+/**
+ * The walkreach clip page: loads the default clip library, lets the user add ASF/AMC files, and
+ * plays the chosen clip on a mannequin.
+ *
+ * Data flow: files (fetched or dropped) → CoreClient → worker (wasm core: parse + forward
+ * kinematics) → pose buffers → Library → Player (cursor, interpolation) → Viewer (three.js).
+ *
+ * Every change to the library goes through one queue, so batches, and the re-adding of the
+ * library after a core crash, happen one at a time and in order.
+ */
+
+import './style.css';
+import { CoreClient, CrashError, ParseError, type BatchResult } from './core-client';
+import { Library, planDrop, type ClipEntry, type ClipSource, type SkeletonEntry } from './library';
+import { Player } from './player';
+import type { ClipRequest, TextFile } from './protocol';
+import { expose } from './testing';
+import { Viewer } from './viewer';
+
+/** A crashed core is restarted this many times at most; after that the page asks for a reload. */
+const MAX_RESTARTS = 3;
+const DEFAULT_FPS = 120;
+
+function byId<T extends HTMLElement>(id: string): T {
+  const element = document.getElementById(id);
+  if (!element) throw new Error(`walkreach: the page has no #${id}`);
+  return element as T;
+}
+
+const ui = {
+  coreVersion: byId<HTMLSpanElement>('core-version'),
+  errorPanel: byId<HTMLElement>('error-panel'),
+  errorList: byId<HTMLUListElement>('error-list'),
+  errorDismiss: byId<HTMLButtonElement>('error-dismiss'),
+  clipList: byId<HTMLUListElement>('clip-list'),
+  clipCount: byId<HTMLSpanElement>('clip-count'),
+  fileInput: byId<HTMLInputElement>('file-input'),
+  fpsInput: byId<HTMLInputElement>('fps-input'),
+  status: byId<HTMLElement>('status'),
+  statusText: byId<HTMLSpanElement>('status-text'),
+  crashBanner: byId<HTMLDivElement>('crash-banner'),
+  viewport: byId<HTMLDivElement>('viewport'),
+  clipTitle: byId<HTMLDivElement>('clip-title'),
+  dropOverlay: byId<HTMLDivElement>('drop-overlay'),
+  play: byId<HTMLButtonElement>('play'),
+  scrub: byId<HTMLInputElement>('scrub'),
+  readout: byId<HTMLOutputElement>('frame-readout'),
+  speed: byId<HTMLSelectElement>('speed'),
+};
+
+// Under automation (Playwright sets navigator.webdriver) the page renders through SwiftShader:
+// skip MSAA there, it costs the most.
+const viewer = new Viewer(ui.viewport, { antialias: !navigator.webdriver });
+const library = new Library();
+const player = new Player();
+const errors: string[] = [];
+let crashMessage: string | null = null;
+let defaultsSettled = false;
+let restarting = false;
+let coreDown = false;
+let restarts = 0;
+
+// ---------------------------------------------------------------------------------------------
+// Status, errors, crash
+
+function setStatus(text: string, busy = false): void {
+  ui.statusText.textContent = text;
+  ui.status.classList.toggle('busy', busy);
+}
+
+function showError(message: string): void {
+  errors.push(message);
+  const item = document.createElement('li');
+  item.textContent = message;
+  ui.errorList.append(item);
+  ui.errorPanel.hidden = false;
+}
+
+function clearErrorPanel(): void {
+  ui.errorList.replaceChildren();
+  ui.errorPanel.hidden = true;
+}
+ui.errorDismiss.addEventListener('click', clearErrorPanel);
+
+function showCrash(message: string, followUp: string, dismissable = false): void {
+  const title = document.createElement('strong');
+  title.textContent = `The core crashed: ${message}`;
+  const detail = document.createElement('small');
+  detail.textContent = followUp;
+  const text = document.createElement('div');
+  text.append(title, detail);
+  ui.crashBanner.replaceChildren(text);
+  if (dismissable) {
+    const close = document.createElement('button');
+    close.type = 'button';
+    close.className = 'banner-close';
+    close.textContent = 'Dismiss';
+    close.addEventListener('click', () => (ui.crashBanner.hidden = true));
+    ui.crashBanner.append(close);
+  }
+  ui.crashBanner.hidden = false;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The core
+
+let queue: Promise<void> = Promise.resolve();
+/** Runs `op` after every operation queued before it. */
+function enqueue(op: () => Promise<void>): void {
+  queue = queue.then(op).catch((thrown: unknown) => {
+    showError(`Unexpected problem: ${thrown instanceof Error ? thrown.message : String(thrown)}`);
+  });
+}
+
+const client = new CoreClient({
+  onReady(version) {
+    ui.coreVersion.textContent = `core ${version}`;
+  },
+  onProgress({ done, total, file }) {
+    setStatus(`Parsing ${file} (${done + 1} of ${total})…`, true);
+  },
+  onCrash(message) {
+    const wasRunning = client.hasStarted;
+    crashMessage = message;
+    if (wasRunning && restarts < MAX_RESTARTS) {
+      restarts += 1;
+      restarting = true;
+      showCrash(message, 'Your view is kept. Restarting the core and re-adding the library…');
+      setStatus('Restarting the core…', true);
+      enqueue(restartCore);
+    } else {
+      coreDown = true;
+      showCrash(message, 'Your view is kept, but new files cannot be read. Reload the page to start the core again.');
+      setStatus('The core is not running.');
+    }
+  },
+});
+
+/** Starts a fresh worker and gives it the whole library again, one skeleton at a time. */
+async function restartCore(): Promise<void> {
+  client.restart();
+  try {
+    for (const skeleton of library.skeletons) {
+      const clips = library.clips.filter((c) => c.skeletonKey === skeleton.key);
+      const result = await client.add(
+        [skeleton.file],
+        clips.map((c) => ({ file: c.file, skeleton: { batch: 0 }, fps: c.fps })),
+      );
+      skeleton.coreId = result.skeletons[0]?.id ?? -1;
+      clips.forEach((c, i) => (c.coreId = result.clips[i]?.id ?? -1));
+    }
+  } catch (thrown) {
+    if (thrown instanceof CrashError) return; // onCrash has taken over again
+    showError(`After the restart, the library could not be re-added: ${messageOf(thrown)}`);
+  }
+  restarting = false;
+  showCrash(crashMessage ?? 'unknown', 'The core was restarted and the library re-added; your view was kept.', true);
+  setStatus(`Core restarted; ${library.clips.length} clips ready.`);
+}
+
+function messageOf(thrown: unknown): string {
+  return thrown instanceof Error ? thrown.message : String(thrown);
+}
+
+/**
+ * Adds a parsed batch to the library. `requests` and `skeletonFiles` are what was sent, in order;
+ * `result` holds the core's answers in the same order.
+ */
+function commit(
+  skeletonFiles: TextFile[],
+  requests: ClipRequest[],
+  result: BatchResult,
+  source: ClipSource,
+  descriptions: string[] = [],
+): ClipEntry[] {
+  const skeletons: SkeletonEntry[] = result.skeletons.map((s, i) =>
+    library.addSkeleton({ coreId: s.id, info: s.info, file: skeletonFiles[i]! }),
+  );
+  const clips = result.clips.map((clip, i) => {
+    const request = requests[i]!;
+    const ref = request.skeleton;
+    const skeleton =
+      'batch' in ref ? skeletons[ref.batch] : library.skeletons.find((s) => s.coreId === ref.id);
+    if (!skeleton) throw new Error(`${request.file.name}: its skeleton went missing`);
+    return library.addClip({
+      coreId: clip.id,
+      info: clip.info,
+      skeletonKey: skeleton.key,
+      poses: clip.poses,
+      fps: request.fps,
+      source,
+      description: descriptions[i] ?? '',
+      file: request.file,
+    });
+  });
+  renderList();
+  return clips;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The default library (public/clips/)
+
+interface Manifest {
+  skeleton: string;
+  clips: { name: string; file: string; fps: number; frames?: number; description?: string }[];
+}
+
+function checkManifest(value: unknown): Manifest {
+  const m = value as Partial<Manifest> | null;
+  if (!m || typeof m.skeleton !== 'string' || !Array.isArray(m.clips)) {
+    throw new Error('clips/manifest.json: expected {"skeleton": "….asf", "clips": [...]}');
+  }
+  m.clips.forEach((c, i) => {
+    if (typeof c?.file !== 'string' || typeof c.fps !== 'number' || !(c.fps > 0)) {
+      throw new Error(`clips/manifest.json: clip ${i + 1} needs a "file" and a positive "fps"`);
+    }
+  });
+  return m as Manifest;
+}
+
+async function fetchText(path: string): Promise<TextFile> {
+  const response = await fetch(new URL(path, document.baseURI));
+  if (!response.ok) throw new Error(`${path}: HTTP ${response.status} ${response.statusText}`.trim());
+  return { name: path.slice(path.lastIndexOf('/') + 1), text: await response.text() };
+}
+
+async function loadDefaults(): Promise<void> {
+  setStatus('Fetching the default library…', true);
+  try {
+    const manifestFile = await fetchText('clips/manifest.json');
+    const manifest = checkManifest(JSON.parse(manifestFile.text));
+    const [skeleton, ...clipFiles] = await Promise.all([
+      fetchText(`clips/${manifest.skeleton}`),
+      ...manifest.clips.map((c) => fetchText(`clips/${c.file}`)),
+    ]);
+    const requests: ClipRequest[] = clipFiles.map((file, i) => ({
+      file,
+      skeleton: { batch: 0 },
+      fps: manifest.clips[i]!.fps,
+    }));
+    const result = await client.add([skeleton!], requests);
+    const added = commit([skeleton!], requests, result, 'default', manifest.clips.map((c) => c.description ?? ''));
+    setStatus(`Loaded ${added.length} default clips.`);
+    // Start on a walk if there is one: it shows more than standing still.
+    const first = added.find((c) => /walk/i.test(c.name)) ?? added[0];
+    if (first) select(first, true);
+  } catch (thrown) {
+    if (thrown instanceof CrashError) return;
+    const prefix = thrown instanceof ParseError ? 'The default library has a bad file: ' : 'Could not load the default library: ';
+    showError(prefix + messageOf(thrown));
+    setStatus('The default library is not available.');
+  } finally {
+    defaultsSettled = true;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Files from the user
+
+async function addFiles(files: File[]): Promise<void> {
+  if (files.length === 0) return;
+  clearErrorPanel();
+  if (coreDown) {
+    showError('The core is not running: reload the page to read files again.');
+    return;
+  }
+  setStatus(`Reading ${files.length === 1 ? files[0]!.name : `${files.length} files`}…`, true);
+  const texts = await Promise.all(files.map(async (f) => ({ name: f.name, text: await f.text() })));
+  const plan = planDrop(texts, library.latestSkeleton?.coreId);
+  if (typeof plan === 'string') {
+    showError(plan);
+    setStatus('Nothing added.');
+    return;
+  }
+  const fps = Number(ui.fpsInput.value);
+  const clipFps = Number.isFinite(fps) && fps > 0 ? fps : DEFAULT_FPS;
+  const requests: ClipRequest[] = plan.clips.map((c) => ({ ...c, fps: clipFps }));
+  try {
+    const result = await client.add(plan.skeletons, requests);
+    const added = commit(plan.skeletons, requests, result, 'user');
+    const ignored = plan.ignored.length > 0 ? ` Ignored ${plan.ignored.join(', ')} (not .asf or .amc).` : '';
+    const what =
+      added.length > 0
+        ? `Added ${added.length} clip${added.length === 1 ? '' : 's'}.`
+        : `Added skeleton ${plan.skeletons.map((s) => s.name).join(', ')}; drop its .amc clips next.`;
+    setStatus(what + ignored);
+    const first = added[0];
+    if (first) select(first, true);
+  } catch (thrown) {
+    if (thrown instanceof CrashError) return;
+    showError(messageOf(thrown));
+    setStatus('Nothing added: see the error above.');
+  }
+}
+
+ui.fileInput.addEventListener('change', () => {
+  const files = Array.from(ui.fileInput.files ?? []);
+  ui.fileInput.value = ''; // picking the same files again fires `change` again
+  enqueue(() => addFiles(files));
+});
+
+let dragDepth = 0;
+const carriesFiles = (event: DragEvent): boolean => event.dataTransfer?.types.includes('Files') ?? false;
+document.addEventListener('dragenter', (event) => {
+  if (!carriesFiles(event)) return;
+  event.preventDefault();
+  dragDepth += 1;
+  ui.dropOverlay.hidden = false;
+});
+document.addEventListener('dragover', (event) => {
+  if (!carriesFiles(event)) return;
+  event.preventDefault();
+  if (event.dataTransfer) event.dataTransfer.dropEffect = 'copy';
+});
+document.addEventListener('dragleave', () => {
+  dragDepth = Math.max(0, dragDepth - 1);
+  if (dragDepth === 0) ui.dropOverlay.hidden = true;
+});
+document.addEventListener('drop', (event) => {
+  event.preventDefault();
+  dragDepth = 0;
+  ui.dropOverlay.hidden = true;
+  const files = Array.from(event.dataTransfer?.files ?? []);
+  enqueue(() => addFiles(files));
+});
+
+// ---------------------------------------------------------------------------------------------
+// Library list and playback
+
+function formatSeconds(seconds: number): string {
+  return `${seconds.toFixed(2)} s`;
+}
+
+function renderList(): void {
+  ui.clipCount.textContent = library.clips.length > 0 ? String(library.clips.length) : '';
+  if (library.clips.length === 0) {
+    const empty = document.createElement('li');
+    empty.className = 'empty';
+    empty.textContent = 'No clips yet.';
+    ui.clipList.replaceChildren(empty);
+    return;
+  }
+  ui.clipList.replaceChildren(
+    ...library.clips.map((clip) => {
+      const item = document.createElement('li');
+      const button = document.createElement('button');
+      button.type = 'button';
+      button.className = 'clip';
+      button.dataset['key'] = String(clip.key);
+      button.setAttribute('aria-current', String(player.clip?.key === clip.key));
+      const skeleton = library.skeleton(clip.skeletonKey);
+
+      const name = document.createElement('span');
+      name.className = 'clip-name';
+      name.textContent = clip.name;
+      const tag = document.createElement('span');
+      tag.className = clip.source === 'user' ? 'tag user' : 'tag';
+      tag.textContent = clip.source === 'user' ? (skeleton?.file.name ?? 'added') : 'built-in';
+      tag.title = clip.source === 'user' ? `Added from ${clip.file.name} with ${skeleton?.file.name ?? '?'}` : 'From the default library';
+      name.append(tag);
+
+      const meta = document.createElement('span');
+      meta.className = 'clip-meta';
+      meta.textContent = `${formatSeconds(clip.info.duration)} · ${clip.info.frames} frames · ${clip.fps} fps`;
+      button.append(name, meta);
+      if (clip.description) {
+        const desc = document.createElement('span');
+        desc.className = 'clip-desc';
+        desc.textContent = clip.description;
+        button.title = clip.description;
+        button.append(desc);
+      }
+      button.addEventListener('click', () => select(clip, true));
+      item.append(button);
+      return item;
+    }),
+  );
+}
+
+function select(clip: ClipEntry, play: boolean): void {
+  const skeleton = library.skeleton(clip.skeletonKey);
+  if (!skeleton) return;
+  viewer.setSkeleton(skeleton.info);
+  player.load(clip, skeleton.info.joints.length);
+  const { path, height } = player.rootPath();
+  viewer.setClip(path, height);
+  setPlaying(play);
+  ui.scrub.max = String(Math.max(0, clip.info.frames - 1));
+  ui.scrub.disabled = false;
+  ui.play.disabled = false;
+  ui.clipTitle.textContent = clip.name;
+  for (const button of ui.clipList.querySelectorAll<HTMLButtonElement>('button.clip')) {
+    button.setAttribute('aria-current', String(button.dataset['key'] === String(clip.key)));
+  }
+  shownFrame = -1;
+}
+
+function setPlaying(playing: boolean): void {
+  player.playing = playing && player.clip !== null;
+  ui.play.setAttribute('aria-pressed', String(player.playing));
+  ui.play.setAttribute('aria-label', player.playing ? 'Pause' : 'Play');
+}
+
+ui.play.addEventListener('click', () => setPlaying(!player.playing));
+ui.scrub.addEventListener('pointerdown', () => (player.holding = true));
+window.addEventListener('pointerup', () => (player.holding = false));
+ui.scrub.addEventListener('input', () => {
+  player.seek(Number(ui.scrub.value));
+  shownFrame = -1;
+});
+ui.speed.addEventListener('change', () => {
+  player.speed = Number(ui.speed.value) || 1;
+});
+
+document.addEventListener('keydown', (event) => {
+  const target = event.target as HTMLElement | null;
+  // Form controls keep their keys; so do buttons, except clip rows (space there would restart
+  // the clip instead of pausing it).
+  if (target?.closest('input, select, textarea')) return;
+  if (target?.closest('button') && !target.closest('button.clip')) return;
+  if (!player.clip) return;
+  if (event.key === ' ') {
+    event.preventDefault();
+    setPlaying(!player.playing);
+  } else if (event.key === 'ArrowRight' || event.key === 'ArrowLeft') {
+    event.preventDefault();
+    setPlaying(false);
+    player.seek(player.frame + (event.key === 'ArrowRight' ? 1 : -1));
+  }
+});
+
+let shownFrame = -1;
+function updateTransport(): void {
+  const clip = player.clip;
+  const frame = player.frame;
+  if (!clip || frame === shownFrame) return;
+  shownFrame = frame;
+  ui.scrub.value = String(frame);
+  ui.readout.textContent = `${frame + 1} / ${clip.info.frames} · ${formatSeconds(frame / clip.fps)}`;
+}
+
+let last = performance.now();
+function tick(now: number): void {
+  const dt = Math.max(0, (now - last) / 1000);
+  last = now;
+  player.advance(dt);
+  if (player.clip) {
+    viewer.setPose(player.interpolated());
+    updateTransport();
+  }
+  viewer.render(Math.min(dt, 0.1));
+  requestAnimationFrame(tick);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Start
+
+expose({
+  get ready() {
+    return defaultsSettled && !restarting && !coreDown;
+  },
+  get clips() {
+    return library.clips.map((c) => ({ name: c.name, frames: c.info.frames, fps: c.fps, source: c.source }));
+  },
+  get current() {
+    return { clip: player.clip?.name ?? null, frame: player.frame, playing: player.playing };
+  },
+  pose: () => player.framePositions(player.frame),
+  get errors() {
+    return [...errors];
+  },
+  get crashed() {
+    return crashMessage;
+  },
+  debugPanic: () => client.debugPanic(),
+});
+
+renderList();
+enqueue(loadDefaults);
+requestAnimationFrame(tick);

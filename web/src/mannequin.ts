@@ -1,0 +1,168 @@
+/**
+ * A mannequin drawn from a skeleton: one tapered capsule per bone, from the parent joint to the
+ * joint, and a sphere for the head. It reads joint world positions only (bone lengths are fixed,
+ * so each limb's geometry is built once and only moved and turned per frame).
+ *
+ * Limb thickness comes from the bone's name (CMU/ASF naming: lfemur, rtibia, thorax, …) and falls
+ * back to a fraction of its length for names it does not know. Left limbs are tinted blue and
+ * right limbs coral, which makes mirrored gaits easy to read.
+ */
+
+import * as THREE from 'three';
+import type { SkeletonInfo } from './core/types';
+
+/** Bone radii in metres at the parent end and the joint end, by body part (first match wins). */
+const RADII: [part: RegExp, start: number, end: number][] = [
+  [/hipjoint|^hip$/, 0.075, 0.07],
+  [/femur|thigh|upleg/, 0.07, 0.048],
+  [/tibia|shin|calf|leg/, 0.048, 0.034],
+  [/foot|ankle/, 0.034, 0.03],
+  [/toe/, 0.028, 0.022],
+  [/lowerback|pelvis|^spine$/, 0.11, 0.115],
+  [/upperback|chest|^spine1$/, 0.115, 0.125],
+  [/thorax|^spine2$/, 0.125, 0.11],
+  [/neck/, 0.045, 0.042],
+  [/clavicle|shoulder|collar/, 0.045, 0.05],
+  [/humerus|upperarm/, 0.047, 0.036],
+  [/radius|forearm/, 0.036, 0.028],
+  [/^arm$/, 0.047, 0.036],
+  [/wrist/, 0.028, 0.028],
+  [/hand/, 0.03, 0.026],
+  [/finger/, 0.022, 0.016],
+  [/thumb/, 0.016, 0.012],
+];
+
+/** Parts that come in left/right pairs, as named after the side prefix. */
+const PAIRED =
+  /^(hipjoint|hip|femur|thigh|upleg|tibia|shin|calf|leg|foot|ankle|toe|clavicle|shoulder|collar|humerus|upperarm|arm|radius|forearm|wrist|hand|finger|thumb)/;
+const HEAD = /head$/;
+/** Bones shorter than this are not drawn (CMU has a few zero-length bones). */
+const MIN_LENGTH = 0.01;
+
+type Side = 'left' | 'right' | 'centre';
+
+/** "lfemur" → left femur, "RightUpLeg" → right upleg, "lowerback" → centre lowerback. */
+function splitSide(name: string): { side: Side; part: string } {
+  const lower = name.toLowerCase();
+  const match = /^(left|right|l|r)[_\s-]?(.*)$/.exec(lower);
+  const rest = match?.[2] ?? '';
+  if (match && PAIRED.test(rest)) {
+    return { side: match[1]!.startsWith('l') ? 'left' : 'right', part: rest };
+  }
+  return { side: 'centre', part: lower };
+}
+
+function radiiOf(part: string, length: number): [number, number] {
+  for (const [pattern, start, end] of RADII) if (pattern.test(part)) return [start, end];
+  const r = THREE.MathUtils.clamp(length * 0.12, 0.015, 0.05);
+  return [r, r * 0.85];
+}
+
+/**
+ * A capsule whose two ends have different radii, along +Y from y = 0 to y = length (the
+ * spherical caps extend past both ends), built as a lathe of its outline.
+ */
+function taperedCapsule(r0: number, r1: number, length: number): THREE.BufferGeometry {
+  const outline: THREE.Vector2[] = [];
+  const capSteps = 5;
+  for (let i = 0; i <= capSteps; i++) {
+    const a = -Math.PI / 2 + (i / capSteps) * (Math.PI / 2);
+    outline.push(new THREE.Vector2(Math.cos(a) * r0, Math.sin(a) * r0));
+  }
+  for (let i = 0; i <= capSteps; i++) {
+    const a = (i / capSteps) * (Math.PI / 2);
+    outline.push(new THREE.Vector2(Math.cos(a) * r1, length + Math.sin(a) * r1));
+  }
+  // The lathe's first and last points lie on the axis; nudge them off so normals stay defined.
+  outline[0]!.x = 1e-4;
+  outline[outline.length - 1]!.x = 1e-4;
+  const geometry = new THREE.LatheGeometry(outline, 14);
+  geometry.computeVertexNormals();
+  return geometry;
+}
+
+interface Limb {
+  joint: number;
+  parent: number;
+  mesh: THREE.Mesh;
+}
+
+const UP = new THREE.Vector3(0, 1, 0);
+const scratchA = new THREE.Vector3();
+const scratchB = new THREE.Vector3();
+const scratchDir = new THREE.Vector3();
+
+export class Mannequin {
+  readonly group = new THREE.Group();
+  private readonly limbs: Limb[] = [];
+  private head: { joint: number; parent: number; mesh: THREE.Mesh } | null = null;
+  private readonly materials: THREE.Material[] = [];
+  private readonly geometries: THREE.BufferGeometry[] = [];
+
+  constructor(readonly skeleton: SkeletonInfo) {
+    const material = (color: number): THREE.MeshStandardMaterial => {
+      const m = new THREE.MeshStandardMaterial({ color, roughness: 0.55, metalness: 0.0 });
+      this.materials.push(m);
+      return m;
+    };
+    const bySide: Record<Side, THREE.MeshStandardMaterial> = {
+      centre: material(0xd8d2c8),
+      left: material(0x7fa6d6),
+      right: material(0xe39a78),
+    };
+
+    skeleton.joints.forEach((name, joint) => {
+      const parent = skeleton.parents[joint] ?? -1;
+      const length = skeleton.lengths[joint] ?? 0;
+      if (parent < 0 || length < MIN_LENGTH) return;
+      const { side, part } = splitSide(name);
+      if (HEAD.test(part)) {
+        const radius = THREE.MathUtils.clamp(length * 0.8, 0.09, 0.105);
+        const geometry = new THREE.SphereGeometry(radius, 20, 14);
+        this.geometries.push(geometry);
+        const mesh = new THREE.Mesh(geometry, bySide.centre);
+        mesh.castShadow = true;
+        mesh.name = name;
+        this.group.add(mesh);
+        this.head = { joint, parent, mesh };
+        return;
+      }
+      const [r0, r1] = radiiOf(part, length);
+      const geometry = taperedCapsule(r0, r1, length);
+      this.geometries.push(geometry);
+      const mesh = new THREE.Mesh(geometry, bySide[side]);
+      mesh.castShadow = true;
+      mesh.name = name;
+      this.group.add(mesh);
+      this.limbs.push({ joint, parent, mesh });
+    });
+  }
+
+  /** Places every limb. `positions`: joints × 3 world positions (metres, Y up). */
+  update(positions: ArrayLike<number>): void {
+    for (const limb of this.limbs) {
+      read(positions, limb.parent, scratchA);
+      read(positions, limb.joint, scratchB);
+      scratchDir.subVectors(scratchB, scratchA);
+      const length = scratchDir.length();
+      limb.mesh.position.copy(scratchA);
+      if (length > 1e-6) limb.mesh.quaternion.setFromUnitVectors(UP, scratchDir.divideScalar(length));
+    }
+    if (this.head) {
+      read(positions, this.head.parent, scratchA);
+      read(positions, this.head.joint, scratchB);
+      // The head sphere sits a little above the head bone's middle, on its axis.
+      this.head.mesh.position.lerpVectors(scratchA, scratchB, 0.6);
+    }
+  }
+
+  dispose(): void {
+    for (const g of this.geometries) g.dispose();
+    for (const m of this.materials) m.dispose();
+  }
+}
+
+function read(positions: ArrayLike<number>, joint: number, into: THREE.Vector3): THREE.Vector3 {
+  const i = joint * 3;
+  return into.set(positions[i] ?? 0, positions[i + 1] ?? 0, positions[i + 2] ?? 0);
+}

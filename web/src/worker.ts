@@ -1,0 +1,101 @@
+/**
+ * The core worker: owns the one wasm instance and its one `Library`, and answers the page's
+ * batches (see protocol.ts). Parsing and forward kinematics run here so the page never freezes.
+ *
+ * Every message is handled to the end before the next one starts (the handlers are
+ * synchronous once the core is loaded), so batches never interleave.
+ */
+
+import { Core, CoreCrash } from './core';
+import type { AddedClip, AddedSkeleton, FromWorker, ToWorker } from './protocol';
+
+/** The slice of the worker global scope used here (the DOM lib types `self` as a Window). */
+interface WorkerScope {
+  postMessage(message: FromWorker, transfer?: Transferable[]): void;
+  onmessage: ((event: MessageEvent<ToWorker>) => void) | null;
+}
+const scope = self as unknown as WorkerScope;
+
+function post(message: FromWorker, transfer: Transferable[] = []): void {
+  scope.postMessage(message, transfer);
+}
+
+function messageOf(thrown: unknown): string {
+  return thrown instanceof Error ? thrown.message : String(thrown);
+}
+
+let crashed = false;
+
+function handle(core: Core, message: ToWorker): void {
+  if (crashed) return; // the page replaces a crashed worker; ignore stragglers
+  switch (message.type) {
+    case 'add':
+      addBatch(core, message);
+      return;
+    case 'debugPanic':
+      try {
+        core.debugPanic();
+      } catch (thrown) {
+        crashed = true;
+        post({ type: 'crashed', message: messageOf(thrown), requestId: null });
+      }
+      return;
+  }
+}
+
+function addBatch(core: Core, request: Extract<ToWorker, { type: 'add' }>): void {
+  const { requestId } = request;
+  const total = request.skeletons.length + request.clips.length;
+  let done = 0;
+  const skeletons: AddedSkeleton[] = [];
+  const clips: AddedClip[] = [];
+  try {
+    for (const file of request.skeletons) {
+      post({ type: 'progress', requestId, done, total, file: file.name });
+      skeletons.push(core.addSkeleton(file.name, file.text));
+      done += 1;
+    }
+    for (const clip of request.clips) {
+      post({ type: 'progress', requestId, done, total, file: clip.file.name });
+      const skeletonId =
+        'batch' in clip.skeleton ? skeletons[clip.skeleton.batch]?.id : clip.skeleton.id;
+      if (skeletonId === undefined) {
+        throw new Error(`${clip.file.name}: no skeleton to read it with`);
+      }
+      clips.push(core.addClip(skeletonId, clip.file.name, clip.file.text, clip.fps));
+      done += 1;
+    }
+  } catch (thrown) {
+    if (thrown instanceof CoreCrash) {
+      crashed = true;
+      post({ type: 'crashed', message: thrown.message, requestId });
+    } else {
+      post({ type: 'error', requestId, message: messageOf(thrown) });
+    }
+    return;
+  }
+  post(
+    { type: 'added', requestId, skeletons, clips },
+    clips.map((clip) => clip.poses.buffer),
+  );
+}
+
+// Messages that arrive while the wasm module loads wait in order for it.
+const pending: ToWorker[] = [];
+let core: Core | null = null;
+scope.onmessage = (event) => {
+  if (core) handle(core, event.data);
+  else pending.push(event.data);
+};
+
+Core.load().then(
+  (loaded) => {
+    core = loaded;
+    post({ type: 'ready', coreVersion: loaded.version });
+    for (const message of pending.splice(0)) handle(loaded, message);
+  },
+  (thrown: unknown) => {
+    crashed = true;
+    post({ type: 'crashed', message: `could not start the core: ${messageOf(thrown)}`, requestId: null });
+  },
+);
