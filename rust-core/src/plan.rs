@@ -123,8 +123,8 @@ pub struct PlanEdge {
     /// Heading (atan2(dx, dz) of the root's forward axis) at the first frame.
     pub heading: f64,
     pub after: FloorTransform,
-    /// The motion-graph edge this stands for (`None` in hand-built test graphs).
-    pub source: Option<EdgeIndex>,
+    /// The motion-graph edges this stands for, in order (empty in hand-built test graphs).
+    pub source: Vec<EdgeIndex>,
 }
 
 /// What the search sees of a motion graph.
@@ -144,7 +144,8 @@ pub fn heading_of(q: glam::DQuat) -> f64 {
 }
 
 impl PlanGraph {
-    /// The pruned graph's kept edges. Every kept node's out-edges are start candidates.
+    /// The pruned graph's kept edges, with chains through choiceless nodes (one way out)
+    /// merged into single edges: the search branches only where there is a choice.
     pub fn new(analysis: &Analysis, mg: &MotionGraph) -> PlanGraph {
         let mut edges = Vec::new();
         let mut out = vec![Vec::new(); mg.graph.node_count()];
@@ -163,17 +164,48 @@ impl PlanGraph {
                 track,
                 heading,
                 after: mg.edge_transform(e),
-                source: Some(e),
+                source: vec![e],
             });
         }
-        let starts = (0..edges.len())
-            .filter(|&e| {
-                matches!(
-                    mg.graph[edges[e].source.unwrap()],
-                    crate::graph::Edge::Clip { .. }
-                )
-            })
-            .collect();
+        let is_clip =
+            |e: &PlanEdge| matches!(mg.graph[e.source[0]], crate::graph::Edge::Clip { .. });
+        let starts = (0..edges.len()).filter(|&e| is_clip(&edges[e])).collect();
+        PlanGraph { edges, out, starts }.merged()
+    }
+
+    /// Merges each edge with its successors while they end at a node with one way out.
+    /// The merged edges replace the originals; starts are kept (as their merged versions).
+    pub fn merged(&self) -> PlanGraph {
+        let choiceless = |n: usize| self.out[n].len() == 1;
+        let mut edges: Vec<PlanEdge> = Vec::new();
+        let mut out = vec![Vec::new(); self.out.len()];
+        let mut id_of = vec![usize::MAX; self.edges.len()];
+        // Every edge is kept (merged forward): those leaving a choiceless node are reached
+        // only inside their predecessors' merges, or as starts.
+        for (i, e) in self.edges.iter().enumerate() {
+            let mut m = e.clone();
+            let mut guard = 0;
+            while choiceless(m.to) && guard < self.edges.len() {
+                let next = &self.edges[self.out[m.to][0]];
+                let moved: Vec<(f64, f64)> = next
+                    .track
+                    .iter()
+                    .map(|&(x, z)| m.after.apply(x, z))
+                    .collect();
+                m.track.extend(moved);
+                m.after = next.after.then(&m.after);
+                m.source.extend(next.source.iter().copied());
+                m.to = next.to;
+                guard += 1;
+                if m.to == e.from {
+                    break; // a loop of choiceless nodes
+                }
+            }
+            id_of[i] = edges.len();
+            out[m.from].push(edges.len());
+            edges.push(m);
+        }
+        let starts = self.starts.iter().map(|&s| id_of[s]).collect();
         PlanGraph { edges, out, starts }
     }
 }
@@ -538,7 +570,7 @@ pub fn synthesize(analysis: &Analysis, mg: &MotionGraph, g: &PlanGraph, plan: &P
     let walk: Vec<EdgeIndex> = plan
         .edges
         .iter()
-        .filter_map(|&e| g.edges[e].source)
+        .flat_map(|&e| g.edges[e].source.iter().copied())
         .collect();
     let mut m = mg.play_from(analysis, &walk, plan.start);
     m.frames = m.frames.min(plan.frames);

@@ -729,7 +729,8 @@ fn plan_cmd(
     let edges: Vec<Value> = result
         .edges
         .iter()
-        .map(|&e| match mg.graph[pg.edges[e].source.unwrap()] {
+        .flat_map(|&e| pg.edges[e].source.iter().copied())
+        .map(|e| match mg.graph[e] {
             graph::Edge::Clip { clip, start, end } => json!({"kind": "clip", "clip": an.clips[clip].name, "start": start, "end": end}),
             graph::Edge::Transition { index } => {
                 let c = mg.transitions[index].candidate;
