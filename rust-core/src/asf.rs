@@ -723,7 +723,8 @@ pub fn write_asf(s: &Skeleton) -> String {
                             "-inf".to_string()
                         }
                     } else {
-                        format!("{}", deg(v))
+                        // Round away the degree/radian round trip (59.99999999999999 → 60).
+                        format!("{}", (deg(v) * 1e9).round() / 1e9)
                     }
                 };
                 let head = if k == 0 { "    limits" } else { "          " };

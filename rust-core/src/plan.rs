@@ -470,7 +470,7 @@ pub fn plan(
                 return false;
             }
             clock_check += 1;
-            if clock_check % 256 == 0 && obs.now_ms() - t0 > max_ms {
+            if clock_check.is_multiple_of(256) && obs.now_ms() - t0 > max_ms {
                 over = true;
                 return false;
             }
