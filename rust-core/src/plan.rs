@@ -137,6 +137,30 @@ pub struct PlanGraph {
     pub starts: Vec<usize>,
 }
 
+impl PlanGraph {
+    /// The longest floor step between consecutive frames anywhere in the graph (m).
+    pub fn max_step(&self) -> f64 {
+        let mut m: f64 = 0.0;
+        for e in &self.edges {
+            for w in e.track.windows(2) {
+                m = m.max((w[1].0 - w[0].0).hypot(w[1].1 - w[0].1));
+            }
+        }
+        // Steps across edge boundaries are blends or clip continuations of the same data.
+        m * 1.05 + 1e-6
+    }
+}
+
+/// A lower bound on the g still to come for a walk at deviation `d` with up to
+/// `frames` counted frames left and `remaining` metres of path: each frame the root and its
+/// path point each move at most `step`, so the deviation shrinks by at most 2·step a frame,
+/// and the walk cannot finish the path in fewer than remaining/step frames.
+fn remaining_bound(d: f64, frames: usize, remaining: f64, step: f64) -> f64 {
+    let r = (frames as f64).min((remaining / step).floor()).max(0.0);
+    let m = r.min((d / (2.0 * step)).floor());
+    m * d - step * m * (m + 1.0)
+}
+
 /// The root's heading in a frame: its forward axis (+z) turned by its rotation, on the floor.
 pub fn heading_of(q: glam::DQuat) -> f64 {
     let f = q * glam::DVec3::Z;
@@ -282,6 +306,19 @@ struct State {
 /// Plays edge `e` from `st`: adds g over its frames, counting frames only up to `limit`
 /// (a horizon) and only until the arc length reaches the path's length.
 fn step(g: &PlanGraph, path: &FloorPath, st: &State, e: usize, limit: usize) -> State {
+    step_capped(g, path, st, e, limit, f64::INFINITY)
+}
+
+/// [`step`] that gives up once f reaches `cap`: such a walk is cut anyway, so the rest of
+/// its frames need not be scored (the returned f is then only known to be ≥ cap).
+fn step_capped(
+    g: &PlanGraph,
+    path: &FloorPath,
+    st: &State,
+    e: usize,
+    limit: usize,
+    cap: f64,
+) -> State {
     let edge = &g.edges[e];
     let mut s = *st;
     let len = path.length();
@@ -297,6 +334,9 @@ fn step(g: &PlanGraph, path: &FloorPath, st: &State, e: usize, limit: usize) -> 
         s.frames += 1;
         if s.arc >= len {
             s.done = true;
+        }
+        if s.f >= cap {
+            break;
         }
     }
     s.place = edge.after.then(&st.place);
@@ -351,19 +391,20 @@ fn search_horizon(
         children: Vec<(f64, usize, State)>,
         next: usize,
     }
-    let expand = |st: &State, edges: &[usize], limit: usize| -> Vec<(f64, usize, State)> {
-        let mut c: Vec<(f64, usize, State)> = edges
-            .iter()
-            .map(|&e| {
-                let n = step(g, path, st, e, limit);
-                (n.f - st.f, e, n)
-            })
-            .collect();
-        c.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        c
-    };
+    let expand =
+        |st: &State, edges: &[usize], limit: usize, cap: f64| -> Vec<(f64, usize, State)> {
+            let mut c: Vec<(f64, usize, State)> = edges
+                .iter()
+                .map(|&e| {
+                    let n = step_capped(g, path, st, e, limit, cap);
+                    (n.f - st.f, e, n)
+                })
+                .collect();
+            c.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            c
+        };
     let root_children: Vec<(f64, usize, State)> = match from {
-        Some(st) => expand(&st, &g.out[st.node], limit),
+        Some(st) => expand(&st, &g.out[st.node], limit, f64::INFINITY),
         None => {
             let mut c: Vec<(f64, usize, State)> = g
                 .starts
@@ -386,6 +427,7 @@ fn search_horizon(
     let mut walk: Vec<usize> = Vec::new();
     let mut best: Option<(f64, Vec<usize>, State)> = None;
     let base = from.map_or(0.0, |s| s.f);
+    let max_step = g.max_step();
     while let Some(top) = stack.last_mut() {
         if top.next >= top.children.len() {
             stack.pop();
@@ -402,6 +444,15 @@ fn search_horizon(
             continue;
         }
         let complete = child.done || child.frames >= limit;
+        if !complete && bound.is_finite() {
+            let q = path.at(child.arc);
+            let d = (child.last.0 - q.0).hypot(child.last.1 - q.1);
+            let lb = remaining_bound(d, limit - child.frames, path.length() - child.arc, max_step);
+            if child.f - base + lb >= bound {
+                stats.cut += 1;
+                continue;
+            }
+        }
         if complete {
             let mut w = walk.clone();
             w.push(e);
@@ -411,7 +462,7 @@ fn search_horizon(
         if !budget(stats) {
             break;
         }
-        let children = expand(&child, &g.out[child.node], limit);
+        let children = expand(&child, &g.out[child.node], limit, base + bound);
         stats.expanded += 1;
         if children.is_empty() {
             continue;
