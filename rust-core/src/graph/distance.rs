@@ -67,7 +67,7 @@ impl FloorTransform {
         (x * c + z * s + self.x0, -x * s + z * c + self.z0)
     }
 
-    /// `self ∘ other`: first other, then self.
+    /// `outer ∘ self`: first self, then outer.
     pub fn then(&self, outer: &FloorTransform) -> FloorTransform {
         let (x0, z0) = outer.apply(self.x0, self.z0);
         FloorTransform {

@@ -1,0 +1,237 @@
+//! The locomotion planner: branch and bound against exhaustive search, f = Σ g, the
+//! synthesized walk's continuity and export, determinism, and bad paths.
+
+mod common;
+use common::*;
+use proptest::prelude::*;
+use walkreach::graph::distance::FloorTransform;
+use walkreach::graph::{analyse, GraphParams, Silent};
+use walkreach::plan::{self, FloorPath, PlanEdge, PlanError, PlanGraph, PlanParams};
+use walkreach::{fk, parse_amc, parse_asf, Motion, Skeleton};
+
+/// A hand-built graph: `n` nodes, edges with straight tracks of `len` frames turning by
+/// `turn` radians per edge, `step` metres a frame.
+fn toy_graph(spec: &[(usize, usize, usize, f64, f64)]) -> PlanGraph {
+    let nodes = spec.iter().map(|e| e.0.max(e.1)).max().unwrap_or(0) + 1;
+    let mut edges = Vec::new();
+    let mut out = vec![Vec::new(); nodes];
+    for &(from, to, len, turn, step) in spec {
+        // Frames walk along +z from the origin; the edge hands over turned by `turn`, with its
+        // successor starting one step ahead of the last frame.
+        let track: Vec<(f64, f64)> = (0..len).map(|f| (0.0, f as f64 * step)).collect();
+        let end = len as f64 * step;
+        // The successor's (0, 0) goes to (0, end); its +z turns by `turn`.
+        let after = FloorTransform {
+            theta: turn,
+            x0: 0.0,
+            z0: end,
+        };
+        out[from].push(edges.len());
+        edges.push(PlanEdge {
+            from,
+            to,
+            track,
+            heading: 0.0,
+            after,
+            source: Vec::new(),
+        });
+    }
+    let starts = (0..edges.len()).collect();
+    PlanGraph { edges, out, starts }
+}
+
+prop_compose! {
+    fn small_graph()(n in 2usize..5, raw in proptest::collection::vec((0usize..5, 0usize..5, 1usize..5, -0.6f64..0.6, 0.02f64..0.08), 3..9)) -> PlanGraph {
+        let spec: Vec<_> = raw.iter().map(|&(a, b, l, t, s)| (a % n, b % n, l, t, s)).collect();
+        toy_graph(&spec)
+    }
+}
+
+prop_compose! {
+    fn small_path()(pts in proptest::collection::vec((-1.0f64..1.0, 0.1f64..1.0), 1..4)) -> FloorPath {
+        let mut p = vec![(0.0, 0.0)];
+        let mut z = 0.0;
+        for (x, dz) in pts {
+            z += dz;
+            p.push((x * 0.5, z));
+        }
+        FloorPath::new(&p).unwrap()
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+    /// On small graphs, branch and bound finds a walk exactly as good as exhaustive search.
+    #[test]
+    fn branch_and_bound_matches_exhaustive_search(g in small_graph(), path in small_path(), limit in 2usize..12) {
+        let ex = plan::exhaustive_first_horizon(&g, &path, limit);
+        let bb = plan::branch_and_bound_first_horizon(&g, &path, limit);
+        match (ex, bb) {
+            (None, None) => {}
+            (Some((fe, _)), Some((fb, _))) => prop_assert!((fe - fb).abs() < 1e-9, "exhaustive {fe} vs branch and bound {fb}"),
+            (a, b) => prop_assert!(false, "one found a walk, the other not: {a:?} / {b:?}"),
+        }
+    }
+}
+
+#[test]
+fn a_straight_toy_graph_follows_a_straight_path_exactly() {
+    let g = toy_graph(&[(0, 0, 3, 0.0, 0.05)]);
+    let path = FloorPath::new(&[(0.0, 0.0), (0.0, 2.0)]).unwrap();
+    let p = plan::plan(&g, &path, &PlanParams::default(), &mut Silent).unwrap();
+    // Only the last frame may pass the path's end (by less than a step), and it is
+    // measured against the end point.
+    assert!(p.max_deviation_cm <= 5.0 + 1e-9, "{}", p.max_deviation_cm);
+    assert!(
+        p.mean_deviation_cm * p.frames as f64 <= 5.0 + 1e-9,
+        "{}",
+        p.mean_deviation_cm
+    );
+    assert!(p.arc_length >= 2.0 - 1e-9 && p.frames <= 42);
+}
+
+#[test]
+fn bad_paths_get_words() {
+    let g = toy_graph(&[(0, 0, 3, 0.0, 0.05)]);
+    assert_eq!(FloorPath::new(&[]).unwrap_err(), PlanError::Empty);
+    assert_eq!(
+        FloorPath::new(&[(1.0, 1.0)]).unwrap_err(),
+        PlanError::OnePoint
+    );
+    assert_eq!(
+        FloorPath::new(&[(1.0, 1.0), (1.0, 1.0)]).unwrap_err(),
+        PlanError::OnePoint
+    );
+    assert!(matches!(
+        FloorPath::new(&[(0.0, 0.0), (f64::NAN, 1.0)]).unwrap_err(),
+        PlanError::NotFinite { index: 1, .. }
+    ));
+    let e = FloorPath::new(&[(0.0, 0.0), (0.0, 5000.0)]).unwrap_err();
+    assert!(e.to_string().contains("5000 m long"), "{e}");
+    // A self-crossing path is fine: arc length parameterises it.
+    let cross = FloorPath::new(&[(0.0, 0.0), (0.0, 1.0), (1.0, 0.5), (-1.0, 0.5)]).unwrap();
+    assert!(plan::plan(&g, &cross, &PlanParams::default(), &mut Silent).is_ok());
+    let empty = PlanGraph {
+        edges: Vec::new(),
+        out: Vec::new(),
+        starts: Vec::new(),
+    };
+    assert_eq!(
+        plan::plan(&empty, &cross, &PlanParams::default(), &mut Silent).unwrap_err(),
+        PlanError::NoGraph
+    );
+    for bad in [
+        PlanParams {
+            horizon_s: 0.0,
+            ..PlanParams::default()
+        },
+        PlanParams {
+            commit_s: 5.0,
+            ..PlanParams::default()
+        },
+        PlanParams {
+            fps: f64::NAN,
+            ..PlanParams::default()
+        },
+    ] {
+        assert!(matches!(
+            plan::plan(&g, &cross, &bad, &mut Silent).unwrap_err(),
+            PlanError::BadParameter { .. }
+        ));
+    }
+}
+
+#[test]
+fn caps_return_the_best_walk_with_a_note() {
+    let g = toy_graph(&[
+        (0, 0, 2, 0.3, 0.05),
+        (0, 0, 2, -0.3, 0.05),
+        (0, 0, 2, 0.0, 0.05),
+    ]);
+    let path = FloorPath::new(&[(0.0, 0.0), (0.0, 3.0), (3.0, 3.0)]).unwrap();
+    let p = plan::plan(
+        &g,
+        &path,
+        &PlanParams {
+            max_expansions: 50,
+            ..PlanParams::default()
+        },
+        &mut Silent,
+    )
+    .unwrap();
+    assert!(
+        p.notes.iter().any(|n| n.contains("capped")),
+        "{:?}",
+        p.notes
+    );
+    assert!(!p.edges.is_empty());
+}
+
+fn cmu_walks(dir: &std::path::Path) -> (Skeleton, Vec<Motion>) {
+    let s = parse_asf("16.asf", &read(dir, "16.asf")).unwrap();
+    let ms = (11..=32)
+        .map(|n| {
+            let f = format!("16_{n}.amc");
+            parse_amc(&f, &read(dir, &f), &s, 120.0).unwrap()
+        })
+        .collect();
+    (s, ms)
+}
+
+#[test]
+fn a_planned_walk_scores_f_as_the_sum_of_g_is_continuous_and_exports() {
+    let Some(dir) = cmu_or_skip("a_planned_walk_scores_f") else {
+        return;
+    };
+    let (s, ms) = cmu_walks(&dir);
+    let clips: Vec<(&Skeleton, &Motion)> = ms.iter().map(|m| (&s, m)).collect();
+    let an = analyse(&clips, &GraphParams::default(), &mut Silent).unwrap();
+    let mg = an.graph(5.0, &mut Silent).unwrap();
+    let g = PlanGraph::new(&an, &mg);
+    let path = FloorPath::new(&[(0.0, 0.0), (0.0, 4.0), (4.0, 4.0)]).unwrap();
+    let p = plan::plan(&g, &path, &PlanParams::default(), &mut Silent).unwrap();
+    // f recomputed frame by frame from the synthesized motion equals the plan's f.
+    let m = plan::synthesize(&an, &mg, &g, &p);
+    assert_eq!(m.frames, p.frames);
+    let (mut arc, mut f, mut last) = (0.0, 0.0, path.points[0]);
+    for r in &m.root {
+        arc += (r.x - last.0).hypot(r.z - last.1);
+        last = (r.x, r.z);
+        let q = path.at(arc);
+        f += (r.x - q.0).hypot(r.z - q.1);
+    }
+    assert!((f - p.f).abs() < 1e-6 * p.f.max(1.0), "f {} vs Σg {f}", p.f);
+    // It starts at the path's start, facing along it, and ends at its end.
+    assert!((m.root[0].x).hypot(m.root[0].z) < 1e-6);
+    let h = plan::heading_of(m.local[0]);
+    assert!(h.abs() < 1e-6, "heading {h}");
+    assert!(p.arc_length >= path.length() - 1e-9);
+    // Continuous: no root step beyond the data's largest.
+    let data_max = an
+        .clips
+        .iter()
+        .flat_map(|c| c.local.root.windows(2).map(|w| (w[1] - w[0]).length()))
+        .fold(0.0, f64::max);
+    let walk_max = m
+        .root
+        .windows(2)
+        .map(|w| (w[1] - w[0]).length())
+        .fold(0.0, f64::max);
+    assert!(walk_max <= data_max * 1.0001, "{walk_max} > {data_max}");
+    // Exported as AMC and read back, the root path is the same.
+    let motion = fk::to_motion(&s, &m, "walk");
+    let text = walkreach::write_amc(&s, &motion);
+    let back = parse_amc("walk.amc", &text, &s, 30.0).unwrap();
+    let lp = fk::local_poses(&s, &back);
+    let worst = lp
+        .root
+        .iter()
+        .zip(&m.root)
+        .map(|(a, b)| (*a - *b).length())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-5, "{worst}");
+    // Deterministic.
+    let p2 = plan::plan(&g, &path, &PlanParams::default(), &mut Silent).unwrap();
+    assert_eq!(p.edges, p2.edges);
+    assert_eq!(p.f.to_bits(), p2.f.to_bits());
+}
