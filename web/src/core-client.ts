@@ -4,11 +4,23 @@
  * `restart()` for a fresh one (a new wasm instance with an empty library).
  */
 
+import type {
+  GraphJson,
+  GraphParamsIn,
+  PairMinimum,
+  PoseBuffer,
+  TransitionInfo,
+} from './core/types';
 import type { AddedClip, AddedSkeleton, ClipRequest, FromWorker, TextFile, ToWorker } from './protocol';
 
 /** The core rejected a file; `message` is the core's own and names file and line. */
 export class ParseError extends Error {
   override name = 'ParseError';
+}
+
+/** The core refused a graph request (bad options, no graph built yet…); `message` is its own. */
+export class GraphRequestError extends Error {
+  override name = 'GraphRequestError';
 }
 
 /** The core crashed while (or before) answering. */
@@ -34,10 +46,38 @@ export interface CoreClientEvents {
   onCrash(message: string): void;
 }
 
+/** A graph build or re-threshold as the page receives it. */
+export interface GraphResult {
+  graph: GraphJson;
+  /** Only for builds: the overview image, `graph.overview.size`² RMS metres. */
+  overview: Float32Array | null;
+  /** Time of the core call inside the worker, ms. */
+  workerMs: number;
+  /** Page-observed round trip (post → reply), ms. */
+  roundTripMs: number;
+}
+
+export interface PairResult {
+  a: number;
+  b: number;
+  values: Float32Array;
+  minima: PairMinimum[];
+}
+
+export interface TransitionResult {
+  index: number;
+  info: TransitionInfo;
+  poses: PoseBuffer;
+}
+
+/** One request waiting for its reply. `accept` turns the reply into the result (or refuses it). */
 interface Pending {
-  resolve(result: BatchResult): void;
+  accept(message: FromWorker): void;
   reject(error: Error): void;
+  /** What an `error` reply becomes. */
+  failure: (message: string) => Error;
   onProgress: ((progress: Progress) => void) | undefined;
+  onGraphProgress: ((stage: string, fraction: number) => void) | undefined;
 }
 
 export class CoreClient {
@@ -67,10 +107,90 @@ export class CoreClient {
     onProgress?: (progress: Progress) => void,
   ): Promise<BatchResult> {
     if (this.dead) return Promise.reject(new CrashError('the core is not running'));
+    return this.request<BatchResult>(
+      (requestId) => ({ type: 'add', requestId, skeletons, clips }),
+      (message) =>
+        message.type === 'added' ? { skeletons: message.skeletons, clips: message.clips } : undefined,
+      { failure: (m) => new ParseError(m), onProgress },
+    );
+  }
+
+  /**
+   * Builds the motion graph over core clip ids (one skeleton). Rejects with
+   * `GraphRequestError` for bad input (the worker then keeps its previous graph), `CrashError`
+   * if the core crashed. `debugPanic` makes the core panic once the build has started (tests).
+   */
+  buildGraph(
+    clipIds: number[],
+    params: GraphParamsIn,
+    onProgress?: (stage: string, fraction: number) => void,
+    debugPanic = false,
+  ): Promise<GraphResult> {
+    const sent = performance.now();
+    return this.request<GraphResult>(
+      (requestId) => ({ type: 'buildGraph', requestId, clipIds, params, ...(debugPanic ? { debugPanic } : {}) }),
+      (message) =>
+        message.type === 'graph'
+          ? { graph: message.graph, overview: message.overview, workerMs: message.workerMs, roundTripMs: performance.now() - sent }
+          : undefined,
+      { onGraphProgress: onProgress },
+    );
+  }
+
+  /** Re-thresholds the worker's last build (cheap: no distances are recomputed). */
+  setThreshold(thresholdCm: number): Promise<GraphResult> {
+    const sent = performance.now();
+    return this.request<GraphResult>(
+      (requestId) => ({ type: 'setThreshold', requestId, thresholdCm }),
+      (message) =>
+        message.type === 'graph'
+          ? { graph: message.graph, overview: null, workerMs: message.workerMs, roundTripMs: performance.now() - sent }
+          : undefined,
+    );
+  }
+
+  /** The distance matrix between graph clips a (rows) and b (columns), with its minima. */
+  pair(a: number, b: number): Promise<PairResult> {
+    return this.request<PairResult>(
+      (requestId) => ({ type: 'pair', requestId, a, b }),
+      (message) =>
+        message.type === 'pair' ? { a: message.a, b: message.b, values: message.values, minima: message.minima } : undefined,
+    );
+  }
+
+  /** Transition `index` of the worker's graph as one motion, `context` frames either side. */
+  transition(index: number, context: number): Promise<TransitionResult> {
+    return this.request<TransitionResult>(
+      (requestId) => ({ type: 'transition', requestId, index, context }),
+      (message) =>
+        message.type === 'transition' ? { index: message.index, info: message.info, poses: message.poses } : undefined,
+    );
+  }
+
+  private request<T>(
+    build: (requestId: number) => ToWorker,
+    read: (message: FromWorker) => T | undefined,
+    options: {
+      failure?: (message: string) => Error;
+      onProgress?: ((progress: Progress) => void) | undefined;
+      onGraphProgress?: ((stage: string, fraction: number) => void) | undefined;
+    } = {},
+  ): Promise<T> {
+    if (this.dead) return Promise.reject(new CrashError('the core is not running'));
     const requestId = this.nextRequestId++;
-    return new Promise<BatchResult>((resolve, reject) => {
-      this.pending.set(requestId, { resolve, reject, onProgress });
-      this.send({ type: 'add', requestId, skeletons, clips });
+    return new Promise<T>((resolve, reject) => {
+      this.pending.set(requestId, {
+        accept: (message) => {
+          const result = read(message);
+          if (result === undefined) reject(new Error(`unexpected reply '${message.type}' from the core worker`));
+          else resolve(result);
+        },
+        reject,
+        failure: options.failure ?? ((m) => new GraphRequestError(m)),
+        onProgress: options.onProgress,
+        onGraphProgress: options.onGraphProgress,
+      });
+      this.send(build(requestId));
     });
   }
 
@@ -116,15 +236,20 @@ export class CoreClient {
         this.events.onProgress(progress);
         return;
       }
+      case 'graphProgress':
+        this.pending.get(message.requestId)?.onGraphProgress?.(message.stage, message.fraction);
+        return;
       case 'added':
-        this.settle(message.requestId)?.resolve({
-          skeletons: message.skeletons,
-          clips: message.clips,
-        });
+      case 'graph':
+      case 'pair':
+      case 'transition':
+        this.settle(message.requestId)?.accept(message);
         return;
-      case 'error':
-        this.settle(message.requestId)?.reject(new ParseError(message.message));
+      case 'error': {
+        const pending = this.settle(message.requestId);
+        pending?.reject(pending.failure(message.message));
         return;
+      }
       case 'crashed':
         this.crash(message.message);
         return;

@@ -5,21 +5,30 @@
  * Data flow: files (fetched or dropped) → CoreClient → worker (wasm core: parse + forward
  * kinematics) → pose buffers → Library → Player (cursor, interpolation) → Viewer (three.js).
  *
- * Every change to the library goes through one queue, so batches, and the re-adding of the
- * library after a core crash, happen one at a time and in order.
+ * Every change to the library goes through one queue, so batches, graph builds, and the re-adding
+ * of the library after a core crash, happen one at a time and in order.
+ *
+ * The motion-graph inspector (inspector/) sits beside the 3D view; a transition clicked there
+ * plays here, with the blend marked (overlay strip, "blending" badge, the mannequin tinted).
  */
 
 import './style.css';
 import { CoreClient, CrashError, ParseError, type BatchResult } from './core-client';
+import { Inspector, type TransitionPlayback } from './inspector/inspector';
 import { Library, planDrop, type ClipEntry, type ClipSource, type SkeletonEntry } from './library';
-import { Player } from './player';
+import { Player, type Playable } from './player';
 import type { ClipRequest, TextFile } from './protocol';
 import { expose } from './testing';
+import { TransitionOverlay } from './transition-overlay';
 import { Viewer } from './viewer';
 
 /** A crashed core is restarted this many times at most; after that the page asks for a reload. */
 const MAX_RESTARTS = 3;
 const DEFAULT_FPS = 120;
+/** The mannequin's tint during a transition's blended frames. */
+const BLEND_TINT = 0xf2a33a;
+/** Windows at least this wide open with the inspector shown. */
+const INSPECTOR_MIN_WIDTH = 1100;
 
 function byId<T extends HTMLElement>(id: string): T {
   const element = document.getElementById(id);
@@ -46,6 +55,9 @@ const ui = {
   scrub: byId<HTMLInputElement>('scrub'),
   readout: byId<HTMLOutputElement>('frame-readout'),
   speed: byId<HTMLSelectElement>('speed'),
+  app: document.querySelector<HTMLElement>('.app') ?? document.body,
+  inspector: byId<HTMLElement>('inspector'),
+  inspectorToggle: byId<HTMLButtonElement>('inspector-toggle'),
 };
 
 // Under automation (Playwright sets navigator.webdriver) the page renders through SwiftShader:
@@ -59,6 +71,9 @@ let defaultsSettled = false;
 let restarting = false;
 let coreDown = false;
 let restarts = 0;
+/** The transition playing in the 3D view, if one is. */
+let transition: { playback: TransitionPlayback; playable: Playable } | null = null;
+const overlay = new TransitionOverlay(ui.viewport);
 
 // ---------------------------------------------------------------------------------------------
 // Status, errors, crash
@@ -156,6 +171,7 @@ async function restartCore(): Promise<void> {
   restarting = false;
   showCrash(crashMessage ?? 'unknown', 'The core was restarted and the library re-added; your view was kept.', true);
   setStatus(`Core restarted; ${library.clips.length} clips ready.`);
+  inspector.coreRestarted();
 }
 
 function messageOf(thrown: unknown): string {
@@ -194,6 +210,7 @@ function commit(
     });
   });
   renderList();
+  inspector.libraryChanged();
   return clips;
 }
 
@@ -244,6 +261,7 @@ async function loadDefaults(): Promise<void> {
     // Start on a walk if there is one: it shows more than standing still.
     const first = added.find((c) => /walk/i.test(c.name)) ?? added[0];
     if (first) select(first, true);
+    inspector.clipsAdded(added);
   } catch (thrown) {
     if (thrown instanceof CrashError) return;
     const prefix = thrown instanceof ParseError ? 'The default library has a bad file: ' : 'Could not load the default library: ';
@@ -286,6 +304,7 @@ async function addFiles(files: File[]): Promise<void> {
     setStatus(what + ignored);
     const first = added[0];
     if (first) select(first, true);
+    inspector.clipsAdded(added);
   } catch (thrown) {
     if (thrown instanceof CrashError) return;
     showError(messageOf(thrown));
@@ -380,6 +399,15 @@ function renderList(): void {
 function select(clip: ClipEntry, play: boolean): void {
   const skeleton = library.skeleton(clip.skeletonKey);
   if (!skeleton) return;
+  stopTransition();
+  show(clip, skeleton, play);
+  for (const button of ui.clipList.querySelectorAll<HTMLButtonElement>('button.clip')) {
+    button.setAttribute('aria-current', String(button.dataset['key'] === String(clip.key)));
+  }
+}
+
+/** Loads anything playable into the player and the view. */
+function show(clip: Playable, skeleton: SkeletonEntry, play: boolean): void {
   viewer.setSkeleton(skeleton.info);
   player.load(clip, skeleton.info.joints.length);
   const { path, height } = player.rootPath();
@@ -389,10 +417,38 @@ function select(clip: ClipEntry, play: boolean): void {
   ui.scrub.disabled = false;
   ui.play.disabled = false;
   ui.clipTitle.textContent = clip.name;
-  for (const button of ui.clipList.querySelectorAll<HTMLButtonElement>('button.clip')) {
-    button.setAttribute('aria-current', String(button.dataset['key'] === String(clip.key)));
-  }
   shownFrame = -1;
+}
+
+/** Plays a transition from the inspector: source end, blend, target start, looping. */
+function playTransition(playback: TransitionPlayback): void {
+  const { info } = playback;
+  const playable: Playable = {
+    key: -1,
+    name: `Transition #${playback.index}`,
+    poses: playback.poses,
+    fps: info.fps,
+    info: { frames: info.frames, duration: info.frames / info.fps },
+  };
+  transition = { playback, playable };
+  show(playable, playback.skeleton, true);
+  ui.clipTitle.textContent = '';
+  overlay.show(playback);
+  for (const button of ui.clipList.querySelectorAll<HTMLButtonElement>('button.clip')) {
+    button.setAttribute('aria-current', 'false');
+  }
+}
+
+function stopTransition(): void {
+  if (!transition) return;
+  transition = null;
+  overlay.hide();
+  viewer.setTint(null);
+  inspector.transitionStopped();
+}
+
+function playingTransition(): { playback: TransitionPlayback; playable: Playable } | null {
+  return transition && player.clip === transition.playable ? transition : null;
 }
 
 function setPlaying(playing: boolean): void {
@@ -447,10 +503,36 @@ function tick(now: number): void {
   if (player.clip) {
     viewer.setPose(player.interpolated());
     updateTransport();
+    if (playingTransition()) {
+      overlay.update(player.cursor, player.frame);
+      viewer.setTint(overlay.inBlend(player.frame) ? BLEND_TINT : null);
+    }
   }
   viewer.render(Math.min(dt, 0.1));
   requestAnimationFrame(tick);
 }
+
+// ---------------------------------------------------------------------------------------------
+// The motion-graph inspector
+
+const inspector = new Inspector({
+  library,
+  client,
+  enqueue,
+  coreUp: () => !restarting && !coreDown,
+  play: playTransition,
+});
+
+function setInspectorOpen(open: boolean): void {
+  ui.inspector.hidden = !open;
+  ui.app.classList.toggle('inspecting', open);
+  ui.inspectorToggle.setAttribute('aria-pressed', String(open));
+  if (open) inspector.shownAgain();
+}
+ui.inspectorToggle.addEventListener('click', () =>
+  setInspectorOpen(ui.inspectorToggle.getAttribute('aria-pressed') !== 'true'),
+);
+setInspectorOpen(window.innerWidth >= INSPECTOR_MIN_WIDTH);
 
 // ---------------------------------------------------------------------------------------------
 // Start
@@ -473,6 +555,28 @@ expose({
     return crashMessage;
   },
   debugPanic: () => client.debugPanic(),
+  get graph() {
+    const state = inspector.state;
+    if (state.builds === 0 && !state.building && state.error === null) return null;
+    return { ...state, arcPoint: (index: number) => inspector.arcPoint(index) };
+  },
+  get playingTransition() {
+    const t = playingTransition();
+    if (!t) return null;
+    const frame = player.frame;
+    const { info } = t.playback;
+    return {
+      index: t.playback.index,
+      frame,
+      frames: t.playable.info.frames,
+      inBlend: overlay.inBlend(frame),
+      blend: [info.blend_start, info.blend_end] as [number, number],
+    };
+  },
+  setThreshold: (cm: number) => inspector.setThreshold(cm),
+  buildGraph: (options = {}) => inspector.build(options),
+  clickTransition: (index: number) => inspector.playTransition(index),
+  openInspector: () => setInspectorOpen(true),
 });
 
 renderList();

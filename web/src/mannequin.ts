@@ -96,7 +96,8 @@ export class Mannequin {
   readonly group = new THREE.Group();
   private readonly limbs: Limb[] = [];
   private head: { joint: number; parent: number; mesh: THREE.Mesh } | null = null;
-  private readonly materials: THREE.Material[] = [];
+  private readonly materials: THREE.MeshStandardMaterial[] = [];
+  private tint: number | null = null;
   private readonly geometries: THREE.BufferGeometry[] = [];
 
   constructor(readonly skeleton: SkeletonInfo) {
@@ -153,6 +154,16 @@ export class Mannequin {
       read(positions, this.head.joint, scratchB);
       // The head sphere sits a little above the head bone's middle, on its axis.
       this.head.mesh.position.lerpVectors(scratchA, scratchB, 0.6);
+    }
+  }
+
+  /** Tints the whole body (e.g. while a transition blends), or removes the tint with null. */
+  setTint(color: number | null): void {
+    if (this.tint === color) return;
+    this.tint = color;
+    for (const m of this.materials) {
+      m.emissive.setHex(color ?? 0x000000);
+      m.emissiveIntensity = color === null ? 0 : 0.45;
     }
   }
 

@@ -3,14 +3,23 @@
  * chosen speed, looping at the end, and the interpolated joint positions for the cursor.
  */
 
-import { POSE_STRIDE } from './core/types';
-import type { ClipEntry } from './library';
+import { POSE_STRIDE, type PoseBuffer } from './core/types';
+
+/** Anything the player can play: a library clip (`ClipEntry`) or a transition's motion. */
+export interface Playable {
+  /** The library key of a clip; -1 for motions that are not in the library. */
+  key: number;
+  name: string;
+  poses: PoseBuffer;
+  fps: number;
+  info: { frames: number; duration: number };
+}
 
 /** Longest step the cursor takes in one update (a background tab or a stall does not jump far). */
 const MAX_STEP_S = 0.1;
 
 export class Player {
-  clip: ClipEntry | null = null;
+  clip: Playable | null = null;
   /** Fractional frame index in [0, frames). */
   cursor = 0;
   playing = false;
@@ -20,7 +29,7 @@ export class Player {
   private joints = 0;
   private positions = new Float32Array(0);
 
-  load(clip: ClipEntry, joints: number): void {
+  load(clip: Playable, joints: number): void {
     this.clip = clip;
     this.joints = joints;
     this.positions = new Float32Array(joints * 3);

@@ -9,9 +9,21 @@
  * A batch is all-or-nothing for the page: if any file in it fails to parse, the reply is one
  * `error` and the page adds none of the batch. (The core's `Library` has no removal, so clips
  * parsed before the failing file stay in the worker's library, unreferenced and harmless.)
+ *
+ * The motion graph: the worker holds the last build (its distances and minima). `buildGraph`
+ * replaces it (unless the build is rejected: then the previous one stays), `setThreshold`
+ * re-thresholds it without recomputing distances, `pair` and `transition` read from it.
+ * Float32Arrays in replies (overview, pair matrix, transition poses) are transferred.
  */
 
-import type { ClipInfo, SkeletonInfo } from './core/types';
+import type {
+  ClipInfo,
+  GraphJson,
+  GraphParamsIn,
+  PairMinimum,
+  SkeletonInfo,
+  TransitionInfo,
+} from './core/types';
 
 /** One text file handed to the core. */
 export interface TextFile {
@@ -35,6 +47,16 @@ export interface ClipRequest {
 
 export type ToWorker =
   | { type: 'add'; requestId: number; skeletons: TextFile[]; clips: ClipRequest[] }
+  /** Builds the motion graph over these core clip ids (one skeleton). Replies `graph`, with
+   *  `graphProgress` messages before. `debugPanic` (tests): the core panics once the build has
+   *  started, exercising the crash path of a build. */
+  | { type: 'buildGraph'; requestId: number; clipIds: number[]; params: GraphParamsIn; debugPanic?: boolean }
+  /** Re-thresholds the last build. Replies `graph` (with `overview: null`). */
+  | { type: 'setThreshold'; requestId: number; thresholdCm: number }
+  /** The distance matrix of graph clips a (rows) × b (columns), with its minima. Replies `pair`. */
+  | { type: 'pair'; requestId: number; a: number; b: number }
+  /** Transition `index` as one motion with `context` frames either side. Replies `transition`. */
+  | { type: 'transition'; requestId: number; index: number; context: number }
   /** Makes the core panic on purpose: exercises the crash path. */
   | { type: 'debugPanic' };
 
@@ -58,7 +80,17 @@ export type FromWorker =
   /** Sent before each file of a batch is parsed. `done` files of `total` are finished. */
   | { type: 'progress'; requestId: number; done: number; total: number; file: string }
   | { type: 'added'; requestId: number; skeletons: AddedSkeleton[]; clips: AddedClip[] }
-  /** A parse error (the core's message names file and line); the batch is rejected whole. */
+  /** A parse error (the core's message names file and line); the batch is rejected whole.
+   *  For graph requests: the core's message (bad options, no graph built yet…). */
   | { type: 'error'; requestId: number; message: string }
+  /** During a build: `fraction` (0…1) of `stage` ("fk", "distance", "blend", "prune") done. */
+  | { type: 'graphProgress'; requestId: number; stage: string; fraction: number }
+  /** A build or re-threshold: the graph, and for a build the overview image (size² RMS metres,
+   *  NaN = no window; transferred). `workerMs`: the call's time inside the worker. */
+  | { type: 'graph'; requestId: number; graph: GraphJson; overview: Float32Array | null; workerMs: number }
+  /** `values`: a.frames × b.frames RMS metres, row-major (row = frame of a), NaN = no window. */
+  | { type: 'pair'; requestId: number; a: number; b: number; values: Float32Array; minima: PairMinimum[] }
+  /** `poses`: frames × joints × 7 (see core/types.ts `PoseBuffer`); transferred. */
+  | { type: 'transition'; requestId: number; index: number; info: TransitionInfo; poses: Float32Array }
   /** The core trapped (a Rust panic). The instance is unusable: the page must start a new worker. */
   | { type: 'crashed'; message: string; requestId: number | null };

@@ -183,6 +183,11 @@ export class Viewer {
     this.focus.z = positions[2] ?? 0;
   }
 
+  /** Tints the mannequin (null: its own colours). */
+  setTint(color: number | null): void {
+    this.mannequin?.setTint(color);
+  }
+
   /** Advances the camera follow by `dt` seconds and draws a frame. */
   render(dt: number): void {
     const t = 1 - Math.exp(-FOLLOW_RATE * dt);

@@ -32,6 +32,12 @@ function handle(core: Core, message: ToWorker): void {
     case 'add':
       addBatch(core, message);
       return;
+    case 'buildGraph':
+    case 'setThreshold':
+    case 'pair':
+    case 'transition':
+      graphRequest(core, message);
+      return;
     case 'debugPanic':
       try {
         core.debugPanic();
@@ -78,6 +84,52 @@ function addBatch(core: Core, request: Extract<ToWorker, { type: 'add' }>): void
     { type: 'added', requestId, skeletons, clips },
     clips.map((clip) => clip.poses.buffer),
   );
+}
+
+type GraphRequest = Extract<ToWorker, { type: 'buildGraph' | 'setThreshold' | 'pair' | 'transition' }>;
+
+/** The motion-graph requests: one core call each, the reply's buffers transferred. */
+function graphRequest(core: Core, request: GraphRequest): void {
+  const { requestId } = request;
+  const started = performance.now();
+  try {
+    switch (request.type) {
+      case 'buildGraph': {
+        const progress = (stage: string, fraction: number): void =>
+          post({ type: 'graphProgress', requestId, stage, fraction });
+        if (request.debugPanic) {
+          progress('fk', 0);
+          core.debugPanic();
+        }
+        const { graph, overview } = core.buildGraph(request.clipIds, request.params, progress);
+        const workerMs = performance.now() - started;
+        post({ type: 'graph', requestId, graph, overview, workerMs }, [overview.buffer]);
+        return;
+      }
+      case 'setThreshold': {
+        const graph = core.setThreshold(request.thresholdCm);
+        post({ type: 'graph', requestId, graph, overview: null, workerMs: performance.now() - started });
+        return;
+      }
+      case 'pair': {
+        const { values, minima } = core.pair(request.a, request.b);
+        post({ type: 'pair', requestId, a: request.a, b: request.b, values, minima }, [values.buffer]);
+        return;
+      }
+      case 'transition': {
+        const { info, poses } = core.transition(request.index, request.context);
+        post({ type: 'transition', requestId, index: request.index, info, poses }, [poses.buffer]);
+        return;
+      }
+    }
+  } catch (thrown) {
+    if (thrown instanceof CoreCrash) {
+      crashed = true;
+      post({ type: 'crashed', message: thrown.message, requestId });
+    } else {
+      post({ type: 'error', requestId, message: messageOf(thrown) });
+    }
+  }
 }
 
 // Messages that arrive while the wasm module loads wait in order for it.

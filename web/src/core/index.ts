@@ -20,9 +20,25 @@ import init, {
   install_panic_hook,
   take_panic_message,
 } from '../wasm/pkg/walkreach_wasm.js';
-import type { ClipInfo, PoseBuffer, SkeletonInfo } from './types';
+import type {
+  ClipInfo,
+  GraphJson,
+  GraphParamsIn,
+  PairMinimum,
+  PoseBuffer,
+  SkeletonInfo,
+  TransitionInfo,
+} from './types';
 
-export type { ClipInfo, PoseBuffer, SkeletonInfo } from './types';
+export type {
+  ClipInfo,
+  GraphJson,
+  GraphParamsIn,
+  PairMinimum,
+  PoseBuffer,
+  SkeletonInfo,
+  TransitionInfo,
+} from './types';
 export { POSE_STRIDE } from './types';
 
 /** A file the core could not parse. `message` is the core's own, e.g. "16.asf, line 12: …". */
@@ -82,6 +98,45 @@ export class Core {
       const poses = this.library.clip_pose_buffer(id);
       return { id, info, poses };
     });
+  }
+
+  /**
+   * Builds the motion graph over `clipIds` (one skeleton) and returns it with the overview image
+   * of the whole distance matrix (`graph.overview.size`² RMS metres, NaN = no window).
+   * Bad input (different skeletons, zero weights, every clip shorter than the window…) throws
+   * `CoreError`; a threshold that gives no graph does not: `graph.error` says why.
+   */
+  buildGraph(
+    clipIds: number[],
+    params: GraphParamsIn,
+    progress: (stage: string, fraction: number) => void,
+  ): { graph: GraphJson; overview: Float32Array } {
+    return this.call(() => {
+      const json = this.library.build_graph(Uint32Array.from(clipIds), JSON.stringify(params), progress);
+      return { graph: JSON.parse(json) as GraphJson, overview: this.library.graph_overview() };
+    });
+  }
+
+  /** Re-thresholds the last build (no distances recomputed). */
+  setThreshold(thresholdCm: number): GraphJson {
+    return this.call(() => JSON.parse(this.library.set_threshold(thresholdCm)) as GraphJson);
+  }
+
+  /** D between graph clips `a` (rows) and `b` (columns): a.frames × b.frames RMS metres, and
+   *  that pair's local minima. */
+  pair(a: number, b: number): { values: Float32Array; minima: PairMinimum[] } {
+    return this.call(() => ({
+      values: this.library.pair_matrix(a, b),
+      minima: JSON.parse(this.library.pair_minima(a, b)) as PairMinimum[],
+    }));
+  }
+
+  /** Transition `index` as one motion: `context` source frames, the blend, `context` target frames. */
+  transition(index: number, context: number): { info: TransitionInfo; poses: PoseBuffer } {
+    return this.call(() => ({
+      info: JSON.parse(this.library.transition_info(index, context)) as TransitionInfo,
+      poses: this.library.transition_poses(index, context),
+    }));
   }
 
   /** Panics inside the core on purpose (tests of the crash path). Always throws `CoreCrash`. */

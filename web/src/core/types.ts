@@ -40,3 +40,118 @@ export type PoseBuffer = Float32Array;
 
 /** Floats per joint per frame in a `PoseBuffer`. */
 export const POSE_STRIDE = 7;
+
+// ---------------------------------------------------------------------------------------------
+// The motion graph (Library.build_graph / set_threshold / graph_json, docs/wasm-api.md)
+
+/** Options of a graph build. Everything is optional on the core's side; the page sends all. */
+export interface GraphParamsIn {
+  /** Working rate in fps: clips are resampled to it before anything else. */
+  fps: number;
+  /** Window k in frames at the working rate (Kovar: about 1/3 s). */
+  window: number;
+  /** Transition threshold, RMS cm. */
+  threshold_cm: number;
+  /** One weight per joint, in `SkeletonInfo.joints` order (root first); null = all 1. */
+  weights: number[] | null;
+}
+
+export interface GraphParams extends GraphParamsIn {
+  /** Within one clip, a transition must jump at least this far (s). */
+  min_jump_s: number;
+  naive: boolean;
+}
+
+/** A clip of the graph. `id` is the core clip id it was built from. Frames at the working rate. */
+export interface GraphClip {
+  id: number;
+  name: string;
+  frames: number;
+}
+
+export interface GraphStats {
+  /** Frames of all graph clips at the working rate. */
+  frames: number;
+  clips: number;
+  /** Local minima of D (up to 50 cm). */
+  minima: number;
+  /** Minima under the threshold. */
+  candidates: number;
+  transitions: number;
+  nodes_before: number;
+  edges_before: number;
+  /** In the largest strongly connected component. */
+  nodes_after: number;
+  edges_after: number;
+  transitions_after: number;
+}
+
+/** Milliseconds per stage, measured inside the worker by the core. */
+export interface GraphTimings {
+  fk: number;
+  distance: number;
+  minima: number;
+  blend: number;
+  prune: number;
+  total: number;
+}
+
+/** A frame where a transition leaves or arrives (or a clip ends). `clip` indexes `GraphJson.clips`. */
+export interface GraphNode {
+  clip: number;
+  frame: number;
+  /** In the largest strongly connected component. */
+  kept: boolean;
+}
+
+export type GraphEdge =
+  /** Frames start…end of one clip, between consecutive nodes. */
+  | { kind: 'clip'; from: number; to: number; clip: number; start: number; end: number; kept: boolean }
+  /** Transition `transition` (an index into `GraphJson.transitions`). */
+  | { kind: 'transition'; from: number; to: number; transition: number; kept: boolean };
+
+/** A transition A_i → B_j: `from`/`to` index `GraphJson.clips`; `i`, `j` are frames. */
+export interface GraphTransition {
+  from: number;
+  i: number;
+  to: number;
+  j: number;
+  rms_cm: number;
+  kept: boolean;
+}
+
+/** `Library.graph_json` parsed. Without a graph at this threshold, `error` says why, and
+ *  `stats`, `nodes`, `edges`, `transitions` are absent. */
+export interface GraphJson {
+  clips: GraphClip[];
+  params: GraphParams;
+  /** Clips left out (shorter than the window). */
+  notes: string[];
+  error: string | null;
+  minima: number;
+  /** The overview image: `size` × `size` cells, `scale` frames per cell. */
+  overview: { size: number; scale: number };
+  stats?: GraphStats;
+  nodes?: GraphNode[];
+  edges?: GraphEdge[];
+  transitions?: GraphTransition[];
+  timings_ms: GraphTimings;
+}
+
+/** A local minimum of one pair's D: frame i of A, frame j of B, RMS cm. */
+export type PairMinimum = [i: number, j: number, rmsCm: number];
+
+/** `Library.transition_info` parsed: where the blend lies in the transition's pose buffer. */
+export interface TransitionInfo {
+  fps: number;
+  frames: number;
+  /** First blended frame of the buffer; frames before it are the source clip. */
+  blend_start: number;
+  /** One past the last blended frame; frames from it on are the target clip. */
+  blend_end: number;
+  rms_cm: number;
+  from: number;
+  to: number;
+  i: number;
+  j: number;
+}

@@ -1,0 +1,232 @@
+// The motion-graph inspector as a student uses it: the default library's graph, the threshold
+// slider, clicking an arc to play its transition, a CMU drop rebuilding the graph, and bad
+// input (a threshold with no transitions, zero weights, clips shorter than the window, a crash).
+// Assertions read `window.__walkreach.graph` (web/src/testing.ts), not pixels.
+import fs from 'node:fs';
+import path from 'node:path';
+import type { Page } from '@playwright/test';
+import { NO_CMU, cmuDir, dropFiles, expect, hasCmu, openPage, test } from './fixtures';
+
+// Wide enough that the inspector opens beside the 3D view.
+test.use({ viewport: { width: 1100, height: 650 } });
+
+const B8 = ['16_15', '16_16', '16_21', '16_22', '16_31', '16_32', '16_47', '16_58'];
+const cmuFile = (name: string) => ({ name, text: fs.readFileSync(path.join(cmuDir, name), 'utf8') });
+const hasB8 = hasCmu && B8.every((n) => fs.existsSync(path.join(cmuDir, `${n}.amc`)));
+
+const graph = (page: Page) =>
+  page.evaluate(() => {
+    const g = window.__walkreach!.graph;
+    return g ? { ...g, arcPoint: undefined } : null;
+  });
+
+/** Opens the page and waits for the default library's graph. */
+async function openWithGraph(page: Page): Promise<void> {
+  await openPage(page);
+  await expect.poll(async () => (await graph(page))?.builds ?? 0, { timeout: 30_000 }).toBeGreaterThan(0);
+  await expect.poll(async () => (await graph(page))?.building).toBe(false);
+  await expect(page.getByTestId('inspector')).toBeVisible();
+}
+
+test('the default library builds a graph with a non-empty strongly connected component', async ({ page }) => {
+  await openWithGraph(page);
+  const g = (await graph(page))!;
+  expect(g.error).toBeNull();
+  expect(g.stats!.nodes_after).toBeGreaterThan(0);
+  expect(g.stats!.transitions_after).toBeGreaterThan(0);
+  expect(g.stats!.nodes_after).toBeLessThanOrEqual(g.stats!.nodes_before);
+  expect(g.stats!.candidates).toBeLessThanOrEqual(g.stats!.minima);
+  expect(g.timings!.total).toBeGreaterThan(0);
+  expect(g.threshold).toBe(5);
+  const names = (await page.evaluate(() => window.__walkreach!.clips)).map((c) => c.name);
+  expect(g.clipNames).toEqual(names);
+  // The counts and the build time are on screen, beside the paper's figure.
+  await expect(page.getByTestId('graph-counts')).toContainText(String(g.stats!.transitions_after));
+  await expect(page.getByTestId('graph-timings')).toContainText('the paper: 40 s for 8 clips');
+  // The pair heat map is drawn, with its minima counted.
+  await expect(page.locator('#g-pair-readout')).toContainText('local minima');
+  const pairHeight = await page.getByTestId('pair-heatmap').evaluate((c) => c.getBoundingClientRect().height);
+  expect(pairHeight).toBeGreaterThan(100);
+});
+
+test('moving the threshold slider re-thresholds the graph live, without rebuilding', async ({ page }) => {
+  await openWithGraph(page);
+  const before = (await graph(page))!;
+  const slider = page.getByTestId('threshold');
+  // Slider positions 0…1000 map to 0.5…50 cm on a log scale; 300 is 2 cm.
+  await slider.fill('300');
+  await expect.poll(async () => (await graph(page))!.threshold).toBe(2);
+  await expect
+    .poll(async () => (await graph(page))!.stats?.transitions ?? -1)
+    .toBeLessThan(before.stats!.transitions);
+  await slider.focus();
+  await slider.press('PageUp'); // a tenth of the range: 2 → 3.2 cm
+  await slider.press('ArrowRight');
+  await expect.poll(async () => (await graph(page))!.threshold).toBeGreaterThan(2);
+  const after = (await graph(page))!;
+  expect(after.builds).toBe(before.builds); // set_threshold, not a new build
+  await expect(page.getByTestId('graph-counts')).toContainText(`under ${after.threshold}`);
+});
+
+test('clicking a transition arc plays it: source, blend, target, looping', async ({ page }) => {
+  await openWithGraph(page);
+  const canvas = page.getByTestId('graph-canvas');
+  await canvas.scrollIntoViewIfNeeded();
+  // The first transition with a point on its arc where a click picks it and no other.
+  const pick = await page.evaluate(() => {
+    const g = window.__walkreach!.graph!;
+    for (let index = 0; index < 400; index++) {
+      const p = g.arcPoint(index);
+      if (p) return { index, p };
+    }
+    return null;
+  });
+  expect(pick).not.toBeNull();
+  await canvas.click({ position: pick!.p });
+  await expect.poll(() => page.evaluate(() => window.__walkreach!.playingTransition?.index ?? null)).toBe(pick!.index);
+  await expect(page.getByTestId('transition-overlay')).toContainText(`Transition #${pick!.index}`);
+  const first = await page.evaluate(() => window.__walkreach!.playingTransition!);
+  expect(first.frames).toBeGreaterThan(10);
+  await expect
+    .poll(async () => (await page.evaluate(() => window.__walkreach!.playingTransition!)).frame)
+    .not.toBe(first.frame);
+  // The blended frames come round (checked every animation frame: the blend lasts 1/3 s a loop).
+  await page.waitForFunction(() => window.__walkreach!.playingTransition?.inBlend === true, null, {
+    polling: 'raf',
+    timeout: 15_000,
+  });
+  await expect(page.getByTestId('graph-playing')).toContainText(`transition #${pick!.index}`);
+  // Choosing a library clip goes back to it.
+  await page.getByTestId('clip-list').locator('button.clip').first().click();
+  await expect.poll(() => page.evaluate(() => window.__walkreach!.playingTransition)).toBeNull();
+  await expect(page.getByTestId('transition-overlay')).toBeHidden();
+});
+
+test('dropping the eight CMU subject-16 walks rebuilds the graph over the CMU skeleton', async ({ page }) => {
+  test.skip(!hasB8, NO_CMU);
+  await openWithGraph(page);
+  const builds = (await graph(page))!.builds;
+  await dropFiles(page, [cmuFile('16.asf'), ...B8.map((n) => cmuFile(`${n}.amc`))]);
+  await expect.poll(async () => (await graph(page))!.builds, { timeout: 30_000 }).toBeGreaterThan(builds);
+  await expect.poll(async () => (await graph(page))!.building).toBe(false);
+  const g = (await graph(page))!;
+  expect(g.clipNames).toEqual(B8);
+  expect(g.timings!.total).toBeGreaterThan(0);
+  expect(g.error).toBeNull();
+  expect(g.stats!.transitions_after).toBeGreaterThan(0);
+  await expect(page.getByTestId('graph-timings')).toContainText(`Built in ${g.timings!.total.toFixed(0)} ms`);
+  // Only that skeleton's clips are offered; the default library is the other choice.
+  await expect(page.locator('#g-clips input[type=checkbox]')).toHaveCount(8);
+  await expect(page.locator('#g-skeleton option')).toHaveCount(2);
+  await expect(page.locator('#g-skeleton')).toContainText('16.asf');
+});
+
+test('a threshold with no transitions says "raise the threshold" and keeps the page alive', async ({ page }) => {
+  await openWithGraph(page);
+  const before = (await graph(page))!;
+  // The number field goes below the slider's 0.5 cm; the default library has pairs at 0.3 cm.
+  const field = page.getByLabel('Threshold in cm');
+  await field.fill('0.1');
+  await field.press('Enter');
+  await expect.poll(async () => (await graph(page))!.error ?? '').toContain('raise the threshold');
+  const message = page.getByTestId('graph-message');
+  await expect(message).toBeVisible();
+  await expect(message).toContainText('no transitions under 0.1 cm');
+  expect((await graph(page))!.stats).toBeNull();
+  // The last graph stays drawn (faded), the player goes on, and the slider brings the graph back.
+  await expect(page.getByTestId('graph-canvas')).toBeVisible();
+  expect(await page.evaluate(() => window.__walkreach!.ready)).toBe(true);
+  await page.getByTestId('threshold').fill('500');
+  await expect.poll(async () => (await graph(page))!.error).toBeNull();
+  await expect(message).toBeHidden();
+  expect((await graph(page))!.stats!.transitions).toBeGreaterThan(0);
+  expect((await graph(page))!.builds).toBe(before.builds);
+});
+
+test('all joint weights at zero: a clear message, and the previous graph is kept', async ({ page }) => {
+  await openWithGraph(page);
+  const before = (await graph(page))!;
+  // Every weight input set to 0, as typing does (value + an input event each; one round trip
+  // instead of thirty fills on a software-rendered page).
+  const n = await page.locator('#g-weights input').evaluateAll((inputs) => {
+    for (const input of inputs as HTMLInputElement[]) {
+      input.value = '0';
+      input.dispatchEvent(new Event('input', { bubbles: true }));
+    }
+    return inputs.length;
+  });
+  expect(n).toBeGreaterThan(10);
+  await page.getByRole('button', { name: 'Build graph' }).click();
+  await expect.poll(async () => (await graph(page))!.error ?? '').toContain('all joint weights are zero');
+  await expect(page.getByTestId('graph-message')).toContainText('The previous graph is kept');
+  const after = (await graph(page))!;
+  expect(after.builds).toBe(before.builds);
+  expect(after.stats).toEqual(before.stats);
+  expect(after.clipNames).toEqual(before.clipNames);
+  // A preset fixes it.
+  await page.getByRole('button', { name: 'all 1' }).click();
+  await page.getByRole('button', { name: 'Build graph' }).click();
+  await expect.poll(async () => (await graph(page))!.builds).toBe(before.builds + 1);
+  expect((await graph(page))!.error).toBeNull();
+});
+
+test('unticking clips builds the graph over the others', async ({ page }) => {
+  await openWithGraph(page);
+  const before = (await graph(page))!;
+  const [first, second] = before.clipNames;
+  await page.locator(`#g-clips input[data-clip="${first}"]`).uncheck();
+  await page.locator(`#g-clips input[data-clip="${second}"]`).uncheck();
+  await expect(page.locator('#g-build-hint')).toContainText('Settings changed');
+  await page.getByRole('button', { name: 'Build graph' }).click();
+  await expect.poll(async () => (await graph(page))!.builds).toBe(before.builds + 1);
+  expect((await graph(page))!.clipNames).toEqual(before.clipNames.slice(2));
+  // Nothing ticked: refused in words, the graph kept.
+  for (const name of before.clipNames.slice(2)) await page.locator(`#g-clips input[data-clip="${name}"]`).uncheck();
+  await page.getByRole('button', { name: 'Build graph' }).click();
+  await expect(page.getByTestId('graph-message')).toContainText('Tick at least one clip');
+  expect((await graph(page))!.clipNames).toEqual(before.clipNames.slice(2));
+});
+
+test('clips shorter than the window are left out with a note; all too short is refused', async ({ page }) => {
+  await openWithGraph(page);
+  // 200 frames at 30 fps is 6.7 s: only the 8 s idle clip is long enough.
+  const timings = await page.evaluate(() => window.__walkreach!.buildGraph({ window: 200 }));
+  expect(timings.total).toBeGreaterThan(0);
+  const g = (await graph(page))!;
+  expect(g.clipNames).toEqual(['idle']);
+  expect(g.notes.length).toBeGreaterThan(0);
+  expect(g.notes[0]).toContain('shorter than the window');
+  await expect(page.getByTestId('graph-notes')).toContainText('One clip');
+  await expect(page.getByTestId('graph-notes')).toContainText('left out');
+  // Longer than every clip: the core refuses, the page says so and keeps the graph.
+  const refused = await page.evaluate(() =>
+    window.__walkreach!.buildGraph({ window: 400 }).then(
+      () => 'built',
+      (e: unknown) => (e instanceof Error ? e.message : String(e)),
+    ),
+  );
+  expect(refused).toContain('every clip is shorter than the window');
+  await expect(page.getByTestId('graph-message')).toContainText('every clip is shorter than the window');
+  expect((await graph(page))!.clipNames).toEqual(['idle']);
+});
+
+test('a core panic during a build shows the crash banner, and the graph comes back', async ({ page }) => {
+  await openWithGraph(page);
+  const before = (await graph(page))!;
+  const outcome = await page.evaluate(() =>
+    window.__walkreach!.buildGraph({ debugPanic: true }).then(
+      () => 'built',
+      (e: unknown) => (e instanceof Error ? e.message : String(e)),
+    ),
+  );
+  expect(outcome).toContain('debug_panic');
+  await expect(page.getByTestId('crash-banner')).toBeVisible();
+  await expect(page.getByTestId('crash-banner')).toContainText('The core crashed: ');
+  await expect
+    .poll(async () => (await graph(page))!.messages.some((m) => m.includes('crashed during the build')))
+    .toBe(true);
+  // The restarted core gets the library again and the last good graph is rebuilt.
+  await expect.poll(async () => (await graph(page))!.builds, { timeout: 30_000 }).toBe(before.builds + 1);
+  await expect.poll(async () => (await graph(page))!.error).toBeNull();
+  expect((await graph(page))!.stats).toEqual(before.stats);
+});
