@@ -558,6 +558,7 @@ pub fn plan(
             }
         }
         stats.committed_steps += 1;
+        obs.progress("plan", (st.arc / path.length()).min(1.0));
         if st.done {
             break;
         }

@@ -79,6 +79,8 @@ struct Built {
     graph: Option<MotionGraph>,
     /// Why the current threshold gives no graph, if it does not.
     graph_error: Option<String>,
+    /// The last planned walk on this graph, as a motion at the working rate.
+    walk: Option<walkreach::LocalPoses>,
 }
 
 /// `performance.now()` for timings and a JS callback `(stage, fraction) => void` for progress.
@@ -251,6 +253,7 @@ impl Library {
             analysis,
             graph,
             graph_error,
+            walk: None,
         });
         self.graph_json()
     }
@@ -262,6 +265,7 @@ impl Library {
             .as_mut()
             .ok_or_else(|| JsError::new("no graph built yet"))?;
         let mut obs = JsObserver::new(None);
+        b.walk = None;
         match b.analysis.graph(threshold_cm, &mut obs) {
             Ok(g) => {
                 b.graph = Some(g);
@@ -345,6 +349,109 @@ impl Library {
         }
         out["timings_ms"] = serde_json::to_value(timings).unwrap_or_default();
         Ok(out.to_string())
+    }
+
+    /// Plans a walk along a floor path through the last graph. `points`: x0, z0, x1, z1, …
+    /// (metres). `params_json`: `{"horizon_s": 2, "commit_s": 1, "max_expansions": …,
+    /// "max_ms": …}` (all optional). `progress(stage, fraction)` as for builds. Returns
+    /// `{edges: [{kind: "clip", clip, start, end} | {kind: "transition", from, i, to, j,
+    /// rms_cm}], f, mean_deviation_cm, max_deviation_cm, arc_length_m, path_length_m,
+    /// frames, fps, stats: {expanded, cut, committed_steps, ms}, notes}`; the motion is
+    /// then in [`Library::walk_poses`] and [`Library::walk_amc`]. Throws on a bad path
+    /// ("the path is empty: …") or when no graph is built.
+    pub fn plan_walk(
+        &mut self,
+        points: Vec<f64>,
+        params_json: &str,
+        progress: Option<js_sys::Function>,
+    ) -> Result<String, JsError> {
+        use walkreach::plan;
+        let v: serde_json::Value = serde_json::from_str(params_json)
+            .map_err(|e| JsError::new(&format!("walk options: {e}")))?;
+        if points.len() % 2 != 0 {
+            return Err(JsError::new("path points come as x, z pairs"));
+        }
+        let pts: Vec<(f64, f64)> = points.chunks(2).map(|c| (c[0], c[1])).collect();
+        let floor = plan::FloorPath::new(&pts).map_err(js_err)?;
+        let b = self
+            .built
+            .as_mut()
+            .ok_or_else(|| JsError::new("no motion graph yet: build one first"))?;
+        let Some(mg) = b.graph.as_ref() else {
+            return Err(JsError::new(&format!(
+                "no motion graph to walk on: {}",
+                b.graph_error.clone().unwrap_or_default()
+            )));
+        };
+        let an = &b.analysis;
+        let mut p = plan::PlanParams {
+            fps: an.params.fps,
+            ..plan::PlanParams::default()
+        };
+        if let Some(x) = v["horizon_s"].as_f64() {
+            p.horizon_s = x;
+        }
+        if let Some(x) = v["commit_s"].as_f64() {
+            p.commit_s = x;
+        }
+        if let Some(x) = v["max_expansions"].as_u64() {
+            p.max_expansions = x;
+        }
+        if let Some(x) = v["max_ms"].as_f64() {
+            p.max_ms = x;
+        }
+        let mut obs = JsObserver::new(progress.as_ref());
+        let pg = plan::PlanGraph::new(an, mg);
+        let result = plan::plan(&pg, &floor, &p, &mut obs).map_err(js_err)?;
+        let motion = plan::synthesize(an, mg, &pg, &result);
+        let edges: Vec<serde_json::Value> = result
+            .edges
+            .iter()
+            .flat_map(|&e| pg.edges[e].source.iter().copied())
+            .map(|e| match mg.graph[e] {
+                Edge::Clip { clip, start, end } => serde_json::json!({"kind": "clip", "clip": clip, "start": start, "end": end}),
+                Edge::Transition { index } => {
+                    let c = mg.transitions[index].candidate;
+                    serde_json::json!({"kind": "transition", "transition": index, "from": c.from, "i": c.i, "to": c.to, "j": c.j, "rms_cm": c.rms * 100.0})
+                }
+            })
+            .collect();
+        let out = serde_json::json!({
+            "edges": edges, "f": result.f, "mean_deviation_cm": result.mean_deviation_cm,
+            "max_deviation_cm": result.max_deviation_cm, "arc_length_m": result.arc_length,
+            "path_length_m": floor.length(), "frames": result.frames, "fps": an.params.fps,
+            "stats": result.stats, "notes": result.notes,
+        });
+        b.walk = Some(motion);
+        Ok(out.to_string())
+    }
+
+    /// The last planned walk as a pose buffer (frames × joints × 7, world coordinates).
+    pub fn walk_poses(&self) -> Result<Vec<f32>, JsError> {
+        let b = self
+            .built
+            .as_ref()
+            .ok_or_else(|| JsError::new("no walk planned yet"))?;
+        let w = b
+            .walk
+            .as_ref()
+            .ok_or_else(|| JsError::new("no walk planned yet"))?;
+        Ok(fk::forward(&self.skeletons[b.skeleton], w).to_buffer())
+    }
+
+    /// The last planned walk as AMC text on the graph's skeleton (at the working rate, which
+    /// the file cannot say: the page names it beside the download).
+    pub fn walk_amc(&self, name: &str) -> Result<String, JsError> {
+        let b = self
+            .built
+            .as_ref()
+            .ok_or_else(|| JsError::new("no walk planned yet"))?;
+        let w = b
+            .walk
+            .as_ref()
+            .ok_or_else(|| JsError::new("no walk planned yet"))?;
+        let s = &self.skeletons[b.skeleton];
+        Ok(walkreach::write_amc(s, &fk::to_motion(s, w, name)))
     }
 
     /// The overview image of the whole distance matrix: size × size RMS metres (NaN: no window).
