@@ -51,6 +51,26 @@ pub fn debug_panic() {
     panic!("debug_panic was called (a deliberate crash for testing)");
 }
 
+/// Clips longer than this get a pooled pair matrix.
+const PAIR_FULL_MAX: usize = 4096;
+/// Cells a side of a pooled pair matrix.
+const PAIR_POOLED: usize = 1024;
+
+fn pair_shape(na: usize, nb: usize) -> [f64; 4] {
+    if na <= PAIR_FULL_MAX && nb <= PAIR_FULL_MAX {
+        return [na as f64, nb as f64, 1.0, 1.0];
+    }
+    let side = |n: usize| {
+        if n > PAIR_POOLED {
+            (PAIR_POOLED, n as f64 / PAIR_POOLED as f64)
+        } else {
+            (n, 1.0)
+        }
+    };
+    let ((r, rs), (c, cs)) = (side(na), side(nb));
+    [r as f64, c as f64, rs, cs]
+}
+
 #[wasm_bindgen]
 pub fn core_version() -> String {
     env!("CARGO_PKG_VERSION").to_string()
@@ -368,7 +388,7 @@ impl Library {
         use walkreach::plan;
         let v: serde_json::Value = serde_json::from_str(params_json)
             .map_err(|e| JsError::new(&format!("walk options: {e}")))?;
-        if points.len() % 2 != 0 {
+        if !points.len().is_multiple_of(2) {
             return Err(JsError::new("path points come as x, z pairs"));
         }
         let pts: Vec<(f64, f64)> = points.chunks(2).map(|c| (c[0], c[1])).collect();
@@ -466,9 +486,10 @@ impl Library {
             .clone())
     }
 
-    /// The D matrix of graph clips a (rows) and b (columns), indices into the build's clips:
-    /// a.frames × b.frames RMS metres. The minima of that pair are in
-    /// [`Library::pair_minima`].
+    /// The D matrix of graph clips a (rows) and b (columns), RMS metres, row-major with the
+    /// shape [`Library::pair_matrix_shape`] gives: a.frames × b.frames, or — when a clip is
+    /// longer than 4096 frames — min-pooled to at most 1024 a side (never the whole matrix).
+    /// The minima of that pair are in [`Library::pair_minima`] (in frames).
     pub fn pair_matrix(&self, a: usize, b: usize) -> Result<Vec<f32>, JsError> {
         let an = &self
             .built
@@ -481,16 +502,49 @@ impl Library {
         };
         let cloud_a = graph::distance::Cloud::new(&ca.poses, &an.weights);
         let cloud_b = graph::distance::Cloud::new(&cb.poses, &an.weights);
-        let mut d = vec![0f32; cloud_a.frames * cloud_b.frames];
-        graph::distance::distance_block(
-            &cloud_a,
-            &cloud_b,
-            an.params.window,
-            an.weights.iter().sum(),
-            0..cloud_a.frames,
-            &mut d,
-        );
-        Ok(d)
+        let (na, nb) = (cloud_a.frames, cloud_b.frames);
+        let [rows, cols, rs, cs] = pair_shape(na, nb);
+        let (rows, cols) = (rows as usize, cols as usize);
+        let mut out = vec![f32::NAN; rows * cols];
+        let mut r0 = 0;
+        while r0 < na {
+            let r1 = (r0 + 256).min(na);
+            let mut strip = vec![0f32; (r1 - r0) * nb];
+            graph::distance::distance_block(
+                &cloud_a,
+                &cloud_b,
+                an.params.window,
+                an.weights.iter().sum(),
+                r0..r1,
+                &mut strip,
+            );
+            for i in r0..r1 {
+                let r = ((i as f64 / rs) as usize).min(rows - 1);
+                for j in 0..nb {
+                    let v = strip[(i - r0) * nb + j];
+                    let c = ((j as f64 / cs) as usize).min(cols - 1);
+                    let cell = &mut out[r * cols + c];
+                    if v.is_finite() && (cell.is_nan() || v < *cell) {
+                        *cell = v;
+                    }
+                }
+            }
+            r0 = r1;
+        }
+        Ok(out)
+    }
+
+    /// `[rows, cols, frames per row, frames per column]` of [`Library::pair_matrix`].
+    pub fn pair_matrix_shape(&self, a: usize, b: usize) -> Result<Vec<f64>, JsError> {
+        let an = &self
+            .built
+            .as_ref()
+            .ok_or_else(|| JsError::new("no graph built yet"))?
+            .analysis;
+        let (Some(ca), Some(cb)) = (an.clips.get(a), an.clips.get(b)) else {
+            return Err(JsError::new("no such clip in the graph"));
+        };
+        Ok(pair_shape(ca.local.frames, cb.local.frames).to_vec())
     }
 
     /// Every local minimum (below 50 cm) between graph clips a and b: `[[i, j, rms_cm], …]`.
