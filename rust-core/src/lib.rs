@@ -11,6 +11,7 @@ pub mod asf;
 pub mod error;
 pub mod fk;
 pub mod graph;
+pub mod ik;
 pub mod library;
 pub mod plan;
 pub mod skeleton;

@@ -1,0 +1,396 @@
+//! FABRIK reaching (Aristidou & Lasenby 2011) with model constraints (Aristidou, Chrysanthou
+//! & Lasenby 2016), on the arm chain of the paper: root → lowerback → upperback → thorax →
+//! clavicle → humerus → radius → wrist → hand.
+//!
+//! # The chain
+//!
+//! Joints sit at bone *end* points (as everywhere in this crate), so the chain's nine points
+//! are the root (P1, joint 0, fixed) and the ends of the eight bones; segment i is bone i.
+//!
+//! ```text
+//!                  P5 shoulder          P6 elbow            P7 wrist    P9 hand ◎ target
+//!   P4 ●━━━━━━━━━━━━━━━●━━━━━━━━━━━━━━━━━━━━●━━━━━━━━━━━━━━━━━━━━●━━━━●━━━━●
+//!      ┃   clavicle     │  humerus           ╰ radius: hinge      ╰──┬──╯ wrist, hand:
+//!      ┃   ry rz,       │  box + elliptical    (its one dof,         rigid with the
+//!   P3 ●   ±10° cap     │  cone, its twist     ASF range)            forearm (their
+//!      ┃ thorax         │  aims the hinge                            locals are kept)
+//!   P2 ●            spine: ±5° per dof
+//!      ┃ upperback  from the start,
+//!   P1 ■ lowerback  bends as one
+//!      root (fixed)
+//! ```
+//!
+//! # The model, and why it is not plain FABRIK everywhere
+//!
+//! Every bone is placed *from its dof angles*, read back from a wanted rotation as AMC
+//! angles (C⁻¹·local·C in the bone's dof order) and clamped to its range — the ASF's limits
+//! are a box in exactly those angles. So every pose the solver holds is forward kinematics
+//! of in-limit AMC angles, and writing the answer as AMC loses nothing (the round trip
+//! through AMC and FK is exact to rounding).
+//!
+//! * Spine (lowerback, upperback, thorax): ASF limits narrowed to the start ±
+//!   `spine_cap_deg`. It bends as one: the same world rotation at each of its three joints,
+//!   so the three cannot turn against each other — per-bone FABRIK zig-zags near the fixed
+//!   root ([`SpineMode::PerBone`] is kept to show it).
+//! * Clavicle (`ry rz`): limits ∩ start ± `clavicle_cap_deg`. Pointed by the shortest arc
+//!   from its old direction (keeping twist); two dofs cannot take every rotation, so damped
+//!   Gauss–Newton steps on its angles point it where the rotation wanted.
+//! * Shoulder and elbow are placed together, in closed form: from the shoulder, the distance
+//!   to the target fixes the elbow angle (law of cosines on the upper arm and the forearm
+//!   body, whose hand may sit off the hinge plane); the humerus then turns the shoulder→hand
+//!   vector onto the target line, leaving one freedom, the swivel about that line. FABRIK's
+//!   proposal picks it (the elbow nearest the forward pass's elbow); if the humerus rotation
+//!   there is outside its box or its elliptical cone (semi-axes = the limits of its two
+//!   swing dofs) the nearest swivel inside is used. The swivel sets the humerus's twist and
+//!   with it the hinge axis — the radius's rx axis in world, which the humerus carries —
+//!   so the elbow's hinge plane is the bone's real one, and the elbow angle is then solved
+//!   about that axis toward the target, inside its range (outside it, the nearer limit
+//!   around the circle: never through the forbidden, hyperextended arc).
+//!   Measured on 1,000 random reachable walker targets (left arm), step by step while this
+//!   was built: the elbow projected joint by joint (hinge plane from the forward pass's arm,
+//!   angle clamped) converged 60 %, held back by the humerus's twist limit; searching the
+//!   swivel for an in-limit twist, 91 %; this closed form with the arm tried first, 95 %;
+//!   the rigid-arm forward pass below, 98 %; the least-squares fallback and finish, 100 %.
+//!
+//! # One solve
+//!
+//! 1. A non-finite target → [`ReachStatus::InvalidTarget`], start pose kept. Farther from the
+//!    root than Σd → the answer will say [`ReachStatus::Unreachable`] (the solver still
+//!    straightens toward it as far as the limits allow).
+//! 2. Iteration 1, the arm alone: the backward pass's shoulder-and-elbow step from the
+//!    starting shoulder (a person reaches with the arm before leaning). Most reachable
+//!    targets converge here.
+//! 3. FABRIK iterations. Forward pass: the arm, left by the last backward pass as near the
+//!    target as its limits allow, is translated until the hand is on the target (so the
+//!    shoulder's proposal respects the arm's limits), then the thorax, upperback, lowerback
+//!    and root points are pulled as in the paper, P_i = P_(i+1) + d_i·unit(P_i − P_(i+1)).
+//!    Backward pass: the root back in place, then spine, clavicle, shoulder and elbow as
+//!    above. Stop at |hand − target| < `tolerance_m` (1 mm), at `max_iterations` (50), or
+//!    when the best error has shrunk by less than `stall_fraction` for `stall_iterations`
+//!    passes. The best pose seen is kept.
+//! 4. If not converged, a damped least-squares finish (`polish_steps`, 20) on the same
+//!    in-limit angles (spine bend, clavicle, humerus, elbow) — FABRIK's shoulder updates
+//!    crawl when the spine and clavicle sit at their caps. The elbow step also falls back to
+//!    a few such steps on the arm alone when no swivel is inside the humerus's limits.
+//!
+//! Degenerate cases: coincident points fall back to the segment's old direction; a target on
+//! the shoulder keeps the humerus as it is. The bare [`Chain`] (the 2011 algorithm on
+//! points, no constraints, the reference for the analytic tests) bends a straight chain
+//! whose target lies on its own line, which FABRIK alone never would.
+
+mod arm;
+mod chain;
+mod rot;
+
+pub use arm::{arm_bone_names, ArmChain, ARM_BONES, ARM_POINTS, ARM_SOLVED_BONES};
+pub use chain::{Chain, ChainError};
+pub use rot::Cone;
+
+use crate::amc::Motion;
+use crate::fk::LocalPoses;
+use crate::skeleton::Skeleton;
+use glam::{DQuat, DVec3};
+
+/// Which arm.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
+pub enum Side {
+    Left,
+    Right,
+}
+
+/// How a solve ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub enum ReachStatus {
+    /// The hand is within the tolerance of the target.
+    Converged,
+    /// The target is farther from the root than the chain is long (Σd); the chain was
+    /// straightened toward it as far as it can go.
+    Unreachable,
+    /// The error stopped shrinking before reaching the tolerance: a limit is in the way, or
+    /// the target is nearer the root than the chain can fold.
+    Stalled,
+    /// The iteration cap was reached while still improving.
+    Capped,
+    /// The target was NaN or infinite; nothing was solved (the start pose is returned).
+    InvalidTarget,
+}
+
+impl ReachStatus {
+    pub fn is_success(self) -> bool {
+        self == ReachStatus::Converged
+    }
+}
+
+/// How a solve went.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Outcome {
+    pub status: ReachStatus,
+    /// FABRIK iterations run. For the arm, the first is the backward pass of the arm alone
+    /// (no forward pass); each later one is a forward and a backward pass.
+    pub iterations: usize,
+    /// Steps of the damped least-squares finish that followed (arm only; 0 when FABRIK
+    /// converged by itself).
+    pub polish_steps: usize,
+    /// Final |end − target|, metres (NaN for an invalid target).
+    pub error_m: f64,
+}
+
+/// How the spine follows the forward pass.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub enum SpineMode {
+    /// One shared bend for lowerback, upperback and thorax (the default; no zig-zag).
+    Coherent,
+    /// Plain FABRIK: each spine bone points at its own forward-pass point (kept to show the
+    /// zig-zag it makes).
+    PerBone,
+}
+
+/// Solver settings. [`Chain`] uses only the first four.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct IkOptions {
+    /// Converged when |hand − target| is below this (metres; default 1 mm).
+    pub tolerance_m: f64,
+    /// Iteration cap (default 50).
+    pub max_iterations: usize,
+    /// "No progress": the best error shrank by less than this fraction in an iteration…
+    pub stall_fraction: f64,
+    /// … this many iterations in a row.
+    pub stall_iterations: usize,
+    /// Most each spine dof may move from the start, degrees (default 5).
+    pub spine_cap_deg: f64,
+    /// Most each clavicle dof may move from the start, degrees (default 10).
+    pub clavicle_cap_deg: f64,
+    /// Keep the humerus inside its elliptical cone (default true; the ASF box always holds).
+    pub shoulder_cone: bool,
+    pub spine: SpineMode,
+    /// Real capture often sits outside its own ASF limits (CMU frames do). False (default):
+    /// the start is clamped into the limits first, so every solution respects them (the
+    /// chain may jump there). True: each range is widened just enough to hold the start, so
+    /// the pose does not jump and no dof moves farther outside than it began.
+    pub widen_limits_to_start: bool,
+    /// Steps of the damped least-squares finish when FABRIK stalls or caps (0: none).
+    pub polish_steps: usize,
+}
+
+impl Default for IkOptions {
+    fn default() -> Self {
+        IkOptions {
+            tolerance_m: 1e-3,
+            max_iterations: 50,
+            stall_fraction: 0.01,
+            stall_iterations: 4,
+            spine_cap_deg: 5.0,
+            clavicle_cap_deg: 10.0,
+            shoulder_cone: true,
+            spine: SpineMode::Coherent,
+            widen_limits_to_start: false,
+            polish_steps: 20,
+        }
+    }
+}
+
+/// Why a reach could not even be set up.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum IkError {
+    #[error("the skeleton has no bone '{name}' (the arm chain needs CMU bone names)")]
+    MissingBone { name: String },
+    #[error("bone '{bone}' is not attached to the previous bone of the arm chain")]
+    NotAChain { bone: String },
+    #[error("bone '{bone}' has {dofs} rotational dofs; the elbow must be a one-dof hinge")]
+    HingeDofs { bone: String, dofs: usize },
+    #[error("frame {frame} is not in the poses ({frames} frames, or another skeleton's)")]
+    Frame { frame: usize, frames: usize },
+}
+
+/// One bone of a solved chain.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReachBone {
+    /// Skeleton bone index (its joint is `bone + 1`).
+    pub bone: usize,
+    pub name: String,
+    /// New local rotation L = G_parent⁻¹·G (what [`LocalPoses`] holds).
+    pub local: DQuat,
+    /// New global rotation.
+    pub global: DQuat,
+    /// AMC values in the bone's dof order, radians (as [`Motion`] holds them).
+    pub amc: Vec<f64>,
+}
+
+/// The result of [`solve_reach`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReachSolution {
+    pub status: ReachStatus,
+    /// FABRIK iterations and least-squares finishing steps (see [`Outcome`]).
+    pub iterations: usize,
+    pub polish_steps: usize,
+    /// |hand − target|, metres.
+    pub error_m: f64,
+    pub side: Side,
+    pub target: DVec3,
+    /// Joint indices of the chain's points (root first).
+    pub joints: [usize; ARM_POINTS],
+    /// World positions of those joints (metres): forward kinematics of `bones`' angles.
+    pub positions: [DVec3; ARM_POINTS],
+    /// The chain's bones, root side first (the wrist and hand unchanged).
+    pub bones: Vec<ReachBone>,
+}
+
+impl ReachSolution {
+    /// Writes the chain's local rotations into frame `frame` of `poses` (a whole-body frame:
+    /// the other joints keep theirs).
+    pub fn apply_to_poses(&self, poses: &mut LocalPoses, frame: usize) {
+        for b in &self.bones {
+            poses.local[frame * poses.joints + b.bone + 1] = b.local;
+        }
+    }
+
+    /// Writes the chain's AMC values into frame `frame` of `motion`.
+    pub fn apply_to_motion(&self, skeleton: &Skeleton, motion: &mut Motion, frame: usize) {
+        let offsets = skeleton.channel_offsets();
+        let row = &mut motion.values[frame * motion.channels..(frame + 1) * motion.channels];
+        for b in &self.bones {
+            let at = offsets[b.bone];
+            row[at..at + b.amc.len()].copy_from_slice(&b.amc);
+        }
+    }
+
+    /// The hand's world position.
+    pub fn hand(&self) -> DVec3 {
+        self.positions[ARM_POINTS - 1]
+    }
+}
+
+/// Solves a reach of the `side` hand to `target` from frame `frame` of `poses`: FABRIK on the
+/// arm chain with its constraints, answered as positions, local rotations and AMC values.
+pub fn solve_reach(
+    skeleton: &Skeleton,
+    poses: &LocalPoses,
+    frame: usize,
+    target: DVec3,
+    side: Side,
+    options: &IkOptions,
+) -> Result<ReachSolution, IkError> {
+    let mut chain = ArmChain::from_pose(skeleton, poses, frame, side)?;
+    let outcome = chain.solve(target, options);
+    Ok(solution(skeleton, &chain, outcome, target))
+}
+
+/// Packs a solved chain as a [`ReachSolution`].
+pub fn solution(
+    skeleton: &Skeleton,
+    chain: &ArmChain,
+    outcome: Outcome,
+    target: DVec3,
+) -> ReachSolution {
+    let bones = chain
+        .bones()
+        .iter()
+        .enumerate()
+        .map(|(k, &b)| {
+            let bone = &skeleton.bones[b];
+            let amc = if k < ARM_SOLVED_BONES {
+                chain.angles()[k][..bone.dofs.len()].to_vec()
+            } else {
+                let c = bone.axis_rotation;
+                crate::skeleton::decompose(c.inverse() * chain.locals()[k] * c, &bone.dofs)
+            };
+            ReachBone {
+                bone: b,
+                name: bone.name.clone(),
+                local: chain.locals()[k],
+                global: chain.globals()[k],
+                amc,
+            }
+        })
+        .collect();
+    ReachSolution {
+        status: outcome.status,
+        iterations: outcome.iterations,
+        polish_steps: outcome.polish_steps,
+        error_m: outcome.error_m,
+        side: chain.side(),
+        target,
+        joints: chain.joints(),
+        positions: *chain.positions(),
+        bones,
+    }
+}
+
+/// What [`bench_solves`] measured.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct BenchReport {
+    pub solves: usize,
+    /// Median, mean and 99th-percentile wall time of one [`ArmChain::solve`], microseconds.
+    pub median_us: f64,
+    pub mean_us: f64,
+    pub p99_us: f64,
+    /// Fraction of solves that converged within the tolerance.
+    pub success_rate: f64,
+    pub median_iterations: f64,
+    /// Largest error among the converged solves, metres.
+    pub max_converged_error_m: f64,
+}
+
+/// Solves `n` random reachable targets (hand positions of random in-model arm poses, seeded)
+/// from frame `frame` of `poses` and times each solve. Not available in WebAssembly (no
+/// clock there).
+#[cfg(not(target_arch = "wasm32"))]
+pub fn bench_solves(
+    skeleton: &Skeleton,
+    poses: &LocalPoses,
+    frame: usize,
+    side: Side,
+    n: usize,
+    seed: u64,
+) -> Result<BenchReport, IkError> {
+    use rand::SeedableRng;
+    let options = IkOptions::default();
+    let mut chain = ArmChain::from_pose(skeleton, poses, frame, side)?;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let targets: Vec<DVec3> = (0..n)
+        .map(|_| chain.positions_for(&chain.random_angles(&mut rng, &options))[ARM_POINTS - 1])
+        .collect();
+    let mut times = Vec::with_capacity(n);
+    let mut iterations = Vec::with_capacity(n);
+    let mut ok = 0;
+    let mut max_err: f64 = 0.0;
+    for t in &targets {
+        let start = std::time::Instant::now();
+        let out = chain.solve(std::hint::black_box(*t), &options);
+        times.push(start.elapsed().as_secs_f64() * 1e6);
+        iterations.push(out.iterations as f64);
+        if out.status.is_success() {
+            ok += 1;
+            max_err = max_err.max(out.error_m);
+        }
+    }
+    let median = |v: &mut Vec<f64>| {
+        if v.is_empty() {
+            return f64::NAN;
+        }
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let mean = times.iter().sum::<f64>() / n.max(1) as f64;
+    let p99 = {
+        times.sort_by(f64::total_cmp);
+        times
+            .get(((times.len() as f64) * 0.99) as usize)
+            .or(times.last())
+            .copied()
+            .unwrap_or(f64::NAN)
+    };
+    Ok(BenchReport {
+        solves: n,
+        median_us: median(&mut times),
+        mean_us: mean,
+        p99_us: p99,
+        success_rate: if n == 0 {
+            f64::NAN
+        } else {
+            ok as f64 / n as f64
+        },
+        median_iterations: median(&mut iterations),
+        max_converged_error_m: max_err,
+    })
+}
