@@ -138,16 +138,25 @@ pub struct PlanGraph {
 }
 
 impl PlanGraph {
-    /// The longest floor step between consecutive frames anywhere in the graph (m).
+    /// The longest floor step between consecutive frames of any walk (m): within each
+    /// edge's track and across each edge into each of its successors.
     pub fn max_step(&self) -> f64 {
         let mut m: f64 = 0.0;
         for e in &self.edges {
             for w in e.track.windows(2) {
                 m = m.max((w[1].0 - w[0].0).hypot(w[1].1 - w[0].1));
             }
+            let Some(&last) = e.track.last() else {
+                continue;
+            };
+            for &n in &self.out[e.to] {
+                if let Some(&first) = self.edges[n].track.first() {
+                    let p = e.after.apply(first.0, first.1);
+                    m = m.max((p.0 - last.0).hypot(p.1 - last.1));
+                }
+            }
         }
-        // Steps across edge boundaries are blends or clip continuations of the same data.
-        m * 1.05 + 1e-6
+        m + 1e-9
     }
 }
 
@@ -383,6 +392,7 @@ fn search_horizon(
     path: &FloorPath,
     from: Option<State>,
     limit: usize,
+    max_step: f64,
     stats: &mut SearchStats,
     budget: &mut dyn FnMut(&SearchStats) -> bool,
 ) -> Option<(Vec<usize>, State)> {
@@ -427,7 +437,6 @@ fn search_horizon(
     let mut walk: Vec<usize> = Vec::new();
     let mut best: Option<(f64, Vec<usize>, State)> = None;
     let base = from.map_or(0.0, |s| s.f);
-    let max_step = g.max_step();
     while let Some(top) = stack.last_mut() {
         if top.next >= top.children.len() {
             stack.pop();
@@ -508,6 +517,7 @@ pub fn plan(
     let mut edges: Vec<usize> = Vec::new();
     let mut state: Option<State> = None;
     let mut start = FloorTransform::IDENTITY;
+    let max_step = g.max_step();
     // Frames and arc of the whole walk grow as prefixes are committed.
     loop {
         let counted = state.map_or(0, |s| s.frames);
@@ -527,7 +537,15 @@ pub fn plan(
             }
             true
         };
-        let found = search_horizon(g, path, state, counted + horizon, &mut stats, &mut budget);
+        let found = search_horizon(
+            g,
+            path,
+            state,
+            counted + horizon,
+            max_step,
+            &mut stats,
+            &mut budget,
+        );
         let Some((walk, _)) = found else {
             notes.push("the search found no walk within its budget".into());
             break;
@@ -673,5 +691,8 @@ pub fn branch_and_bound_first_horizon(
     limit: usize,
 ) -> Option<(f64, Vec<usize>)> {
     let mut stats = SearchStats::default();
-    search_horizon(g, path, None, limit, &mut stats, &mut |_| true).map(|(w, st)| (st.f, w))
+    search_horizon(g, path, None, limit, g.max_step(), &mut stats, &mut |_| {
+        true
+    })
+    .map(|(w, st)| (st.f, w))
 }

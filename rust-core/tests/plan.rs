@@ -235,3 +235,23 @@ fn a_planned_walk_scores_f_as_the_sum_of_g_is_continuous_and_exports() {
     assert_eq!(p.edges, p2.edges);
     assert_eq!(p.f.to_bits(), p2.f.to_bits());
 }
+
+/// Regression: one-frame edges whose only steps are between edges. The bound on the cost to
+/// come once took its largest step from inside tracks only, and cut the best walk.
+#[test]
+fn steps_between_one_frame_edges_bound_the_search() {
+    let g = toy_graph(&[
+        (0, 0, 1, -0.5872981924809925, 0.05521027916635871),
+        (2, 1, 1, 0.0, 0.02),
+        (0, 2, 1, 0.0, 0.04346611643085787),
+    ]);
+    let path = FloorPath::new(&[(0.0, 0.0), (0.0, 0.2553881931836123)]).unwrap();
+    let ex = plan::exhaustive_first_horizon(&g, &path, 7).unwrap();
+    let bb = plan::branch_and_bound_first_horizon(&g, &path, 7).unwrap();
+    assert!(
+        (ex.0 - bb.0).abs() < 1e-12,
+        "exhaustive {} vs branch and bound {}",
+        ex.0,
+        bb.0
+    );
+}
