@@ -314,3 +314,59 @@ fn graph_reports_counts_and_stage_timings() {
         stderr(&o)
     );
 }
+
+#[test]
+fn synth_writes_a_deterministic_library_that_inspect_reads() {
+    let (a, b) = (tmp("synth-a"), tmp("synth-b"));
+    for d in [&a, &b] {
+        let o = walkreach(&["synth", "--out", d.to_str().unwrap()]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(a.join("manifest.json")).unwrap()).unwrap();
+    let clips = manifest["clips"].as_array().unwrap();
+    assert!(clips.len() >= 10);
+    let mut seconds = 0.0;
+    let mut args = vec![
+        "inspect".to_string(),
+        a.join(manifest["skeleton"].as_str().unwrap())
+            .to_string_lossy()
+            .into_owned(),
+    ];
+    for c in clips {
+        let f = c["file"].as_str().unwrap();
+        assert_eq!(
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+            "{f} differs between runs"
+        );
+        seconds += c["frames"].as_f64().unwrap() / c["fps"].as_f64().unwrap();
+        args.push(a.join(f).to_string_lossy().into_owned());
+    }
+    assert!(seconds >= 40.0, "{seconds} s of motion");
+    for name in [
+        "idle",
+        "walk_slow",
+        "walk_normal",
+        "walk_fast",
+        "veer_left",
+        "veer_right",
+        "turn_left_90",
+        "turn_right_90",
+        "start",
+        "stop",
+    ] {
+        assert!(clips.iter().any(|c| c["name"] == name), "{name} missing");
+    }
+    args.push("--json".into());
+    let argv: Vec<&str> = args.iter().map(String::as_str).collect();
+    let o = walkreach(&argv);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v = json(&o);
+    for (f, c) in v["files"].as_array().unwrap()[1..].iter().zip(clips) {
+        assert_eq!(f["info"]["frames"], c["frames"]);
+    }
+    assert!(std::fs::read_to_string(a.join("README.md"))
+        .unwrap()
+        .contains("walkreach synth --out"));
+}
