@@ -10,6 +10,8 @@ import type {
   PairMinimum,
   PoseBuffer,
   TransitionInfo,
+  WalkParamsIn,
+  WalkPlan,
 } from './core/types';
 import type { AddedClip, AddedSkeleton, ClipRequest, FromWorker, TextFile, ToWorker } from './protocol';
 
@@ -68,6 +70,17 @@ export interface TransitionResult {
   index: number;
   info: TransitionInfo;
   poses: PoseBuffer;
+}
+
+/** A planned walk as the page receives it. */
+export interface WalkResult {
+  plan: WalkPlan;
+  /** frames × joints × 7 at `plan.fps`, world coordinates (the graph's skeleton). */
+  poses: PoseBuffer;
+  /** Time of the core call inside the worker, ms. */
+  workerMs: number;
+  /** Page-observed round trip (post → reply), ms. */
+  roundTripMs: number;
 }
 
 /** One request waiting for its reply. `accept` turns the reply into the result (or refuses it). */
@@ -167,6 +180,42 @@ export class CoreClient {
     );
   }
 
+  /**
+   * Plans a walk on the worker's last build along `points` (x, z pairs, metres). Rejects with
+   * `GraphRequestError` carrying the core's words for a bad path or no graph (the core keeps its
+   * previous walk), `CrashError` if the core crashed. `debugPanic`: the core panics once the
+   * plan has started (tests).
+   */
+  planWalk(
+    points: readonly (readonly [number, number])[],
+    params: WalkParamsIn,
+    onProgress?: (stage: string, fraction: number) => void,
+    debugPanic = false,
+  ): Promise<WalkResult> {
+    const sent = performance.now();
+    const flat = new Float64Array(points.length * 2);
+    points.forEach(([x, z], i) => {
+      flat[i * 2] = x;
+      flat[i * 2 + 1] = z;
+    });
+    return this.request<WalkResult>(
+      (requestId) => ({ type: 'planWalk', requestId, points: flat, params, ...(debugPanic ? { debugPanic } : {}) }),
+      (message) =>
+        message.type === 'walk'
+          ? { plan: message.plan, poses: message.poses, workerMs: message.workerMs, roundTripMs: performance.now() - sent }
+          : undefined,
+      { onGraphProgress: onProgress },
+    );
+  }
+
+  /** The worker's last planned walk as AMC text (rejects with the core's words if there is none). */
+  walkAmc(name: string): Promise<string> {
+    return this.request<string>(
+      (requestId) => ({ type: 'walkAmc', requestId, name }),
+      (message) => (message.type === 'walkAmc' ? message.text : undefined),
+    );
+  }
+
   private request<T>(
     build: (requestId: number) => ToWorker,
     read: (message: FromWorker) => T | undefined,
@@ -243,6 +292,8 @@ export class CoreClient {
       case 'graph':
       case 'pair':
       case 'transition':
+      case 'walk':
+      case 'walkAmc':
         this.settle(message.requestId)?.accept(message);
         return;
       case 'error': {

@@ -10,6 +10,10 @@
  *
  * The motion-graph inspector (inspector/) sits beside the 3D view; a transition clicked there
  * plays here, with the blend marked (overlay strip, "blending" badge, the mannequin tinted).
+ *
+ * The locomotion planner (walk/) takes the 3D view over while it is open ("Locomotion planner"
+ * in the top bar): the user draws a path on the floor, the worker plans a walk on the
+ * inspector's graph, and the character walks it once, beside the path.
  */
 
 import './style.css';
@@ -20,7 +24,8 @@ import { Player, type Playable } from './player';
 import type { ClipRequest, TextFile } from './protocol';
 import { expose } from './testing';
 import { TransitionOverlay } from './transition-overlay';
-import { Viewer } from './viewer';
+import { Viewer, type ClipViewOptions } from './viewer';
+import { WalkTool, type WalkPlayback } from './walk/walk-tool';
 
 /** A crashed core is restarted this many times at most; after that the page asks for a reload. */
 const MAX_RESTARTS = 3;
@@ -58,6 +63,7 @@ const ui = {
   app: document.querySelector<HTMLElement>('.app') ?? document.body,
   inspector: byId<HTMLElement>('inspector'),
   inspectorToggle: byId<HTMLButtonElement>('inspector-toggle'),
+  walkToggle: byId<HTMLButtonElement>('walk-toggle'),
 };
 
 // Under automation (Playwright sets navigator.webdriver) the page renders through SwiftShader:
@@ -172,6 +178,7 @@ async function restartCore(): Promise<void> {
   showCrash(crashMessage ?? 'unknown', 'The core was restarted and the library re-added; your view was kept.', true);
   setStatus(`Core restarted; ${library.clips.length} clips ready.`);
   inspector.coreRestarted();
+  walkTool.coreRestarted();
 }
 
 function messageOf(thrown: unknown): string {
@@ -396,9 +403,14 @@ function renderList(): void {
   );
 }
 
+/** The library clip chosen last (shown again when the planner closes). */
+let lastClip: ClipEntry | null = null;
+
 function select(clip: ClipEntry, play: boolean): void {
   const skeleton = library.skeleton(clip.skeletonKey);
   if (!skeleton) return;
+  lastClip = clip;
+  if (walkTool.isOpen) setWalkOpen(false, false);
   stopTransition();
   show(clip, skeleton, play);
   for (const button of ui.clipList.querySelectorAll<HTMLButtonElement>('button.clip')) {
@@ -407,11 +419,11 @@ function select(clip: ClipEntry, play: boolean): void {
 }
 
 /** Loads anything playable into the player and the view. */
-function show(clip: Playable, skeleton: SkeletonEntry, play: boolean): void {
+function show(clip: Playable, skeleton: SkeletonEntry, play: boolean, view: ClipViewOptions = {}): void {
   viewer.setSkeleton(skeleton.info);
   player.load(clip, skeleton.info.joints.length);
   const { path, height } = player.rootPath();
-  viewer.setClip(path, height);
+  viewer.setClip(path, height, view);
   setPlaying(play);
   ui.scrub.max = String(Math.max(0, clip.info.frames - 1));
   ui.scrub.disabled = false;
@@ -422,6 +434,7 @@ function show(clip: Playable, skeleton: SkeletonEntry, play: boolean): void {
 
 /** Plays a transition from the inspector: source end, blend, target start, looping. */
 function playTransition(playback: TransitionPlayback): void {
+  if (walkTool.isOpen) setWalkOpen(false, false);
   const { info } = playback;
   const playable: Playable = {
     key: -1,
@@ -452,6 +465,8 @@ function playingTransition(): { playback: TransitionPlayback; playable: Playable
 }
 
 function setPlaying(playing: boolean): void {
+  // A motion that plays once (a walk) starts over when played from its last frame.
+  if (playing && player.atEnd) player.seek(0);
   player.playing = playing && player.clip !== null;
   ui.play.setAttribute('aria-pressed', String(player.playing));
   ui.play.setAttribute('aria-label', player.playing ? 'Pause' : 'Play');
@@ -500,6 +515,8 @@ function tick(now: number): void {
   const dt = Math.max(0, (now - last) / 1000);
   last = now;
   player.advance(dt);
+  // A walk stops on its last frame by itself: the button follows.
+  if (ui.play.getAttribute('aria-pressed') !== String(player.playing)) setPlaying(player.playing);
   if (player.clip) {
     viewer.setPose(player.interpolated());
     updateTransport();
@@ -533,6 +550,54 @@ ui.inspectorToggle.addEventListener('click', () =>
   setInspectorOpen(ui.inspectorToggle.getAttribute('aria-pressed') !== 'true'),
 );
 setInspectorOpen(window.innerWidth >= INSPECTOR_MIN_WIDTH);
+
+// ---------------------------------------------------------------------------------------------
+// The locomotion planner
+
+function showWalk(walk: WalkPlayback): void {
+  stopTransition();
+  show(walk.playable, walk.skeleton, true, { trail: false, frame: false });
+  ui.clipTitle.textContent = '';
+  for (const button of ui.clipList.querySelectorAll<HTMLButtonElement>('button.clip')) {
+    button.setAttribute('aria-current', 'false');
+  }
+}
+
+const walkTool = new WalkTool({
+  client,
+  viewer,
+  enqueue,
+  coreUp: () => !restarting && !coreDown,
+  graphSkeleton: () => inspector.graphSkeleton(),
+  graphClips: () => inspector.graphClips(),
+  rebuildGraph: (clipNames) => inspector.build({ clips: clipNames }),
+  showWalk,
+  playback(playable) {
+    const shown = playable !== null && player.clip === playable;
+    const p = player.clip ? player.interpolated() : null;
+    return {
+      shown,
+      playing: player.playing,
+      frame: player.frame,
+      root: p ? [p[0] ?? 0, p[2] ?? 0] : null,
+    };
+  },
+});
+
+/** Opens or closes the planner. Closing it (`restore`) shows the library clip chosen last. */
+function setWalkOpen(open: boolean, restore = true): void {
+  if (open === walkTool.isOpen) return;
+  ui.app.classList.toggle('walking', open);
+  ui.walkToggle.setAttribute('aria-pressed', String(open));
+  if (open) {
+    stopTransition();
+    // Hold the clip still while a path is drawn (the planner's walk replaces it once planned).
+    setPlaying(false);
+  }
+  walkTool.setOpen(open);
+  if (!open && restore && lastClip) select(lastClip, true);
+}
+ui.walkToggle.addEventListener('click', () => setWalkOpen(!walkTool.isOpen));
 
 // ---------------------------------------------------------------------------------------------
 // Start
@@ -577,6 +642,20 @@ expose({
   buildGraph: (options = {}) => inspector.build(options),
   clickTransition: (index: number) => inspector.playTransition(index),
   openInspector: () => setInspectorOpen(true),
+  get walk() {
+    return walkTool.everOpened ? walkTool.state : null;
+  },
+  openWalk: () => setWalkOpen(true),
+  closeWalk: () => setWalkOpen(false),
+  floorToScreen: (x: number, z: number) => viewer.floorToScreen(x, z),
+  drawPath: (points, options = {}) => {
+    setWalkOpen(true);
+    return walkTool.drawPath(points, options.smooth ?? false);
+  },
+  planWalk: (options = {}) => {
+    setWalkOpen(true);
+    return walkTool.plan(options.debugPanic ?? false);
+  },
 });
 
 renderList();

@@ -1,6 +1,7 @@
 /**
  * Playback of one clip in real time: a frame cursor that advances at the clip's fps times the
- * chosen speed, looping at the end, and the interpolated joint positions for the cursor.
+ * chosen speed, looping at the end (or, for a motion with `loop: false` such as a planned walk,
+ * stopping on its last frame), and the interpolated joint positions for the cursor.
  */
 
 import { POSE_STRIDE, type PoseBuffer } from './core/types';
@@ -13,6 +14,8 @@ export interface Playable {
   poses: PoseBuffer;
   fps: number;
   info: { frames: number; duration: number };
+  /** false: play once and stop on the last frame (a walk arrives). Default: loop. */
+  loop?: boolean;
 }
 
 /** Longest step the cursor takes in one update (a background tab or a stall does not jump far). */
@@ -56,7 +59,17 @@ export class Player {
     const step = Math.min(dt, MAX_STEP_S) * this.clip.fps * this.speed;
     // Loop over [0, frames - 1]: the last frame is shown, then playback wraps to the first.
     const span = this.frames - 1;
+    if (this.clip.loop === false) {
+      this.cursor = Math.min(this.cursor + step, span);
+      if (this.cursor >= span) this.playing = false;
+      return;
+    }
     this.cursor = (this.cursor + step) % span;
+  }
+
+  /** Whether a motion that plays once stands on its last frame. */
+  get atEnd(): boolean {
+    return !!this.clip && this.clip.loop === false && this.cursor >= this.frames - 1;
   }
 
   /** Joint positions (joints × 3) at the cursor, interpolated between its two frames. */

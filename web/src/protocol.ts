@@ -14,6 +14,11 @@
  * replaces it (unless the build is rejected: then the previous one stays), `setThreshold`
  * re-thresholds it without recomputing distances, `pair` and `transition` read from it.
  * Float32Arrays in replies (overview, pair matrix, transition poses) are transferred.
+ *
+ * The locomotion planner: `planWalk` searches the worker's last build (as it is at that
+ * moment: a later `setThreshold` or `buildGraph` changes what the next plan walks on) and
+ * replies `walk` with the plan and the walk's poses; the core keeps that walk for `walkAmc`.
+ * A rejected plan (bad path, no graph) replies `error` and the core keeps its previous walk.
  */
 
 import type {
@@ -23,6 +28,8 @@ import type {
   PairMinimum,
   SkeletonInfo,
   TransitionInfo,
+  WalkParamsIn,
+  WalkPlan,
 } from './core/types';
 
 /** One text file handed to the core. */
@@ -57,6 +64,12 @@ export type ToWorker =
   | { type: 'pair'; requestId: number; a: number; b: number }
   /** Transition `index` as one motion with `context` frames either side. Replies `transition`. */
   | { type: 'transition'; requestId: number; index: number; context: number }
+  /** Plans a walk on the last build along `points` (x0, z0, x1, z1, … metres on the floor).
+   *  Replies `walk`, with `graphProgress` messages (stage "plan") before. `debugPanic` (tests):
+   *  the core panics once the plan has started. */
+  | { type: 'planWalk'; requestId: number; points: Float64Array; params: WalkParamsIn; debugPanic?: boolean }
+  /** The last planned walk as AMC text named `name`. Replies `walkAmc`. */
+  | { type: 'walkAmc'; requestId: number; name: string }
   /** Makes the core panic on purpose: exercises the crash path. */
   | { type: 'debugPanic' };
 
@@ -83,7 +96,8 @@ export type FromWorker =
   /** A parse error (the core's message names file and line); the batch is rejected whole.
    *  For graph requests: the core's message (bad options, no graph built yet…). */
   | { type: 'error'; requestId: number; message: string }
-  /** During a build: `fraction` (0…1) of `stage` ("fk", "distance", "blend", "prune") done. */
+  /** During a build: `fraction` (0…1) of `stage` ("fk", "distance", "blend", "prune") done.
+   *  During a plan: stage "plan", `fraction` of the path's length covered by committed steps. */
   | { type: 'graphProgress'; requestId: number; stage: string; fraction: number }
   /** A build or re-threshold: the graph, and for a build the overview image (size² RMS metres,
    *  NaN = no window; transferred). `workerMs`: the call's time inside the worker. */
@@ -92,5 +106,9 @@ export type FromWorker =
   | { type: 'pair'; requestId: number; a: number; b: number; values: Float32Array; minima: PairMinimum[] }
   /** `poses`: frames × joints × 7 (see core/types.ts `PoseBuffer`); transferred. */
   | { type: 'transition'; requestId: number; index: number; info: TransitionInfo; poses: Float32Array }
+  /** A plan: the core's result, and the walk's poses (frames × joints × 7 at `plan.fps`, world
+   *  coordinates; transferred). `workerMs`: the call's time inside the worker. */
+  | { type: 'walk'; requestId: number; plan: WalkPlan; poses: Float32Array; workerMs: number }
+  | { type: 'walkAmc'; requestId: number; text: string }
   /** The core trapped (a Rust panic). The instance is unusable: the page must start a new worker. */
   | { type: 'crashed'; message: string; requestId: number | null };

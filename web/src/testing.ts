@@ -5,6 +5,26 @@
 
 import type { BuildOptions, BuildTimings, GraphStateView } from './inspector/inspector';
 import type { ClipSource } from './library';
+import type { WalkStateView } from './walk/walk-tool';
+
+/** The locomotion planner as the page shows it (see walk/walk-tool.ts). */
+export interface WalkHooks extends WalkStateView {
+  // From WalkStateView:
+  //   open: the planner is shown (tool bar, panel, floor drawings);  mode: the tool,
+  //   'draw' | 'points' | 'view';  planning: a plan is running in the worker, waits in the queue,
+  //   or is due (300 ms after an edit);  plans: plans finished and shown (a refused one does not
+  //   count);  error: the message the panel shows (the core's words with advice), null when
+  //   none;  messages: every such message so far;  result: the plan JSON of the walk shown
+  //   (Library.plan_walk: edges, f, mean_deviation_cm, max_deviation_cm, arc_length_m,
+  //   path_length_m, frames, fps, stats {expanded, cut, committed_steps, ms}, notes), null
+  //   before one or after Clear;  path: the target path on the floor now as the planner gets it
+  //   ([x, z] metres, resampled every 15 cm; [] when there is none);  stale: `result` was planned
+  //   for another path (the path changed since, or its plan was refused);  playing, frame,
+  //   frames: the walk's playback (it plays once and stops on its last frame);  rootNow: the
+  //   character's root [x, z] now (interpolated);  progress: 0…1 of the path covered while
+  //   planning, else null;  roundTripMs: the last plan's page-observed round trip;  drawing: a
+  //   stroke, an edit or a polyline is in progress.
+}
 
 /** The motion graph as the inspector shows it (see inspector/inspector.ts). */
 export interface GraphHooks extends GraphStateView {
@@ -61,6 +81,22 @@ export interface WalkreachTestHooks {
   clickTransition(index: number): Promise<void>;
   /** Shows the inspector panel (it starts hidden in windows under 1100 px). */
   openInspector(): void;
+  /** The locomotion planner; null until it is first opened. */
+  readonly walk: WalkHooks | null;
+  /** Opens / closes the planner, as the "Locomotion planner" button does. */
+  openWalk(): void;
+  closeWalk(): void;
+  /** Where floor point (x, 0, z) is on screen now, in client (CSS) pixels, for page.mouse;
+   *  null when it is behind the camera. */
+  floorToScreen(x: number, z: number): { x: number; y: number } | null;
+  /** Sets the target path as if drawn (opening the planner) and plans it; resolves once
+   *  planning has settled. Points are [x, z] metres: polyline corners, or with `smooth` a
+   *  freehand stroke (smoothed like one). Fewer than two distinct points: refused in words,
+   *  the previous path kept. Prefer drawing with the mouse (see floorToScreen). */
+  drawPath(points: [number, number][], options?: { smooth?: boolean }): Promise<void>;
+  /** Plans the path on the floor now, as the Walk button does (opening the planner); resolves
+   *  once planning has settled. `debugPanic`: the core panics once the plan has started. */
+  planWalk(options?: { debugPanic?: boolean }): Promise<void>;
 }
 
 declare global {

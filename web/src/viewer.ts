@@ -10,6 +10,7 @@ import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import type { SkeletonInfo } from './core/types';
 import { Mannequin } from './mannequin';
+import type { FloorPoint } from './walk/path';
 
 const BACKGROUND = 0xd9dfe6;
 /** How fast the camera catches up with the character (1/s; higher is stiffer). */
@@ -57,6 +58,19 @@ export interface ViewerOptions {
   antialias: boolean;
 }
 
+/** How `setClip` treats a new motion. */
+export interface ClipViewOptions {
+  /** Draw the root's path over the ground (default true). */
+  trail?: boolean;
+  /** Point the camera at the motion's first frame (default true). */
+  frame?: boolean;
+}
+
+/** Camera pitch over the floor when framing an area of it (the locomotion planner's view). */
+const FLOOR_VIEW_PITCH = (56 * Math.PI) / 180;
+/** Its azimuth: from behind the area's −Z side, a little to the +X side. */
+const FLOOR_VIEW_AZIMUTH = (-160 * Math.PI) / 180;
+
 export class Viewer {
   readonly renderer: THREE.WebGLRenderer;
   private readonly scene = new THREE.Scene();
@@ -68,6 +82,14 @@ export class Viewer {
   /** Where the camera wants to look: the character's root over the ground, at a steady height. */
   private readonly focus = new THREE.Vector3(0, 0.9, 0);
   private readonly scratch = new THREE.Vector3();
+  /** The character's root over the floor (the shadow follows it when the camera does not). */
+  private readonly rootAt = new THREE.Vector3();
+  private readonly raycaster = new THREE.Raycaster();
+  private readonly floorPlane = new THREE.Plane(new THREE.Vector3(0, 1, 0), 0);
+  /** Whether the camera follows the character's root (off in the planner's floor view). */
+  follow = true;
+  /** The planner's floor view: fog pushed back with the camera's distance, farther zoom. */
+  private floorView = false;
 
   constructor(private readonly container: HTMLElement, options: ViewerOptions) {
     this.renderer = new THREE.WebGLRenderer({ antialias: options.antialias, powerPreference: 'high-performance' });
@@ -134,15 +156,99 @@ export class Viewer {
     this.scene.add(this.mannequin.group);
   }
 
+  /** The canvas the view draws on (pointer input for the path tool). */
+  get canvas(): HTMLCanvasElement {
+    return this.renderer.domElement;
+  }
+
+  /** Adds something to the scene (the planner's floor drawings). */
+  add(object: THREE.Object3D): void {
+    this.scene.add(object);
+  }
+
+  /**
+   * Who gets the left mouse button (and one-finger touch): 'orbit' (the camera) or 'tool' (the
+   * page's own pointer handlers; the camera then still pans with the right button and zooms
+   * with the wheel).
+   */
+  setLeftButton(owner: 'orbit' | 'tool'): void {
+    this.controls.mouseButtons.LEFT = owner === 'orbit' ? THREE.MOUSE.ROTATE : null;
+    this.controls.touches.ONE = owner === 'orbit' ? THREE.TOUCH.ROTATE : null;
+  }
+
+  /** The floor point (y = 0) under a pointer at client coordinates, or null (above the horizon). */
+  floorPoint(clientX: number, clientY: number): FloorPoint | null {
+    const rect = this.canvas.getBoundingClientRect();
+    if (rect.width === 0 || rect.height === 0) return null;
+    const ndc = new THREE.Vector2(((clientX - rect.left) / rect.width) * 2 - 1, -((clientY - rect.top) / rect.height) * 2 + 1);
+    this.raycaster.setFromCamera(ndc, this.camera);
+    const hit = this.raycaster.ray.intersectPlane(this.floorPlane, this.scratch);
+    if (!hit) return null;
+    if (hit.distanceTo(this.camera.position) > 150) return null;
+    return [hit.x, hit.z];
+  }
+
+  /** Where floor point (x, 0, z) is on screen, in client (CSS) pixels; null if behind the camera. */
+  floorToScreen(x: number, z: number): { x: number; y: number } | null {
+    const rect = this.canvas.getBoundingClientRect();
+    this.camera.updateMatrixWorld();
+    const v = new THREE.Vector3(x, 0, z).project(this.camera);
+    if (v.z < -1 || v.z > 1) return null;
+    return { x: rect.left + ((v.x + 1) / 2) * rect.width, y: rect.top + ((1 - v.y) / 2) * rect.height };
+  }
+
+  /**
+   * The planner's floor view on or off: on, the camera stops following the character, may go
+   * farther, and the fog keeps its distance; off, the usual follow camera comes back.
+   */
+  setFloorView(on: boolean): void {
+    this.floorView = on;
+    this.follow = !on;
+    this.controls.maxDistance = on ? 60 : 25;
+    // The last clip's root trail would read as a path on the floor: hidden while planning.
+    if (this.trail) this.trail.visible = !on;
+    if (!on) {
+      const fog = this.scene.fog as THREE.Fog;
+      fog.near = 10;
+      fog.far = 38;
+      this.controls.target.y = this.focus.y;
+    }
+  }
+
+  /** Looks down at an area of the floor from the planner's angle, so all of it is in view. */
+  frameFloor(area: { minX: number; maxX: number; minZ: number; maxZ: number }, margin = 0.6): void {
+    const cx = (area.minX + area.maxX) / 2;
+    const cz = (area.minZ + area.maxZ) / 2;
+    const radius = Math.hypot(area.maxX - area.minX, area.maxZ - area.minZ) / 2 + margin;
+    const vertical = THREE.MathUtils.degToRad(this.camera.fov);
+    const horizontal = 2 * Math.atan(Math.tan(vertical / 2) * this.camera.aspect);
+    const distance = Math.min(55, (radius / Math.sin(Math.min(vertical, horizontal) / 2)) * 0.92);
+    const target = new THREE.Vector3(cx, 0, cz);
+    const offset = new THREE.Vector3(
+      Math.cos(FLOOR_VIEW_PITCH) * Math.sin(FLOOR_VIEW_AZIMUTH),
+      Math.sin(FLOOR_VIEW_PITCH),
+      Math.cos(FLOOR_VIEW_PITCH) * Math.cos(FLOOR_VIEW_AZIMUTH),
+    ).multiplyScalar(distance);
+    this.controls.target.copy(target);
+    this.camera.position.copy(target).add(offset);
+    this.focus.copy(target);
+    this.controls.update();
+  }
+
   /**
    * Draws the root's path over the ground for the current clip and points the camera at its
-   * first frame. `rootPath`: frames × 3 positions.
+   * first frame (unless `options` say otherwise). `rootPath`: frames × 3 positions.
    */
-  setClip(rootPath: Float32Array, height: number): void {
+  setClip(rootPath: Float32Array, height: number, options: ClipViewOptions = {}): void {
     if (this.trail) {
       this.scene.remove(this.trail);
       this.trail.geometry.dispose();
       (this.trail.material as THREE.Material).dispose();
+      this.trail = null;
+    }
+    if (options.trail === false) {
+      if (options.frame !== false) this.frameClip(rootPath, height);
+      return;
     }
     const points = new Float32Array(rootPath.length);
     for (let i = 0; i < rootPath.length; i += 3) {
@@ -156,8 +262,12 @@ export class Viewer {
       geometry,
       new THREE.LineBasicMaterial({ color: 0x5b7fa8, transparent: true, opacity: 0.55 }),
     );
+    this.trail.visible = !this.floorView;
     this.scene.add(this.trail);
+    if (options.frame !== false) this.frameClip(rootPath, height);
+  }
 
+  private frameClip(rootPath: Float32Array, height: number): void {
     // Frame the new clip: look at its first frame; for a clip that travels, from the side and a
     // little ahead, where a gait reads best (from the side the camera was already on).
     const offset = this.scratch.subVectors(this.camera.position, this.controls.target);
@@ -179,6 +289,8 @@ export class Viewer {
   /** Poses the mannequin. `positions`: joints × 3; the root (joint 0) is followed by the camera. */
   setPose(positions: ArrayLike<number>): void {
     this.mannequin?.update(positions);
+    this.rootAt.set(positions[0] ?? 0, 0, positions[2] ?? 0);
+    if (!this.follow) return;
     this.focus.x = positions[0] ?? 0;
     this.focus.z = positions[2] ?? 0;
   }
@@ -190,16 +302,26 @@ export class Viewer {
 
   /** Advances the camera follow by `dt` seconds and draws a frame. */
   render(dt: number): void {
-    const t = 1 - Math.exp(-FOLLOW_RATE * dt);
     const target = this.controls.target;
-    const delta = this.scratch.set(this.focus.x, this.focus.y, this.focus.z).sub(target).multiplyScalar(t);
-    target.add(delta);
-    this.camera.position.add(delta);
+    if (this.follow) {
+      const t = 1 - Math.exp(-FOLLOW_RATE * dt);
+      const delta = this.scratch.set(this.focus.x, this.focus.y, this.focus.z).sub(target).multiplyScalar(t);
+      target.add(delta);
+      this.camera.position.add(delta);
+    }
     this.controls.update(dt);
+    if (this.floorView) {
+      // Looking down from far: push the fog back so the floor under the camera stays clear.
+      const distance = this.camera.position.distanceTo(target);
+      const fog = this.scene.fog as THREE.Fog;
+      fog.near = distance + 4;
+      fog.far = distance + 32;
+    }
 
     // The shadow frustum is small; keep it around the character.
-    this.sun.target.position.set(target.x, 0, target.z);
-    this.sun.position.set(target.x + 3, 6, target.z + 2.5);
+    const shadowAt = this.follow ? target : this.rootAt;
+    this.sun.target.position.set(shadowAt.x, 0, shadowAt.z);
+    this.sun.position.set(shadowAt.x + 3, 6, shadowAt.z + 2.5);
 
     this.renderer.render(this.scene, this.camera);
   }

@@ -36,6 +36,8 @@ function handle(core: Core, message: ToWorker): void {
     case 'setThreshold':
     case 'pair':
     case 'transition':
+    case 'planWalk':
+    case 'walkAmc':
       graphRequest(core, message);
       return;
     case 'debugPanic':
@@ -86,9 +88,12 @@ function addBatch(core: Core, request: Extract<ToWorker, { type: 'add' }>): void
   );
 }
 
-type GraphRequest = Extract<ToWorker, { type: 'buildGraph' | 'setThreshold' | 'pair' | 'transition' }>;
+type GraphRequest = Extract<
+  ToWorker,
+  { type: 'buildGraph' | 'setThreshold' | 'pair' | 'transition' | 'planWalk' | 'walkAmc' }
+>;
 
-/** The motion-graph requests: one core call each, the reply's buffers transferred. */
+/** The motion-graph and planner requests: one core call each, the reply's buffers transferred. */
 function graphRequest(core: Core, request: GraphRequest): void {
   const { requestId } = request;
   const started = performance.now();
@@ -119,6 +124,22 @@ function graphRequest(core: Core, request: GraphRequest): void {
       case 'transition': {
         const { info, poses } = core.transition(request.index, request.context);
         post({ type: 'transition', requestId, index: request.index, info, poses }, [poses.buffer]);
+        return;
+      }
+      case 'planWalk': {
+        const progress = (stage: string, fraction: number): void =>
+          post({ type: 'graphProgress', requestId, stage, fraction });
+        if (request.debugPanic) {
+          progress('plan', 0);
+          core.debugPanic();
+        }
+        const { plan, poses } = core.planWalk(request.points, request.params, progress);
+        const workerMs = performance.now() - started;
+        post({ type: 'walk', requestId, plan, poses, workerMs }, [poses.buffer]);
+        return;
+      }
+      case 'walkAmc': {
+        post({ type: 'walkAmc', requestId, text: core.walkAmc(request.name) });
         return;
       }
     }

@@ -28,6 +28,8 @@ import type {
   PoseBuffer,
   SkeletonInfo,
   TransitionInfo,
+  WalkParamsIn,
+  WalkPlan,
 } from './types';
 
 export type {
@@ -38,6 +40,9 @@ export type {
   PoseBuffer,
   SkeletonInfo,
   TransitionInfo,
+  WalkEdge,
+  WalkParamsIn,
+  WalkPlan,
 } from './types';
 export { POSE_STRIDE } from './types';
 
@@ -137,6 +142,28 @@ export class Core {
       info: JSON.parse(this.library.transition_info(index, context)) as TransitionInfo,
       poses: this.library.transition_poses(index, context),
     }));
+  }
+
+  /**
+   * Plans a walk on the last built graph along a floor path (`points`: x0, z0, x1, z1, … metres)
+   * and returns the plan with the walk's poses (a pose buffer at `plan.fps`, world coordinates).
+   * A bad path ("the path is empty: …") or no graph ("no motion graph to walk on: …") throws
+   * `CoreError`; the core then keeps its previous walk.
+   */
+  planWalk(
+    points: Float64Array,
+    params: WalkParamsIn,
+    progress: (stage: string, fraction: number) => void,
+  ): { plan: WalkPlan; poses: PoseBuffer } {
+    return this.call(() => {
+      const plan = JSON.parse(this.library.plan_walk(points, JSON.stringify(params), progress)) as WalkPlan;
+      return { plan, poses: this.library.walk_poses() };
+    });
+  }
+
+  /** The last planned walk as AMC text on the graph's skeleton (at the plan's fps). */
+  walkAmc(name: string): string {
+    return this.call(() => this.library.walk_amc(name));
   }
 
   /** Panics inside the core on purpose (tests of the crash path). Always throws `CoreCrash`. */

@@ -155,3 +155,53 @@ export interface TransitionInfo {
   i: number;
   j: number;
 }
+
+// ---------------------------------------------------------------------------------------------
+// The locomotion planner (Library.plan_walk / walk_poses / walk_amc, docs/wasm-api.md)
+
+/** Options of a plan; every field is optional (the core's defaults: 2 s horizon, 1 s commit,
+ *  2 000 000 expansions, 10 000 ms). */
+export interface WalkParamsIn {
+  /** How far each branch-and-bound search looks ahead (s). */
+  horizon_s?: number;
+  /** How much of each search's best walk is kept before searching again (s). */
+  commit_s?: number;
+  /** Cap on expansions over the whole plan. */
+  max_expansions?: number;
+  /** Cap on time over the whole plan (ms). */
+  max_ms?: number;
+}
+
+/** One graph edge of the planned walk. `clip`, `from`, `to` index `GraphJson.clips`; frames at
+ *  the working rate. */
+export type WalkEdge =
+  | { kind: 'clip'; clip: number; start: number; end: number }
+  | { kind: 'transition'; transition: number; from: number; i: number; to: number; j: number; rms_cm: number };
+
+/** `Library.plan_walk` parsed. */
+export interface WalkPlan {
+  edges: WalkEdge[];
+  /** f(w) = Σ g(w, e): the summed floor distance (m) between the walk's root and the path. */
+  f: number;
+  mean_deviation_cm: number;
+  max_deviation_cm: number;
+  /** Floor distance the walk's root travels (m). */
+  arc_length_m: number;
+  /** Length of the target path (m). */
+  path_length_m: number;
+  /** Frames of the walk, at `fps` (the graph's working rate). */
+  frames: number;
+  fps: number;
+  stats: {
+    /** Walks extended by one edge. */
+    expanded: number;
+    /** Walks abandoned because their f reached the best complete walk's. */
+    cut: number;
+    /** Horizon searches whose first part was committed. */
+    committed_steps: number;
+    /** Time of the search, measured by the core in the worker. */
+    ms: number;
+  };
+  /** E.g. "search capped (…): the walk is the best found so far". */
+  notes: string[];
+}

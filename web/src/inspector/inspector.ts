@@ -270,6 +270,21 @@ export class Inspector {
     };
   }
 
+  /** The skeleton of the graph the worker holds (a planned walk's poses are on it), or null. */
+  graphSkeleton(): SkeletonEntry | null {
+    return this.built?.skeleton ?? null;
+  }
+
+  /** The library clips of the graph the worker holds, in graph order ([] before a build). */
+  graphClips(): ClipEntry[] {
+    return [...(this.built?.entries ?? [])];
+  }
+
+  /** Builds finished so far (the planner notices a new graph by it). */
+  get buildCount(): number {
+    return this.builds;
+  }
+
   /** A point on arc `index` of the graph canvas (CSS px from its top-left corner), or null. */
   arcPoint(index: number): { x: number; y: number } | null {
     return this.view.arcPoint(index);

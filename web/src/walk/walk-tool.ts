@@ -1,0 +1,884 @@
+/**
+ * The locomotion planner's page: the user draws a path on the floor of the 3D view, the worker
+ * searches the motion graph for the walk whose root follows it (branch and bound, the paper's
+ * §4.1), and the character walks it beside the path.
+ *
+ * Tools (the bar over the 3D view):
+ * - Draw: press, drag, release. The stroke (raycast onto y = 0) is smoothed and resampled every
+ *   15 cm (walk/path.ts), and planned at once.
+ * - Points: click points of a polyline; double-click or Enter finishes it (Backspace removes
+ *   the last point, Escape cancels).
+ * - Move view: the left button turns the camera. In the two drawing tools the left button
+ *   belongs to the tool; the camera still pans with the right button and zooms with the wheel.
+ * In both drawing tools, pressing on the path (a white handle or any point of its ribbon) drags
+ * it instead: a polyline's corner moves alone, a freehand path bends smoothly around the point.
+ * An edit re-plans 300 ms after the drag ends.
+ *
+ * Bad input keeps the page: a stroke or polyline with fewer than two distinct points leaves the
+ * previous path and walk in place and shows the core's words; a refused plan (no graph, a path
+ * too long) keeps the walk shown. Plans run through the page's queue, after any graph build
+ * queued before them, so a plan always walks on the graph the inspector shows.
+ */
+
+import { CrashError, type CoreClient } from '../core-client';
+import type { WalkParamsIn, WalkPlan } from '../core/types';
+import { POSE_STRIDE } from '../core/types';
+import type { ClipEntry, SkeletonEntry } from '../library';
+import type { Playable } from '../player';
+import type { Viewer } from '../viewer';
+import {
+  bounds,
+  dedupe,
+  distance,
+  distinctPoints,
+  pathLength,
+  polylineToPath,
+  resample,
+  softMove,
+  standingShare,
+  strokeToPath,
+  type FloorPoint,
+} from './path';
+import { PathLayer } from './path-layer';
+
+export type WalkToolMode = 'draw' | 'points' | 'view';
+
+/** A walk ready to play: its motion and the skeleton its poses are on. */
+export interface WalkPlayback {
+  playable: Playable;
+  skeleton: SkeletonEntry;
+}
+
+export interface WalkHost {
+  readonly client: CoreClient;
+  readonly viewer: Viewer;
+  /** Runs `op` after every library change and graph build queued before it. */
+  enqueue(op: () => Promise<void>): void;
+  /** Whether the core is running (not restarting, not given up). */
+  coreUp(): boolean;
+  /** The skeleton of the graph the worker holds (the walk's poses are on it), or null. */
+  graphSkeleton(): SkeletonEntry | null;
+  /** The library clips of that graph. */
+  graphClips(): ClipEntry[];
+  /** Rebuilds the inspector's graph over these clips (names) with its other settings. */
+  rebuildGraph(clipNames: string[]): Promise<unknown>;
+  /** Plays the walk in the 3D view (player and transport). */
+  showWalk(walk: WalkPlayback): void;
+  /** Whether `playable` is the motion shown now, and the character's root and frame. */
+  playback(playable: Playable | null): { shown: boolean; playing: boolean; frame: number; root: FloorPoint | null };
+}
+
+/** The state the browser tests read (`window.__walkreach.walk`, see testing.ts). */
+export interface WalkStateView {
+  open: boolean;
+  mode: WalkToolMode;
+  planning: boolean;
+  plans: number;
+  error: string | null;
+  messages: string[];
+  result: WalkPlan | null;
+  path: FloorPoint[];
+  stale: boolean;
+  playing: boolean;
+  frame: number;
+  frames: number;
+  rootNow: FloorPoint | null;
+  progress: number | null;
+  roundTripMs: number | null;
+  drawing: boolean;
+  /** The walk's mean floor speed is under 0.6 m/s and the graph has clips that stand: the
+   *  names of those clips (the panel offers to plan without them); null otherwise. */
+  dawdling: string[] | null;
+}
+
+/** The path as the user made it. */
+interface PathModel {
+  kind: 'draw' | 'points';
+  /** draw: the smoothed, resampled stroke; points: the clicked corners. */
+  control: FloorPoint[];
+}
+
+type Gesture =
+  | { kind: 'stroke'; pointerId: number; raw: FloorPoint[] }
+  | { kind: 'edit'; pointerId: number; index: number; from: FloorPoint; original: PathModel; moved: boolean }
+  | { kind: 'click'; pointerId: number; x: number; y: number };
+
+/** Pixels within which a press picks the path (to drag it) rather than starting a new one. */
+const PICK_PX = 11;
+/** Freehand edits bend the path over about this much arc either side (Gaussian σ, m). */
+const EDIT_SIGMA = 0.55;
+/** A freehand path shows a drag handle about every this many metres. */
+const HANDLE_SPACING = 1.0;
+const REPLAN_DELAY_MS = 300;
+/** A walk slower than this on average (m/s) dawdles: the slowest walking clip does 0.9 m/s. */
+const DAWDLE_SPEED = 0.6;
+/** A clip whose root stands still (under 0.3 m/s) this share of its time is a standing clip. */
+const STANDING_SHARE = 0.1;
+/** Default area framed when there is no path yet (the floor ahead of the origin). */
+const DEFAULT_AREA = { minX: -2.5, maxX: 2.5, minZ: -1, maxZ: 5 };
+
+const HINTS: Record<WalkToolMode, string> = {
+  draw: 'Draw: press and drag on the floor, release to plan. Drag a white handle (or any point of the path) to bend it. Right-drag pans, the wheel zooms.',
+  points: 'Points: click points on the floor; double-click or Enter finishes (Backspace removes the last, Esc cancels). Drag a handle to move a corner.',
+  view: 'Move view: drag to turn the camera, right-drag to pan, wheel to zoom. Pick Draw or Points to draw a path.',
+};
+
+function byId<T extends HTMLElement>(id: string): T {
+  const element = document.getElementById(id);
+  if (!element) throw new Error(`walkreach: the page has no #${id}`);
+  return element as T;
+}
+
+function messageOf(thrown: unknown): string {
+  return thrown instanceof Error ? thrown.message : String(thrown);
+}
+
+function capitalize(text: string): string {
+  return text.charAt(0).toUpperCase() + text.slice(1);
+}
+
+/** The core's words for a refused plan, with what to do about it. */
+function explain(message: string): string {
+  if (/^no motion graph|motion graph has no walk/.test(message)) {
+    return `Build a graph first: ${message}. (The inspector's "Build graph", or a higher threshold.)`;
+  }
+  if (/path (is empty|has one point)/.test(message)) {
+    return `${capitalize(message)}. Draw at least two points: press and drag on the floor (Draw), or click two or more points and double-click (Points).`;
+  }
+  return capitalize(message);
+}
+
+const number = new Intl.NumberFormat('en-US');
+
+export class WalkTool {
+  private readonly ui = {
+    bar: byId<HTMLDivElement>('walk-bar'),
+    tools: Array.from(document.querySelectorAll<HTMLButtonElement>('#walk-bar [data-tool]')),
+    hint: byId<HTMLParagraphElement>('walk-tool-hint'),
+    clear: byId<HTMLButtonElement>('walk-clear'),
+    fit: byId<HTMLButtonElement>('walk-fit'),
+    legend: byId<HTMLDivElement>('walk-legend'),
+    panel: byId<HTMLElement>('walk-panel'),
+    plan: byId<HTMLButtonElement>('walk-plan'),
+    status: byId<HTMLDivElement>('walk-status'),
+    statusText: byId<HTMLSpanElement>('walk-status-text'),
+    progress: byId<HTMLProgressElement>('walk-progress'),
+    message: byId<HTMLDivElement>('walk-message'),
+    stats: byId<HTMLDListElement>('walk-stats'),
+    notes: byId<HTMLUListElement>('walk-notes'),
+    download: byId<HTMLButtonElement>('walk-download'),
+    downloadNote: byId<HTMLSpanElement>('walk-download-note'),
+    horizon: byId<HTMLInputElement>('walk-horizon'),
+    advice: byId<HTMLDivElement>('walk-advice'),
+    adviceText: byId<HTMLParagraphElement>('walk-advice-text'),
+    adviceButton: byId<HTMLButtonElement>('walk-advice-button'),
+    commit: byId<HTMLInputElement>('walk-commit'),
+  };
+  private readonly layer = new PathLayer();
+  private open = false;
+  private opened = false;
+  private mode: WalkToolMode = 'draw';
+  private model: PathModel | null = null;
+  /** Corners of a polyline being clicked (Points), before it is finished. */
+  private clicking: FloorPoint[] | null = null;
+  private gesture: Gesture | null = null;
+  private hover: FloorPoint | null = null;
+
+  private planning = false;
+  /** A newer path came while a plan ran: plan again when it returns. */
+  private dirty = false;
+  private timer: number | null = null;
+  private plans = 0;
+  private error: string | null = null;
+  private readonly messages: string[] = [];
+  private progress: number | null = null;
+  private result: WalkPlan | null = null;
+  /** The path `result` was planned for (as sent). */
+  private resultPath: FloorPoint[] = [];
+  private roundTripMs: number | null = null;
+  private walk: WalkPlayback | null = null;
+  private skeletonFile = '';
+  private waiters: (() => void)[] = [];
+  /** Bumped whenever the path changes: a plan that returns for an older version is dropped. */
+  private version = 0;
+  private debugPanicNext = false;
+  /** Standing clips of the graph when the walk shown dawdles (see WalkStateView.dawdling). */
+  private dawdling: string[] | null = null;
+  private readonly standing = new Map<number, number>();
+
+  constructor(private readonly host: WalkHost) {
+    this.layer.group.visible = false;
+    host.viewer.add(this.layer.group);
+    const ui = this.ui;
+    for (const button of ui.tools) {
+      button.addEventListener('click', () => this.setMode(button.dataset['tool'] as WalkToolMode));
+    }
+    ui.clear.addEventListener('click', () => this.clear());
+    ui.fit.addEventListener('click', () => this.frame());
+    ui.plan.addEventListener('click', () => this.requestPlan(true));
+    ui.download.addEventListener('click', () => void this.download());
+    ui.adviceButton.addEventListener('click', () => void this.planWithoutStanding());
+    for (const input of [ui.horizon, ui.commit]) {
+      input.addEventListener('change', () => {
+        if (this.model) this.requestPlan(false);
+      });
+    }
+
+    const canvas = host.viewer.canvas;
+    canvas.addEventListener('pointerdown', (e) => this.onPointerDown(e));
+    canvas.addEventListener('pointermove', (e) => this.onPointerMove(e));
+    canvas.addEventListener('pointerup', (e) => this.onPointerUp(e));
+    canvas.addEventListener('pointercancel', (e) => this.onPointerCancel(e));
+    canvas.addEventListener('pointerleave', () => this.setHover(null));
+    canvas.addEventListener('dblclick', (e) => {
+      if (this.open && this.mode === 'points') {
+        e.preventDefault();
+        this.finishPolyline();
+      }
+    });
+    document.addEventListener('keydown', (e) => this.onKey(e));
+    this.render();
+  }
+
+  // -------------------------------------------------------------------------------------------
+  // Public
+
+  get isOpen(): boolean {
+    return this.open;
+  }
+
+  /** Whether the planner has been opened since the page loaded. */
+  get everOpened(): boolean {
+    return this.opened;
+  }
+
+  /** Shows or hides the planner (bar, panel, floor drawings) and sets up the camera for it. */
+  setOpen(open: boolean): void {
+    if (open === this.open) return;
+    this.open = open;
+    if (open) this.opened = true;
+    this.cancelGesture();
+    const viewer = this.host.viewer;
+    viewer.setFloorView(open);
+    viewer.setLeftButton(open && this.mode !== 'view' ? 'tool' : 'orbit');
+    this.layer.group.visible = open;
+    if (open) {
+      this.frame();
+      if (this.walk) this.host.showWalk(this.walk);
+    }
+    this.render();
+  }
+
+  setMode(mode: WalkToolMode): void {
+    this.cancelGesture();
+    this.mode = mode;
+    this.host.viewer.setLeftButton(this.open && mode !== 'view' ? 'tool' : 'orbit');
+    this.render();
+  }
+
+  get state(): WalkStateView {
+    const shown = this.host.playback(this.walk?.playable ?? null);
+    return {
+      open: this.open,
+      mode: this.mode,
+      planning: this.planning || this.timer !== null,
+      plans: this.plans,
+      error: this.error,
+      messages: [...this.messages],
+      result: this.result ? (JSON.parse(JSON.stringify(this.result)) as WalkPlan) : null,
+      path: this.sentPath().map((p) => [p[0], p[1]] as FloorPoint),
+      stale: this.isStale(),
+      playing: shown.shown && shown.playing,
+      frame: shown.shown ? shown.frame : 0,
+      frames: this.walk?.playable.info.frames ?? 0,
+      rootNow: shown.root,
+      progress: this.progress,
+      roundTripMs: this.roundTripMs,
+      drawing: this.gesture !== null || this.clicking !== null,
+      dawdling: this.dawdling ? [...this.dawdling] : null,
+    };
+  }
+
+  /** Sets the path as if drawn (tests, the console) and plans it; resolves when planning settles.
+   *  `smooth`: treat the points as a freehand stroke (smoothed); otherwise as polyline corners. */
+  drawPath(points: readonly FloorPoint[], smooth = false): Promise<void> {
+    if (!this.open) this.setOpen(true);
+    this.cancelGesture();
+    const pts = points.map((p) => [Number(p[0]), Number(p[1])] as FloorPoint);
+    const model: PathModel = smooth
+      ? { kind: 'draw', control: strokeToPath(pts) }
+      : { kind: 'points', control: pts };
+    this.submit(model);
+    return this.settled();
+  }
+
+  /** Plans the path now (the Walk button); resolves when planning settles. `debugPanic`: the
+   *  core panics once the plan has started (tests of the crash path). */
+  plan(debugPanic = false): Promise<void> {
+    this.debugPanicNext = debugPanic;
+    this.requestPlan(true);
+    return this.settled();
+  }
+
+  /** Resolves once no plan is running or waiting. */
+  settled(): Promise<void> {
+    if (!this.planning && this.timer === null) return Promise.resolve();
+    return new Promise((resolve) => this.waiters.push(resolve));
+  }
+
+  /** The core was restarted after a crash: the new worker holds no walk (the page keeps its). */
+  coreRestarted(): void {
+    this.render();
+  }
+
+  // -------------------------------------------------------------------------------------------
+  // The path
+
+  /** The path as the planner gets it (resampled), or [] when there is none. */
+  private sentPath(): FloorPoint[] {
+    const m = this.model;
+    if (!m) return [];
+    return m.kind === 'points' ? polylineToPath(m.control) : m.control.map((p) => [p[0], p[1]] as FloorPoint);
+  }
+
+  private isStale(): boolean {
+    const now = this.sentPath();
+    const then = this.resultPath;
+    if (!this.result) return now.length > 0;
+    return now.length !== then.length || now.some((p, i) => distance(p, then[i]!) > 1e-9);
+  }
+
+  /** A finished stroke, polyline or programmatic path: becomes the path if it has two distinct
+   *  points, else the previous path stays and the core's words say why. */
+  private submit(model: PathModel): void {
+    if (distinctPoints(model.control) < 2) {
+      // Ask the core anyway: its words say what is wrong; it keeps its walk, the page its path.
+      this.planRejected(model.control.length === 0 ? [] : dedupe(model.control));
+      this.drawLayer();
+      return;
+    }
+    this.model = model;
+    this.version += 1;
+    this.drawLayer();
+    this.requestPlan(true);
+  }
+
+  private clear(): void {
+    this.cancelGesture();
+    this.model = null;
+    this.version += 1;
+    this.result = null;
+    this.resultPath = [];
+    this.dawdling = null;
+    this.error = null;
+    this.clearTimer();
+    this.drawLayer();
+    this.render();
+    this.settle();
+  }
+
+  /** Handles: a polyline's corners; a freehand path's ends and a point about every metre. */
+  private handleIndices(): number[] {
+    const m = this.model;
+    if (!m) return [];
+    if (m.kind === 'points') return m.control.map((_, i) => i);
+    const n = m.control.length;
+    const every = Math.max(1, Math.round(HANDLE_SPACING / 0.15));
+    const out: number[] = [];
+    for (let i = 0; i < n - 1; i += every) out.push(i);
+    if (n > 0) out.push(n - 1);
+    return out;
+  }
+
+  private drawLayer(): void {
+    const g = this.gesture;
+    if (g?.kind === 'stroke') {
+      this.layer.setTarget([]);
+      this.layer.setPreview(g.raw);
+      this.layer.setHandles([], []);
+    } else if (this.clicking) {
+      const preview = this.hover ? [...this.clicking, this.hover] : this.clicking;
+      this.layer.setTarget([]);
+      this.layer.setPreview(preview);
+      this.layer.setHandles(this.clicking, this.clicking.map((_, i) => i));
+    } else {
+      this.layer.setPreview([]);
+      this.layer.setTarget(this.sentPath());
+      this.layer.setHandles(this.model?.control ?? [], this.handleIndices());
+    }
+    this.layer.setPlanned(this.result && !(g?.kind === 'stroke') && !this.clicking ? this.rootTrack() : null);
+  }
+
+  /** The walk's root on the floor, frame by frame. */
+  private rootTrack(): FloorPoint[] {
+    const walk = this.walk;
+    if (!walk) return [];
+    const joints = walk.skeleton.info.joints.length;
+    const poses = walk.playable.poses;
+    const out: FloorPoint[] = [];
+    for (let f = 0; f < walk.playable.info.frames; f++) {
+      const i = f * joints * POSE_STRIDE;
+      out.push([poses[i] ?? 0, poses[i + 2] ?? 0]);
+    }
+    return out;
+  }
+
+  /** Frames the path and the walk (or the floor ahead of the origin when there is none). */
+  private frame(): void {
+    const b = bounds(this.sentPath(), this.result ? this.rootTrack() : []);
+    this.host.viewer.frameFloor(b ?? DEFAULT_AREA);
+  }
+
+  // -------------------------------------------------------------------------------------------
+  // Pointer input
+
+  private floorAt(e: PointerEvent | MouseEvent): FloorPoint | null {
+    return this.host.viewer.floorPoint(e.clientX, e.clientY);
+  }
+
+  /** The path point (index into the model's control points) within PICK_PX of the pointer. */
+  private pick(e: PointerEvent): number | null {
+    const m = this.model;
+    if (!m) return null;
+    const viewer = this.host.viewer;
+    let best: number | null = null;
+    let bestD = PICK_PX;
+    // Handles first (a polyline's corners are all handles; a freehand path's every point counts).
+    const consider = (i: number, slack: number): void => {
+      const p = m.control[i];
+      if (!p) return;
+      const s = viewer.floorToScreen(p[0], p[1]);
+      if (!s) return;
+      const d = Math.hypot(s.x - e.clientX, s.y - e.clientY) - slack;
+      if (d < bestD) {
+        bestD = d;
+        best = i;
+      }
+    };
+    for (const i of this.handleIndices()) consider(i, 4);
+    if (m.kind === 'draw') m.control.forEach((_, i) => consider(i, 0));
+    return best;
+  }
+
+  private onPointerDown(e: PointerEvent): void {
+    if (!this.open || this.mode === 'view' || e.button !== 0 || this.gesture) return;
+    const at = this.floorAt(e);
+    if (!at) return;
+    e.preventDefault();
+    this.host.viewer.canvas.setPointerCapture(e.pointerId);
+    const picked = this.clicking ? null : this.pick(e);
+    if (picked !== null && this.model) {
+      const original: PathModel = { kind: this.model.kind, control: this.model.control.map((p) => [p[0], p[1]] as FloorPoint) };
+      this.gesture = { kind: 'edit', pointerId: e.pointerId, index: picked, from: at, original, moved: false };
+    } else if (this.mode === 'draw') {
+      this.gesture = { kind: 'stroke', pointerId: e.pointerId, raw: [at] };
+    } else {
+      this.gesture = { kind: 'click', pointerId: e.pointerId, x: e.clientX, y: e.clientY };
+    }
+    this.drawLayer();
+    this.render();
+  }
+
+  private onPointerMove(e: PointerEvent): void {
+    if (!this.open) return;
+    const g = this.gesture;
+    const at = this.floorAt(e);
+    if (!g) {
+      if (this.mode === 'view') return;
+      // Hovering: light the path point a press would pick; rubber-band a polyline in progress.
+      const picked = this.clicking ? null : this.pick(e);
+      this.layer.setHot(picked ?? -1);
+      this.host.viewer.canvas.style.cursor = picked !== null ? 'grab' : 'crosshair';
+      if (this.clicking) this.setHover(at);
+      return;
+    }
+    if (e.pointerId !== g.pointerId || !at) return;
+    if (g.kind === 'stroke') {
+      const last = g.raw.at(-1)!;
+      if (distance(last, at) >= 0.02) {
+        g.raw.push(at);
+        this.layer.setPreview(g.raw);
+      }
+    } else if (g.kind === 'edit') {
+      const dx = at[0] - g.from[0];
+      const dz = at[1] - g.from[1];
+      g.moved = g.moved || Math.hypot(dx, dz) > 0.01;
+      this.version += 1;
+      this.model =
+        g.original.kind === 'points'
+          ? { kind: 'points', control: g.original.control.map((p, i) => (i === g.index ? [p[0] + dx, p[1] + dz] : p)) }
+          : { kind: 'draw', control: softMove(g.original.control, g.index, dx, dz, EDIT_SIGMA) };
+      this.host.viewer.canvas.style.cursor = 'grabbing';
+      this.clearTimer();
+      this.drawLayer();
+    } else if (this.clicking) {
+      this.setHover(at);
+    }
+  }
+
+  private onPointerUp(e: PointerEvent): void {
+    const g = this.gesture;
+    if (!g || e.pointerId !== g.pointerId) return;
+    this.gesture = null;
+    const at = this.floorAt(e);
+    if (g.kind === 'stroke') {
+      if (at && distance(g.raw.at(-1)!, at) >= 0.005) g.raw.push(at);
+      this.submit({ kind: 'draw', control: strokeToPath(g.raw) });
+    } else if (g.kind === 'edit') {
+      if (g.moved && this.model) {
+        if (this.model.kind === 'draw') this.model = { kind: 'draw', control: resample(this.model.control) };
+        this.requestPlan(false);
+      }
+      this.drawLayer();
+    } else if (g.kind === 'click') {
+      // A click (not a drag) adds a corner to the polyline.
+      if (at && Math.hypot(e.clientX - g.x, e.clientY - g.y) < 6) {
+        this.clicking = dedupe([...(this.clicking ?? []), at]);
+        this.hover = at;
+      }
+      this.drawLayer();
+    }
+    this.render();
+  }
+
+  private onPointerCancel(e: PointerEvent): void {
+    if (this.gesture && e.pointerId === this.gesture.pointerId) this.cancelGesture();
+  }
+
+  private onKey(e: KeyboardEvent): void {
+    if (!this.open) return;
+    const target = e.target as HTMLElement | null;
+    if (target?.closest('input, select, textarea')) return;
+    if (this.clicking) {
+      if (e.key === 'Enter') {
+        e.preventDefault();
+        this.finishPolyline();
+      } else if (e.key === 'Escape') {
+        e.preventDefault();
+        this.cancelGesture();
+      } else if (e.key === 'Backspace' || e.key === 'Delete') {
+        e.preventDefault();
+        this.clicking.pop();
+        if (this.clicking.length === 0) this.clicking = null;
+        this.drawLayer();
+        this.render();
+      }
+    } else if (e.key === 'Escape' && this.gesture) {
+      e.preventDefault();
+      this.cancelGesture();
+    }
+  }
+
+  private finishPolyline(): void {
+    const corners = this.clicking;
+    if (!corners) return;
+    this.clicking = null;
+    this.hover = null;
+    this.submit({ kind: 'points', control: corners });
+    this.render();
+  }
+
+  /** Drops a stroke, edit or polyline in progress (an edit goes back to the path before it). */
+  private cancelGesture(): void {
+    const g = this.gesture;
+    if (g?.kind === 'edit' && g.moved) {
+      this.model = g.original;
+      this.version += 1;
+    }
+    this.gesture = null;
+    this.clicking = null;
+    this.hover = null;
+    this.host.viewer.canvas.style.cursor = '';
+    this.drawLayer();
+    this.render();
+  }
+
+  private setHover(at: FloorPoint | null): void {
+    this.hover = at;
+    if (this.clicking) this.drawLayer();
+    else this.layer.setHot(-1);
+  }
+
+  // -------------------------------------------------------------------------------------------
+  // Planning
+
+  private clearTimer(): void {
+    if (this.timer !== null) window.clearTimeout(this.timer);
+    this.timer = null;
+  }
+
+  private params(): WalkParamsIn {
+    const horizon = Number(this.ui.horizon.value);
+    const commit = Number(this.ui.commit.value);
+    // Sent as typed: the core checks them and says what is wrong.
+    return { horizon_s: horizon, commit_s: commit };
+  }
+
+  /** Plans the current path now (`immediate`) or after a short pause (edits). */
+  private requestPlan(immediate: boolean): void {
+    this.clearTimer();
+    if (!immediate) {
+      this.timer = window.setTimeout(() => {
+        this.timer = null;
+        this.requestPlan(true);
+      }, REPLAN_DELAY_MS);
+      this.render();
+      return;
+    }
+    if (this.planning) {
+      this.dirty = true;
+      return;
+    }
+    this.runPlan(this.sentPath(), true);
+  }
+
+  /** A path with fewer than two points: sent for the core's words; nothing else changes. */
+  private planRejected(points: FloorPoint[]): void {
+    if (this.planning) {
+      // The core's words for this are known without asking twice.
+      this.fail(
+        explain(
+          points.length === 0
+            ? 'the path is empty: draw a path on the floor (at least two points)'
+            : 'the path has one point: it needs at least two distinct points',
+        ),
+        true,
+      );
+      return;
+    }
+    this.runPlan(points, false);
+  }
+
+  private runPlan(points: FloorPoint[], adopt: boolean): void {
+    this.planning = true;
+    this.progress = 0;
+    const debugPanic = this.debugPanicNext;
+    this.debugPanicNext = false;
+    const version = this.version;
+    this.render();
+    this.host.enqueue(async () => {
+      try {
+        if (!this.host.coreUp()) {
+          this.fail('the core is not running (it is restarting or stopped): plan again in a moment');
+          return;
+        }
+        const result = await this.host.client.planWalk(
+          points,
+          this.params(),
+          (_stage, fraction) => {
+            this.progress = fraction;
+            this.renderStatus();
+          },
+          debugPanic,
+        );
+        const skeleton = this.host.graphSkeleton();
+        if (!adopt || !skeleton) {
+          if (!skeleton) this.fail('the walk came back for a graph the page no longer shows: plan again');
+          return;
+        }
+        // The path changed meanwhile (edited, redrawn, cleared): this walk is for an old one.
+        if (this.dirty || version !== this.version) return;
+        this.plans += 1;
+        this.error = null;
+        this.result = result.plan;
+        this.resultPath = points;
+        this.roundTripMs = result.roundTripMs;
+        this.skeletonFile = skeleton.file.name;
+        const fps = result.plan.fps;
+        const frames = Math.max(1, Math.floor(result.poses.length / (skeleton.info.joints.length * POSE_STRIDE)));
+        this.walk = {
+          skeleton,
+          playable: {
+            key: -2,
+            name: 'Walk',
+            poses: result.poses,
+            fps,
+            info: { frames, duration: frames / fps },
+            loop: false,
+          },
+        };
+        this.dawdling = this.standingClipsIfDawdling(result.plan);
+        this.drawLayer();
+        if (this.open) this.host.showWalk(this.walk);
+      } catch (thrown) {
+        if (thrown instanceof CrashError) {
+          this.fail(`the core crashed while planning (${thrown.message}). The walk shown is kept; plan again once the core is back`);
+        } else {
+          this.fail(explain(messageOf(thrown)), true);
+        }
+      } finally {
+        this.planning = false;
+        this.progress = null;
+        if (this.dirty) {
+          this.dirty = false;
+          this.requestPlan(true);
+        }
+        this.render();
+        this.settle();
+      }
+    });
+  }
+
+  /** The graph's standing clips, if the walk dawdles (slower than DAWDLE_SPEED on average). */
+  private standingClipsIfDawdling(plan: WalkPlan): string[] | null {
+    const seconds = plan.frames / plan.fps;
+    if (!(seconds > 0) || plan.arc_length_m / seconds >= DAWDLE_SPEED) return null;
+    const names = this.host.graphClips().filter((c) => this.standingShareOf(c) > STANDING_SHARE).map((c) => c.name);
+    return names.length > 0 ? names : null;
+  }
+
+  private standingShareOf(clip: ClipEntry): number {
+    let share = this.standing.get(clip.key);
+    if (share === undefined) {
+      const joints = this.host.graphSkeleton()?.info.joints.length ?? 1;
+      share = standingShare(clip.poses, joints, clip.fps);
+      this.standing.set(clip.key, share);
+    }
+    return share;
+  }
+
+  /** Rebuilds the graph without its standing clips, then plans the path again. */
+  private async planWithoutStanding(): Promise<void> {
+    const standing = this.dawdling;
+    if (!standing) return;
+    const keep = this.host.graphClips().map((c) => c.name).filter((n) => !standing.includes(n));
+    if (keep.length === 0) return;
+    this.dawdling = null;
+    this.planning = true; // shown as busy through the build
+    this.render();
+    try {
+      await this.host.rebuildGraph(keep);
+    } catch (thrown) {
+      this.fail(`could not rebuild the graph: ${messageOf(thrown)}`);
+    } finally {
+      this.planning = false;
+    }
+    this.requestPlan(true);
+  }
+
+  private fail(message: string, explained = false): void {
+    this.error = explained ? message : capitalize(message) + (message.endsWith('.') ? '' : '.');
+    this.messages.push(this.error);
+    this.render();
+  }
+
+  private settle(): void {
+    if (this.planning || this.timer !== null) return;
+    for (const resolve of this.waiters.splice(0)) resolve();
+  }
+
+  private async download(): Promise<void> {
+    const plan = this.result;
+    if (!plan) return;
+    try {
+      const text = await this.host.client.walkAmc('walk');
+      const url = URL.createObjectURL(new Blob([text], { type: 'text/plain' }));
+      const a = document.createElement('a');
+      a.href = url;
+      a.download = 'walk.amc';
+      document.body.append(a);
+      a.click();
+      a.remove();
+      window.setTimeout(() => URL.revokeObjectURL(url), 10_000);
+    } catch (thrown) {
+      if (thrown instanceof CrashError) return;
+      this.fail(`could not write the walk as AMC: ${messageOf(thrown)} (plan the walk again)`);
+    }
+  }
+
+  // -------------------------------------------------------------------------------------------
+  // Rendering the panel
+
+  private render(): void {
+    const ui = this.ui;
+    ui.bar.hidden = !this.open;
+    ui.legend.hidden = !this.open;
+    ui.panel.hidden = !this.open;
+    for (const button of ui.tools) button.setAttribute('aria-pressed', String(button.dataset['tool'] === this.mode));
+    ui.hint.textContent = HINTS[this.mode];
+    const canvas = this.host.viewer.canvas;
+    if (!this.gesture) canvas.style.cursor = this.open && this.mode !== 'view' ? 'crosshair' : '';
+    ui.clear.disabled = !this.model && !this.clicking;
+    ui.plan.disabled = false;
+    ui.download.disabled = !this.result;
+    ui.downloadNote.textContent = this.result
+      ? `at ${this.result.fps} fps, on ${this.skeletonFile} (AMC files do not store their frame rate)`
+      : 'Plan a walk first.';
+    const d = this.dawdling;
+    ui.advice.hidden = !d || !this.result;
+    if (d && this.result) {
+      const seconds = this.result.frames / this.result.fps;
+      ui.adviceText.textContent =
+        `The walk dawdles: ${seconds.toFixed(0)} s for ${this.result.path_length_m.toFixed(1)} m. Standing still costs ` +
+        `almost nothing in f(w) (the root stays on the path's point for the arc length it has walked), so the ` +
+        `search waits in place, using the clips that stand: ${d.join(', ')}.`;
+      ui.adviceButton.textContent = `Plan without ${d.join(', ')}`;
+    }
+    ui.message.hidden = this.error === null;
+    ui.message.textContent = this.error ?? '';
+    this.renderStatus();
+    this.renderStats();
+  }
+
+  private renderStatus(): void {
+    const ui = this.ui;
+    const busy = this.planning;
+    ui.status.classList.toggle('busy', busy);
+    ui.progress.hidden = !busy;
+    ui.progress.value = this.progress ?? 0;
+    let text: string;
+    if (busy) text = `Searching the graph… ${Math.round((this.progress ?? 0) * 100)} % of the path`;
+    else if (this.timer !== null) text = 'Path changed: planning again…';
+    else if (this.clicking) text = `${this.clicking.length} point${this.clicking.length === 1 ? '' : 's'}: double-click or Enter to finish.`;
+    else if (!this.model) text = 'No path yet: draw one on the floor.';
+    else if (this.result && !this.isStale()) text = `Walk planned: ${(this.result.frames / this.result.fps).toFixed(2)} s along ${pathLength(this.resultPath).toFixed(2)} m.`;
+    else text = 'Press Walk to plan this path.';
+    ui.statusText.textContent = text;
+  }
+
+  private renderStats(): void {
+    const ui = this.ui;
+    const r = this.result;
+    ui.stats.hidden = !r;
+    ui.notes.hidden = !r || r.notes.length === 0;
+    if (!r) {
+      ui.stats.replaceChildren();
+      ui.notes.replaceChildren();
+      return;
+    }
+    const seconds = r.frames / r.fps;
+    const transitions = r.edges.filter((e) => e.kind === 'transition').length;
+    const pieces = r.edges.length - transitions;
+    const faster = r.stats.ms > 0 ? seconds / (r.stats.ms / 1000) : Infinity;
+    const rows: [string, string, string?, string?][] = [
+      ['Deviation', `mean ${r.mean_deviation_cm.toFixed(1)} cm · max ${r.max_deviation_cm.toFixed(1)} cm`, 'walk-deviation',
+        'Floor distance between the root and the path point at the same arc length, over the frames'],
+      ['Distance', `path ${r.path_length_m.toFixed(2)} m · root ${r.arc_length_m.toFixed(2)} m`],
+      ['Walk', `${r.frames} frames = ${seconds.toFixed(2)} s at ${r.fps} fps; ${pieces} clip piece${pieces === 1 ? '' : 's'}, ${transitions} transition${transitions === 1 ? '' : 's'}`],
+      ['Search', `${number.format(r.stats.expanded)} expanded · ${number.format(r.stats.cut)} cut · ${r.stats.committed_steps} commits · ${r.stats.ms.toFixed(0)} ms`, 'walk-search',
+        'Expanded: walks extended by one edge. Cut: walks abandoned because their f reached the best complete walk. Commits: horizon searches whose first part was kept. Time measured by the core in the worker.'],
+      ['Speed', `${Number.isFinite(faster) ? faster.toFixed(faster < 10 ? 1 : 0) : '∞'}× faster than real time`, 'walk-speed',
+        `${seconds.toFixed(2)} s of walk planned in ${r.stats.ms.toFixed(0)} ms${this.roundTripMs !== null ? `; page round trip ${this.roundTripMs.toFixed(0)} ms` : ''}`],
+      ['f(w)', `${r.f.toFixed(2)} m`, '', 'Σ g(w, e): the deviations of all frames added up (m)'],
+    ];
+    ui.stats.replaceChildren(
+      ...rows.flatMap(([label, value, testid, title]) => {
+        const dt = document.createElement('dt');
+        dt.textContent = label;
+        const dd = document.createElement('dd');
+        dd.textContent = value;
+        if (testid) dd.dataset['testid'] = testid;
+        if (title) dt.title = dd.title = title;
+        return [dt, dd];
+      }),
+    );
+    ui.stats.classList.toggle('stale', this.isStale());
+    ui.notes.replaceChildren(
+      ...r.notes.map((n) => {
+        const li = document.createElement('li');
+        li.textContent = capitalize(n);
+        return li;
+      }),
+    );
+  }
+}
