@@ -11,8 +11,7 @@ import type {
   PoseBuffer,
   TransitionInfo,
   WalkParamsIn,
-  WalkPlan,
-} from './core/types';
+  WalkPlan, PairShape } from './core/types';
 import type { AddedClip, AddedSkeleton, ClipRequest, FromWorker, TextFile, ToWorker } from './protocol';
 
 /** The core rejected a file; `message` is the core's own and names file and line. */
@@ -63,6 +62,8 @@ export interface PairResult {
   a: number;
   b: number;
   values: Float32Array;
+  /** rows, cols, frames per row, frames per column (see PairShape). */
+  shape: PairShape;
   minima: PairMinimum[];
 }
 
@@ -167,7 +168,9 @@ export class CoreClient {
     return this.request<PairResult>(
       (requestId) => ({ type: 'pair', requestId, a, b }),
       (message) =>
-        message.type === 'pair' ? { a: message.a, b: message.b, values: message.values, minima: message.minima } : undefined,
+        message.type === 'pair'
+          ? { a: message.a, b: message.b, values: message.values, shape: message.shape, minima: message.minima }
+          : undefined,
     );
   }
 

@@ -29,8 +29,7 @@ import type {
   SkeletonInfo,
   TransitionInfo,
   WalkParamsIn,
-  WalkPlan,
-} from './core/types';
+  WalkPlan, PairShape } from './core/types';
 
 /** One text file handed to the core. */
 export interface TextFile {
@@ -103,7 +102,7 @@ export type FromWorker =
    *  NaN = no window; transferred). `workerMs`: the call's time inside the worker. */
   | { type: 'graph'; requestId: number; graph: GraphJson; overview: Float32Array | null; workerMs: number }
   /** `values`: a.frames × b.frames RMS metres, row-major (row = frame of a), NaN = no window. */
-  | { type: 'pair'; requestId: number; a: number; b: number; values: Float32Array; minima: PairMinimum[] }
+  | { type: 'pair'; requestId: number; a: number; b: number; values: Float32Array; shape: PairShape; minima: PairMinimum[] }
   /** `poses`: frames × joints × 7 (see core/types.ts `PoseBuffer`); transferred. */
   | { type: 'transition'; requestId: number; index: number; info: TransitionInfo; poses: Float32Array }
   /** A plan: the core's result, and the walk's poses (frames × joints × 7 at `plan.fps`, world

@@ -117,8 +117,8 @@ function graphRequest(core: Core, request: GraphRequest): void {
         return;
       }
       case 'pair': {
-        const { values, minima } = core.pair(request.a, request.b);
-        post({ type: 'pair', requestId, a: request.a, b: request.b, values, minima }, [values.buffer]);
+        const { values, shape, minima } = core.pair(request.a, request.b);
+        post({ type: 'pair', requestId, a: request.a, b: request.b, values, shape, minima }, [values.buffer]);
         return;
       }
       case 'transition': {

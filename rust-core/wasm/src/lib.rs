@@ -635,3 +635,19 @@ impl Library {
             .ok_or_else(|| JsError::new(&format!("no clip with id {id}")))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::pair_shape;
+
+    #[test]
+    fn pair_matrices_of_long_clips_are_pooled() {
+        assert_eq!(pair_shape(300, 4096), [300.0, 4096.0, 1.0, 1.0]);
+        let [r, c, rs, cs] = pair_shape(10_000, 300);
+        assert_eq!((r, c, cs), (1024.0, 300.0, 1.0));
+        assert!((rs - 10_000.0 / 1024.0).abs() < 1e-12);
+        // Never more cells than the 4096² a full matrix of the longest allowed clips has.
+        let [r, c, _, _] = pair_shape(50_000, 50_000);
+        assert!(r * c <= 1024.0 * 1024.0);
+    }
+}

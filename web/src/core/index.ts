@@ -29,8 +29,7 @@ import type {
   SkeletonInfo,
   TransitionInfo,
   WalkParamsIn,
-  WalkPlan,
-} from './types';
+  WalkPlan, PairShape } from './types';
 
 export type {
   ClipInfo,
@@ -129,9 +128,10 @@ export class Core {
 
   /** D between graph clips `a` (rows) and `b` (columns): a.frames × b.frames RMS metres, and
    *  that pair's local minima. */
-  pair(a: number, b: number): { values: Float32Array; minima: PairMinimum[] } {
+  pair(a: number, b: number): { values: Float32Array; shape: PairShape; minima: PairMinimum[] } {
     return this.call(() => ({
       values: this.library.pair_matrix(a, b),
+      shape: Array.from(this.library.pair_matrix_shape(a, b)) as PairShape,
       minima: JSON.parse(this.library.pair_minima(a, b)) as PairMinimum[],
     }));
   }

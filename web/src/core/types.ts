@@ -138,6 +138,10 @@ export interface GraphJson {
   timings_ms: GraphTimings;
 }
 
+/** Shape of a pair matrix: rows, columns, and frames per row and per column (1 unless a clip
+ *  is longer than 4096 frames, when the core min-pools the matrix to at most 1024 a side). */
+export type PairShape = [rows: number, cols: number, framesPerRow: number, framesPerCol: number];
+
 /** A local minimum of one pair's D: frame i of A, frame j of B, RMS cm. */
 export type PairMinimum = [i: number, j: number, rmsCm: number];
 

@@ -190,7 +190,8 @@ export class Inspector {
   private readonly excluded = new Set<number>();
   private readonly weightsByGroup = new Map<number, number[]>();
   private pairSel: { a: number; b: number } = { a: 0, b: 0 };
-  private pairData: { a: number; b: number; minima: PairMinimum[] } | null = null;
+  /** The shown pair; perRow/perCol: frames per heat-map cell (1 unless the core pooled it). */
+  private pairData: { a: number; b: number; minima: PairMinimum[]; perRow: number; perCol: number } | null = null;
   private pairSeq = 0;
   /** The transition played now, by its ends (indices change with the threshold). */
   private playing: { from: number; i: number; to: number; j: number } | null = null;
@@ -973,9 +974,8 @@ export class Inspector {
     this.host.client.pair(a, b).then(
       (result) => {
         if (seq !== this.pairSeq || this.built !== built) return;
-        const rows = built.json.clips[a]?.frames ?? 0;
-        const cols = built.json.clips[b]?.frames ?? 0;
-        this.pairData = { a, b, minima: result.minima };
+        const [rows, cols, perRow, perCol] = result.shape;
+        this.pairData = { a, b, minima: result.minima, perRow, perCol };
         this.pairScale = niceCeil(Math.max(this.threshold * 2, scaleTop(result.values)));
         const fps = built.json.params.fps;
         const nameA = built.names[a] ?? '?';
@@ -990,10 +990,13 @@ export class Inspector {
           maxCm: this.pairScale,
           minima: this.pairMinima(),
           boundaries: null,
-          describe: (i, j, cm) =>
-            Number.isNaN(cm)
+          describe: (row, col, cm) => {
+            const i = Math.floor(row * perRow);
+            const j = Math.floor(col * perCol);
+            return Number.isNaN(cm)
               ? `${nameA} ${i} → ${nameB} ${j}: no window fits here`
-              : `D(${nameA} ${i} → ${nameB} ${j}) = ${cm.toFixed(2)} cm (at ${(i / fps).toFixed(2)} s → ${(j / fps).toFixed(2)} s)`,
+              : `D(${nameA} ${i} → ${nameB} ${j}) = ${cm.toFixed(2)} cm (at ${(i / fps).toFixed(2)} s → ${(j / fps).toFixed(2)} s)`;
+          },
         });
         this.drawLegends();
       },
@@ -1008,7 +1011,7 @@ export class Inspector {
     const p = this.pairData;
     if (!p) return [];
     const cm = this.built?.json.params.threshold_cm ?? this.threshold;
-    return p.minima.map(([i, j, rms]) => ({ row: i, col: j, cm: rms, under: rms < cm }));
+    return p.minima.map(([i, j, rms]) => ({ row: Math.floor(i / p.perRow), col: Math.floor(j / p.perCol), cm: rms, under: rms < cm }));
   }
 
   private updatePairMinima(): void {
@@ -1030,7 +1033,7 @@ export class Inspector {
     let bestD = 9;
     list.forEach((t, n) => {
       if (t.from !== p.a || t.to !== p.b) return;
-      const d = (t.i - row) ** 2 + (t.j - col) ** 2;
+      const d = (t.i / p.perRow - row) ** 2 + (t.j / p.perCol - col) ** 2;
       if (d < bestD) [best, bestD] = [n, d];
     });
     if (best >= 0) void this.playTransition(best).catch(() => undefined);
