@@ -3,7 +3,6 @@
 
 mod common;
 use common::*;
-use glam::DVec3;
 use walkreach::graph::distance::{self, Cloud, FloorTransform};
 use walkreach::graph::{analyse, Analysis, Edge, GraphError, GraphParams, Silent};
 use walkreach::{fk, parse_amc, parse_asf, Motion, Skeleton};
@@ -36,25 +35,17 @@ fn full_block(a: &Cloud, b: &Cloud, k: usize, wsum: f64) -> Vec<f32> {
     out
 }
 
-/// Moves a clip on the floor: rotate about Y by `theta` and translate.
-fn moved(m: &Motion, s: &Skeleton, theta: f64, dx: f64, dz: f64) -> (Skeleton, Motion) {
-    // Apply at the root: rotate root translation and compose the root rotation.
-    let lp = fk::local_poses(s, m);
-    let t = FloorTransform {
-        theta,
-        x0: dx,
-        z0: dz,
+/// A clip moved on the floor by `t` (root position and rotation), as the graph places edges.
+fn placed(lp: &walkreach::LocalPoses, t: &FloorTransform) -> walkreach::LocalPoses {
+    let mut out = walkreach::LocalPoses {
+        fps: lp.fps,
+        frames: 0,
+        joints: lp.joints,
+        root: Vec::new(),
+        local: Vec::new(),
     };
-    let mut out = lp.clone();
-    for f in 0..lp.frames {
-        let p = lp.root[f];
-        let (x, z) = t.apply(p.x, p.z);
-        out.root[f] = DVec3::new(x, p.y, z);
-        out.local[f * lp.joints] = t.rotation() * lp.local[f * lp.joints];
-    }
-    // Return as poses via a helper clip: we compare clouds, so build them directly.
-    let _ = out;
-    (s.clone(), m.clone())
+    walkreach::graph::append_placed(&mut out, lp, t);
+    out
 }
 
 #[test]
@@ -156,7 +147,6 @@ fn distance_is_unchanged_when_a_clip_moves_on_the_floor() {
         return;
     };
     let (s, ms) = cmu_clips(&dir, &["16_15", "16_16"]);
-    let _ = moved(&ms[0], &s, 0.0, 0.0, 0.0);
     let w = vec![1.0; s.joint_count()];
     let a = cloud(&s, &ms[0], 30.0, &w);
     let lp = fk::resample(&fk::local_poses(&s, &ms[1]), 30.0);
@@ -171,13 +161,7 @@ fn distance_is_unchanged_when_a_clip_moves_on_the_floor() {
             x0: dx,
             z0: dz,
         };
-        let mut lm = lp.clone();
-        for f in 0..lp.frames {
-            let p = lp.root[f];
-            let (x, z) = t.apply(p.x, p.z);
-            lm.root[f] = DVec3::new(x, p.y, z);
-            lm.local[f * lp.joints] = t.rotation() * lp.local[f * lp.joints];
-        }
+        let lm = placed(&lp, &t);
         let bm = Cloud::new(&fk::forward(&s, &lm), &w);
         let (d0, d1) = (full_block(&a, &b, 10, 31.0), full_block(&a, &bm, 10, 31.0));
         let worst = d0
