@@ -557,10 +557,7 @@ fn graph_cmd(asf: &Path, amcs: &[PathBuf], g: &GraphArgs, json: bool) -> Result<
     let mut clock = Clock(std::time::Instant::now());
     let an = graph::analyse(&clips, &p, &mut clock)?;
     let mg = an.graph(p.threshold_cm, &mut clock)?;
-    let mut t = an.timings;
-    t.blend = mg.timings.blend;
-    t.prune = mg.timings.prune;
-    t.total += mg.timings.total;
+    let t = an.timings.with_graph(&mg.timings);
     let st = mg.stats;
     for n in &an.notes {
         eprintln!("note: {n}");

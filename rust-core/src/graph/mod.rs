@@ -156,6 +156,18 @@ pub struct Timings {
     pub total: f64,
 }
 
+impl Timings {
+    /// The whole build: this analysis's stages plus a graph step's blend and prune.
+    pub fn with_graph(self, graph: &Timings) -> Timings {
+        Timings {
+            blend: graph.blend,
+            prune: graph.prune,
+            total: self.total + graph.total,
+            ..self
+        }
+    }
+}
+
 /// Step 1's result: everything that does not depend on the threshold.
 #[derive(Debug, Clone)]
 pub struct Analysis {

@@ -280,10 +280,7 @@ impl Library {
 
     /// Re-thresholds the last build (no distances recomputed). Returns [`Library::graph_json`].
     pub fn set_threshold(&mut self, threshold_cm: f64) -> Result<String, JsError> {
-        let b = self
-            .built
-            .as_mut()
-            .ok_or_else(|| JsError::new("no graph built yet"))?;
+        let b = self.built.as_mut().ok_or_else(no_graph)?;
         let mut obs = JsObserver::new(None);
         b.walk = None;
         match b.analysis.graph(threshold_cm, &mut obs) {
@@ -306,10 +303,7 @@ impl Library {
     /// overview: {size, scale}}`. Frames are at the working rate. `error` says why the
     /// current threshold gives no graph (the analysis is still there to re-threshold).
     pub fn graph_json(&self) -> Result<String, JsError> {
-        let b = self
-            .built
-            .as_ref()
-            .ok_or_else(|| JsError::new("no graph built yet"))?;
+        let b = self.built()?;
         let an = &b.analysis;
         let clips: Vec<serde_json::Value> = an
             .clips
@@ -329,9 +323,7 @@ impl Library {
             "overview": {"size": an.overview.size, "scale": an.overview.scale},
         });
         if let Some(g) = &b.graph {
-            timings.blend = g.timings.blend;
-            timings.prune = g.timings.prune;
-            timings.total += g.timings.total;
+            timings = timings.with_graph(&g.timings);
             let nodes: Vec<serde_json::Value> = g
                 .graph
                 .node_indices()
@@ -448,42 +440,21 @@ impl Library {
 
     /// The last planned walk as a pose buffer (frames × joints × 7, world coordinates).
     pub fn walk_poses(&self) -> Result<Vec<f32>, JsError> {
-        let b = self
-            .built
-            .as_ref()
-            .ok_or_else(|| JsError::new("no walk planned yet"))?;
-        let w = b
-            .walk
-            .as_ref()
-            .ok_or_else(|| JsError::new("no walk planned yet"))?;
+        let (b, w) = self.walk()?;
         Ok(fk::forward(&self.skeletons[b.skeleton], w).to_buffer())
     }
 
     /// The last planned walk as AMC text on the graph's skeleton (at the working rate, which
     /// the file cannot say: the page names it beside the download).
     pub fn walk_amc(&self, name: &str) -> Result<String, JsError> {
-        let b = self
-            .built
-            .as_ref()
-            .ok_or_else(|| JsError::new("no walk planned yet"))?;
-        let w = b
-            .walk
-            .as_ref()
-            .ok_or_else(|| JsError::new("no walk planned yet"))?;
+        let (b, w) = self.walk()?;
         let s = &self.skeletons[b.skeleton];
         Ok(walkreach::write_amc(s, &fk::to_motion(s, w, name)))
     }
 
     /// The overview image of the whole distance matrix: size × size RMS metres (NaN: no window).
     pub fn graph_overview(&self) -> Result<Vec<f32>, JsError> {
-        Ok(self
-            .built
-            .as_ref()
-            .ok_or_else(|| JsError::new("no graph built yet"))?
-            .analysis
-            .overview
-            .cells
-            .clone())
+        Ok(self.built()?.analysis.overview.cells.clone())
     }
 
     /// The D matrix of graph clips a (rows) and b (columns), RMS metres, row-major with the
@@ -491,15 +462,7 @@ impl Library {
     /// longer than 4096 frames — min-pooled to at most 1024 a side (never the whole matrix).
     /// The minima of that pair are in [`Library::pair_minima`] (in frames).
     pub fn pair_matrix(&self, a: usize, b: usize) -> Result<Vec<f32>, JsError> {
-        let an = &self
-            .built
-            .as_ref()
-            .ok_or_else(|| JsError::new("no graph built yet"))?
-            .analysis;
-        let (ca, cb) = (an.clips.get(a), an.clips.get(b));
-        let (Some(ca), Some(cb)) = (ca, cb) else {
-            return Err(JsError::new("no such clip in the graph"));
-        };
+        let (an, ca, cb) = self.pair_clips(a, b)?;
         let cloud_a = graph::distance::Cloud::new(&ca.poses, &an.weights);
         let cloud_b = graph::distance::Cloud::new(&cb.poses, &an.weights);
         let (na, nb) = (cloud_a.frames, cloud_b.frames);
@@ -536,24 +499,13 @@ impl Library {
 
     /// `[rows, cols, frames per row, frames per column]` of [`Library::pair_matrix`].
     pub fn pair_matrix_shape(&self, a: usize, b: usize) -> Result<Vec<f64>, JsError> {
-        let an = &self
-            .built
-            .as_ref()
-            .ok_or_else(|| JsError::new("no graph built yet"))?
-            .analysis;
-        let (Some(ca), Some(cb)) = (an.clips.get(a), an.clips.get(b)) else {
-            return Err(JsError::new("no such clip in the graph"));
-        };
+        let (_, ca, cb) = self.pair_clips(a, b)?;
         Ok(pair_shape(ca.local.frames, cb.local.frames).to_vec())
     }
 
     /// Every local minimum (below 50 cm) between graph clips a and b: `[[i, j, rms_cm], …]`.
     pub fn pair_minima(&self, a: usize, b: usize) -> Result<String, JsError> {
-        let an = &self
-            .built
-            .as_ref()
-            .ok_or_else(|| JsError::new("no graph built yet"))?
-            .analysis;
+        let an = &self.built()?.analysis;
         let v: Vec<[f64; 3]> = an
             .minima
             .iter()
@@ -587,16 +539,42 @@ impl Library {
     }
 }
 
+fn no_graph() -> JsError {
+    JsError::new("no graph built yet")
+}
+
 impl Library {
+    /// The last graph build.
+    fn built(&self) -> Result<&Built, JsError> {
+        self.built.as_ref().ok_or_else(no_graph)
+    }
+
+    /// The last build and its planned walk.
+    fn walk(&self) -> Result<(&Built, &walkreach::LocalPoses), JsError> {
+        let no_walk = || JsError::new("no walk planned yet");
+        let b = self.built.as_ref().ok_or_else(no_walk)?;
+        Ok((b, b.walk.as_ref().ok_or_else(no_walk)?))
+    }
+
+    /// Graph clips a and b of the last build.
+    fn pair_clips(
+        &self,
+        a: usize,
+        b: usize,
+    ) -> Result<(&Analysis, &graph::GraphClip, &graph::GraphClip), JsError> {
+        let an = &self.built()?.analysis;
+        match (an.clips.get(a), an.clips.get(b)) {
+            (Some(ca), Some(cb)) => Ok((an, ca, cb)),
+            _ => Err(JsError::new("no such clip in the graph")),
+        }
+    }
+
     fn transition_motion(
         &self,
         index: usize,
         context: usize,
     ) -> Result<(&Built, walkreach::LocalPoses), JsError> {
-        let b = self
-            .built
-            .as_ref()
-            .ok_or_else(|| JsError::new("no graph built yet"))?;
+        let b = self.built()?;
         let g = b
             .graph
             .as_ref()
