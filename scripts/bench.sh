@@ -30,6 +30,13 @@ mkdir -p bench-results
   else
     echo "skipped the CMU benchmarks: $cmu not found"
   fi
+  echo; echo "## locomotion planner (issue 4): four paths, full pruned graph at 5 cm, 30 fps"; echo
+  python3 tools/plan_bench.py "$bin" "default library (10 clips)" "${lib[@]}"
+  if [ -d "$cmu" ]; then
+    walks=(--asf "$cmu/16.asf")
+    for n in $(seq 11 32); do walks+=(--amc "$cmu/16_$n.amc"); done
+    python3 tools/plan_bench.py "$bin" "CMU subject 16, walks 16_11 … 16_32" "${walks[@]}"
+  fi
 } | tee bench-results/native.md
 if npm run | grep -q 'bench:web'; then
   bash scripts/build-wasm.sh >/dev/null

@@ -12,6 +12,14 @@
 //! arc length reaches the path's length. Expansions and time are capped; at a cap the best
 //! walk so far is returned with a note.
 //!
+//! Two departures from the letter of eq. 2, both measured on the default library, where eq. 2
+//! alone planned a 6 m path as a ten-minute walk that stood, stopped and started again:
+//! * a pace floor ([`Target`]): the compared path point moves with the root but never slower
+//!   than `min_speed`, so standing still costs; walks faster than it are scored by eq. 2;
+//! * no stopping mid-path: once a walk has set off, it takes an edge that ends standing only
+//!   where the stand is within [`STOP_NEAR_END`] of the path's end (a short horizon cannot see
+//!   that a walk which stops at a corner it cannot yet turn will have to start again).
+//!
 //! The search runs on a [`PlanGraph`]: the pruned motion graph reduced to what the search
 //! needs (each edge's root track on the floor and the floor transform it applies), so tests can
 //! also build small graphs by hand.
@@ -113,6 +121,54 @@ impl FloorPath {
     }
 }
 
+/// What a walk is scored against: eq. 2 with a pace floor. Frame k of the walk is compared with
+/// the path's point at arc length s*_k = max(s_k, s*_{k−1} + pace) (s*_0 = −∞, so the first
+/// frame, at the path's start, is compared with it), where s_k is the arc length the root has
+/// travelled: the compared point moves along the path with the root, but never
+/// slower than `pace`. With `pace` 0, s* = s and this is the paper's g exactly.
+///
+/// Why: eq. 2 has no clock. A root that stands still on the path has deviation 0 for as long as
+/// it stands, so on a library with idle, start and stop clips the cheapest horizon is the one
+/// that does not move (a 6 m path gave a 10-minute walk), and a root that stands a little off
+/// the path (at a corner it cannot yet turn) pays less per horizon than any way of turning.
+/// With the floor, a root that stops falls behind its compared point at once; a root that
+/// walks faster than `pace` catches up and is scored by eq. 2 again. The floor carries no
+/// credit: walking fast earlier does not buy standing later.
+#[derive(Debug, Clone, Copy)]
+pub struct Target<'a> {
+    pub path: &'a FloorPath,
+    /// The slowest the compared point moves along the path (m per frame).
+    pub pace: f64,
+    /// Root steps below this (m per frame) are standing: a walk that has set off
+    /// ([`SET_OFF`]) takes an edge that ends standing only where the stand is within
+    /// [`STOP_NEAR_END`] of the path's end. 0 turns the rule off.
+    pub stand: f64,
+}
+
+impl<'a> Target<'a> {
+    /// Scoring by eq. 2 alone.
+    pub fn exact(path: &'a FloorPath) -> Target<'a> {
+        Target {
+            path,
+            pace: 0.0,
+            stand: 0.0,
+        }
+    }
+
+    /// Whether a walk in state `st` may go on with `edge`: no stopping mid-path.
+    fn allows(&self, st: &State, edge: &PlanEdge) -> bool {
+        edge.end_step >= self.stand
+            || st.arc < SET_OFF
+            || self.path.length() - st.arc <= edge.length + STOP_NEAR_END
+    }
+
+    /// The compared arc length after a frame that brought the root's arc to `arc`, when the
+    /// previous frame's compared arc was `ahead`.
+    pub fn advance(&self, ahead: f64, arc: f64) -> f64 {
+        arc.max(ahead + self.pace)
+    }
+}
+
 /// One searchable edge: its root's floor positions in its own coordinates and what it does
 /// to the placement of what follows.
 #[derive(Debug, Clone, PartialEq)]
@@ -125,7 +181,47 @@ pub struct PlanEdge {
     pub after: FloorTransform,
     /// The motion-graph edges this stands for, in order (empty in hand-built test graphs).
     pub source: Vec<EdgeIndex>,
+    /// Floor distance the root covers over the track (m); set by [`PlanEdge::measure`].
+    pub length: f64,
+    /// The root's floor step into the track's last frame (m; ∞ for one-frame tracks).
+    pub end_step: f64,
 }
+
+impl PlanEdge {
+    /// Fills `length` and `end_step` from the track.
+    pub fn measure(mut self) -> PlanEdge {
+        let steps: Vec<f64> = self
+            .track
+            .windows(2)
+            .map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1))
+            .collect();
+        self.length = steps.iter().sum();
+        self.end_step = steps.last().copied().unwrap_or(f64::INFINITY);
+        self
+    }
+
+    /// Appends `next` (which starts where this edge ends) to this edge.
+    pub fn append(&mut self, next: &PlanEdge) {
+        let place = self.after;
+        self.track
+            .extend(next.track.iter().map(|&(x, z)| place.apply(x, z)));
+        self.after = next.after.then(&place);
+        self.source.extend(next.source.iter().copied());
+        self.to = next.to;
+    }
+
+    /// Whether the root stands (moves slower than [`STANDING_SPEED`]) at the edge's end.
+    pub fn ends_standing(&self, fps: f64) -> bool {
+        self.end_step < STANDING_SPEED / fps
+    }
+}
+
+/// Root floor speeds below this (m/s) count as standing.
+pub const STANDING_SPEED: f64 = 0.25;
+/// A walk counts as set off once its root has travelled this far (m).
+pub const SET_OFF: f64 = 0.3;
+/// A walk may come to a stand only where that leaves it within this of the path's end (m).
+pub const STOP_NEAR_END: f64 = 0.5;
 
 /// What the search sees of a motion graph.
 #[derive(Debug, Clone, PartialEq)]
@@ -161,13 +257,14 @@ impl PlanGraph {
 }
 
 /// A lower bound on the g still to come for a walk at deviation `d` with up to
-/// `frames` counted frames left and `remaining` metres of path: each frame the root and its
-/// path point each move at most `step`, so the deviation shrinks by at most 2·step a frame,
-/// and the walk cannot finish the path in fewer than remaining/step frames.
-fn remaining_bound(d: f64, frames: usize, remaining: f64, step: f64) -> f64 {
+/// `frames` counted frames left and `remaining` metres of path: each frame the root moves at
+/// most `step` and its compared point at most `shrink − step`, so the deviation shrinks by at
+/// most `shrink` a frame, and the walk cannot finish the path in fewer than remaining/step
+/// frames.
+fn remaining_bound(d: f64, frames: usize, remaining: f64, step: f64, shrink: f64) -> f64 {
     let r = (frames as f64).min((remaining / step).floor()).max(0.0);
-    let m = r.min((d / (2.0 * step)).floor());
-    m * d - step * m * (m + 1.0)
+    let m = r.min((d / shrink).floor());
+    m * d - shrink * m * (m + 1.0) / 2.0
 }
 
 /// The root's heading in a frame: its forward axis (+z) turned by its rotation, on the floor.
@@ -180,10 +277,41 @@ impl PlanGraph {
     /// The pruned graph's kept edges, with chains through choiceless nodes (one way out)
     /// merged into single edges: the search branches only where there is a choice.
     pub fn new(analysis: &Analysis, mg: &MotionGraph) -> PlanGraph {
+        PlanGraph::thinned(analysis, mg, 0, 0)
+    }
+
+    /// [`PlanGraph::new`] keeping, between each pair of clips, only transitions at least
+    /// `gap` frames apart in both clips (the lowest-cost first), then the largest strongly
+    /// connected part of what is left.
+    pub fn thinned(analysis: &Analysis, mg: &MotionGraph, gap: usize, dwell: usize) -> PlanGraph {
+        let mut drop = vec![false; mg.graph.edge_count()];
+        if gap > 0 {
+            let mut tr: Vec<(f64, usize, usize, usize, usize, usize)> = Vec::new();
+            for e in mg.graph.edge_indices() {
+                if let crate::graph::Edge::Transition { index } = mg.graph[e] {
+                    if mg.kept_edges[e.index()] {
+                        let c = &mg.transitions[index].candidate;
+                        tr.push((c.rms, c.from, c.to, c.i, c.j, e.index()));
+                    }
+                }
+            }
+            tr.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.5.cmp(&b.5)));
+            let mut kept: Vec<(usize, usize, usize, usize)> = Vec::new();
+            for &(_, a, b, i, j, e) in &tr {
+                let near = kept.iter().any(|&(ka, kb, ki, kj)| {
+                    ka == a && kb == b && ki.abs_diff(i) < gap && kj.abs_diff(j) < gap
+                });
+                if near {
+                    drop[e] = true;
+                } else {
+                    kept.push((a, b, i, j));
+                }
+            }
+        }
         let mut edges = Vec::new();
         let mut out = vec![Vec::new(); mg.graph.node_count()];
         for e in mg.graph.edge_indices() {
-            if !mg.kept_edges[e.index()] {
+            if !mg.kept_edges[e.index()] || drop[e.index()] {
                 continue;
             }
             let (a, b) = mg.graph.edge_endpoints(e).unwrap();
@@ -191,19 +319,81 @@ impl PlanGraph {
             let track = f.root.iter().map(|p| (p.x, p.z)).collect();
             let heading = heading_of(f.local[0]);
             out[a.index()].push(edges.len());
-            edges.push(PlanEdge {
-                from: a.index(),
-                to: b.index(),
-                track,
-                heading,
-                after: mg.edge_transform(e),
-                source: vec![e],
-            });
+            edges.push(
+                PlanEdge {
+                    from: a.index(),
+                    to: b.index(),
+                    track,
+                    heading,
+                    after: mg.edge_transform(e),
+                    source: vec![e],
+                    length: 0.0,
+                    end_step: 0.0,
+                }
+                .measure(),
+            );
         }
         let is_clip =
             |e: &PlanEdge| matches!(mg.graph[e.source[0]], crate::graph::Edge::Clip { .. });
         let starts = (0..edges.len()).filter(|&e| is_clip(&edges[e])).collect();
-        PlanGraph { edges, out, starts }.merged()
+        if dwell > 0 {
+            // After a transition, play at least `dwell` frames of the target clip: extend each
+            // transition edge along its target clip's edges.
+            let mut clip_out = vec![None; out.len()];
+            for (i, e) in edges.iter().enumerate() {
+                if is_clip(e) {
+                    clip_out[e.from] = Some(i);
+                }
+            }
+            for i in 0..edges.len() {
+                if is_clip(&edges[i]) {
+                    continue;
+                }
+                let want = edges[i].track.len() + dwell;
+                let mut m = edges[i].clone();
+                while m.track.len() < want {
+                    let Some(n) = clip_out[m.to] else { break };
+                    m.append(&edges[n]);
+                }
+                edges[i] = m.measure();
+            }
+        }
+        PlanGraph { edges, out, starts }.merged().pruned()
+    }
+
+    /// The largest strongly connected part: every walk in it can go on for ever.
+    pub fn pruned(&self) -> PlanGraph {
+        let mut dg = petgraph::graph::DiGraph::<(), ()>::new();
+        for _ in 0..self.out.len() {
+            dg.add_node(());
+        }
+        for e in &self.edges {
+            dg.add_edge((e.from as u32).into(), (e.to as u32).into(), ());
+        }
+        let sccs = petgraph::algo::kosaraju_scc(&dg);
+        let mut inside = vec![false; self.out.len()];
+        if let Some(big) = sccs.iter().max_by_key(|c| c.len()) {
+            for n in big {
+                inside[n.index()] = true;
+            }
+        }
+        let mut id_of = vec![usize::MAX; self.edges.len()];
+        let mut edges = Vec::new();
+        let mut out = vec![Vec::new(); self.out.len()];
+        for (i, e) in self.edges.iter().enumerate() {
+            if inside[e.from] && inside[e.to] {
+                id_of[i] = edges.len();
+                out[e.from].push(edges.len());
+                edges.push(e.clone());
+            }
+        }
+        let starts = self
+            .starts
+            .iter()
+            .map(|&s| id_of[s])
+            .filter(|&s| s != usize::MAX)
+            .collect();
+        PlanGraph { edges, out, starts }
     }
 
     /// Merges each edge with its successors while they end at a node with one way out.
@@ -219,16 +409,7 @@ impl PlanGraph {
             let mut m = e.clone();
             let mut guard = 0;
             while choiceless(m.to) && guard < self.edges.len() {
-                let next = &self.edges[self.out[m.to][0]];
-                let moved: Vec<(f64, f64)> = next
-                    .track
-                    .iter()
-                    .map(|&(x, z)| m.after.apply(x, z))
-                    .collect();
-                m.track.extend(moved);
-                m.after = next.after.then(&m.after);
-                m.source.extend(next.source.iter().copied());
-                m.to = next.to;
+                m.append(&self.edges[self.out[m.to][0]]);
                 guard += 1;
                 if m.to == e.from {
                     break; // a loop of choiceless nodes
@@ -236,7 +417,7 @@ impl PlanGraph {
             }
             id_of[i] = edges.len();
             out[m.from].push(edges.len());
-            edges.push(m);
+            edges.push(m.measure());
         }
         let starts = self.starts.iter().map(|&s| id_of[s]).collect();
         PlanGraph { edges, out, starts }
@@ -256,6 +437,9 @@ pub struct PlanParams {
     pub max_expansions: u64,
     /// Cap on time (ms, by the observer's clock) over the whole plan.
     pub max_ms: f64,
+    /// The pace floor of [`Target`] (m/s): the compared path point moves at least this fast.
+    /// 0 scores by eq. 2 alone.
+    pub min_speed: f64,
 }
 
 impl Default for PlanParams {
@@ -266,6 +450,7 @@ impl Default for PlanParams {
             commit_s: 1.0,
             max_expansions: 2_000_000,
             max_ms: 10_000.0,
+            min_speed: 0.5,
         }
     }
 }
@@ -307,40 +492,53 @@ struct State {
     place: FloorTransform,
     last: (f64, f64),
     arc: f64,
+    /// The compared arc length s* of the last frame (see [`Target`]).
+    ahead: f64,
     frames: usize,
     f: f64,
     done: bool,
 }
 
-/// Plays edge `e` from `st`: adds g over its frames, counting frames only up to `limit`
-/// (a horizon) and only until the arc length reaches the path's length.
-fn step(g: &PlanGraph, path: &FloorPath, st: &State, e: usize, limit: usize) -> State {
-    step_capped(g, path, st, e, limit, f64::INFINITY)
+/// Where one search stops: a walk is complete when it has `frames` frames or reaches the
+/// path's end.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Horizon {
+    pub frames: usize,
+}
+
+impl Horizon {
+    pub fn frames(frames: usize) -> Horizon {
+        Horizon { frames }
+    }
+
+    fn reached(&self, s: &State) -> bool {
+        s.done || s.frames >= self.frames
+    }
+}
+
+/// Plays edge `e` from `st`: adds g over its frames, counting frames only until the horizon
+/// `h` is reached (and so only until the arc length reaches the path's length).
+fn step(g: &PlanGraph, t: &Target, st: &State, e: usize, h: Horizon) -> State {
+    step_capped(g, t, st, e, h, f64::INFINITY)
 }
 
 /// [`step`] that gives up once f reaches `cap`: such a walk is cut anyway, so the rest of
 /// its frames need not be scored (the returned f is then only known to be ≥ cap).
-fn step_capped(
-    g: &PlanGraph,
-    path: &FloorPath,
-    st: &State,
-    e: usize,
-    limit: usize,
-    cap: f64,
-) -> State {
+fn step_capped(g: &PlanGraph, t: &Target, st: &State, e: usize, h: Horizon, cap: f64) -> State {
     let edge = &g.edges[e];
     let mut s = *st;
-    let len = path.length();
+    let len = t.path.length();
     for &(x, z) in &edge.track {
-        if s.done || s.frames >= limit {
+        if h.reached(&s) {
             break;
         }
         let p = st.place.apply(x, z);
         s.arc += (p.0 - s.last.0).hypot(p.1 - s.last.1);
         s.last = p;
-        let q = path.at(s.arc);
-        s.f += (p.0 - q.0).hypot(p.1 - q.1);
         s.frames += 1;
+        s.ahead = t.advance(s.ahead, s.arc);
+        let q = t.path.at(s.ahead);
+        s.f += (p.0 - q.0).hypot(p.1 - q.1);
         if s.arc >= len {
             s.done = true;
         }
@@ -379,6 +577,7 @@ fn start_state(g: &PlanGraph, path: &FloorPath, e: usize) -> State {
         place,
         last: p0,
         arc: 0.0,
+        ahead: f64::NEG_INFINITY,
         frames: 0,
         f: 0.0,
         done: false,
@@ -386,12 +585,12 @@ fn start_state(g: &PlanGraph, path: &FloorPath, e: usize) -> State {
 }
 
 /// The best walk of one horizon: edges from `from` (or from any start when `None`) until
-/// `limit` frames are counted or the path ends. Iterative depth-first branch and bound.
+/// the horizon `h` is reached. Iterative depth-first branch and bound.
 fn search_horizon(
     g: &PlanGraph,
-    path: &FloorPath,
+    t: &Target,
     from: Option<State>,
-    limit: usize,
+    h: Horizon,
     max_step: f64,
     stats: &mut SearchStats,
     budget: &mut dyn FnMut(&SearchStats) -> bool,
@@ -401,27 +600,27 @@ fn search_horizon(
         children: Vec<(f64, usize, State)>,
         next: usize,
     }
-    let expand =
-        |st: &State, edges: &[usize], limit: usize, cap: f64| -> Vec<(f64, usize, State)> {
-            let mut c: Vec<(f64, usize, State)> = edges
-                .iter()
-                .map(|&e| {
-                    let n = step_capped(g, path, st, e, limit, cap);
-                    (n.f - st.f, e, n)
-                })
-                .collect();
-            c.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-            c
-        };
+    let expand = |st: &State, edges: &[usize], h: Horizon, cap: f64| -> Vec<(f64, usize, State)> {
+        let mut c: Vec<(f64, usize, State)> = edges
+            .iter()
+            .filter(|&&e| t.allows(st, &g.edges[e]))
+            .map(|&e| {
+                let n = step_capped(g, t, st, e, h, cap);
+                (n.f - st.f, e, n)
+            })
+            .collect();
+        c.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        c
+    };
     let root_children: Vec<(f64, usize, State)> = match from {
-        Some(st) => expand(&st, &g.out[st.node], limit, f64::INFINITY),
+        Some(st) => expand(&st, &g.out[st.node], h, f64::INFINITY),
         None => {
             let mut c: Vec<(f64, usize, State)> = g
                 .starts
                 .iter()
                 .map(|&e| {
-                    let s0 = start_state(g, path, e);
-                    let n = step(g, path, &s0, e, limit);
+                    let s0 = start_state(g, t.path, e);
+                    let n = step(g, t, &s0, e, h);
                     (n.f, e, n)
                 })
                 .collect();
@@ -437,6 +636,8 @@ fn search_horizon(
     let mut walk: Vec<usize> = Vec::new();
     let mut best: Option<(f64, Vec<usize>, State)> = None;
     let base = from.map_or(0.0, |s| s.f);
+    let path = t.path;
+    let shrink = max_step + max_step.max(t.pace);
     while let Some(top) = stack.last_mut() {
         if top.next >= top.children.len() {
             stack.pop();
@@ -452,11 +653,17 @@ fn search_horizon(
             top.next = top.children.len();
             continue;
         }
-        let complete = child.done || child.frames >= limit;
+        let complete = h.reached(&child);
         if !complete && bound.is_finite() {
-            let q = path.at(child.arc);
+            let q = path.at(child.ahead);
             let d = (child.last.0 - q.0).hypot(child.last.1 - q.1);
-            let lb = remaining_bound(d, limit - child.frames, path.length() - child.arc, max_step);
+            let lb = remaining_bound(
+                d,
+                h.frames - child.frames,
+                path.length() - child.arc,
+                max_step,
+                shrink,
+            );
             if child.f - base + lb >= bound {
                 stats.cut += 1;
                 continue;
@@ -471,7 +678,7 @@ fn search_horizon(
         if !budget(stats) {
             break;
         }
-        let children = expand(&child, &g.out[child.node], limit, base + bound);
+        let children = expand(&child, &g.out[child.node], h, base + bound);
         stats.expanded += 1;
         if children.is_empty() {
             continue;
@@ -505,9 +712,21 @@ pub fn plan(
             p.commit_s
         ));
     }
+    if !(p.min_speed.is_finite() && (0.0..=5.0).contains(&p.min_speed)) {
+        return bad(format!(
+            "the pace floor must be between 0 and 5 m/s, not {}",
+            p.min_speed
+        ));
+    }
     if g.starts.is_empty() {
         return Err(PlanError::NoGraph);
     }
+    let target = Target {
+        path,
+        pace: p.min_speed / p.fps,
+        stand: STANDING_SPEED / p.fps,
+    };
+    let t = &target;
     let t0 = obs.now_ms();
     let horizon = ((p.horizon_s * p.fps).round() as usize).max(1);
     let commit = ((p.commit_s * p.fps).round() as usize).max(1);
@@ -521,6 +740,8 @@ pub fn plan(
     // Frames and arc of the whole walk grow as prefixes are committed.
     loop {
         let counted = state.map_or(0, |s| s.frames);
+        let h = Horizon::frames(counted + horizon);
+        let c = Horizon::frames(counted + commit);
         let mut clock_check = 0u32;
         let mut over = false;
         let max_exp = p.max_expansions;
@@ -537,16 +758,8 @@ pub fn plan(
             }
             true
         };
-        let found = search_horizon(
-            g,
-            path,
-            state,
-            counted + horizon,
-            max_step,
-            &mut stats,
-            &mut budget,
-        );
-        let Some((walk, _)) = found else {
+        let found = search_horizon(g, t, state, h, max_step, &mut stats, &mut budget);
+        let Some((walk, end)) = found else {
             notes.push("the search found no walk within its budget".into());
             break;
         };
@@ -558,7 +771,9 @@ pub fn plan(
                 obs.now_ms() - t0
             ));
         }
-        // Replay the walk, committing edges up to `commit` frames past where we were.
+        // Replay the walk, committing its edges until the commit horizon is reached, but not
+        // an edge whose tail runs past the frames this search scored (unless it is the first):
+        // where such an edge leads was never looked at.
         let mut st = match state {
             Some(s) => s,
             None => {
@@ -568,10 +783,14 @@ pub fn plan(
         };
         let mut took = 0;
         for &e in &walk {
-            st = step(g, path, &st, e, usize::MAX);
+            let next = step(g, t, &st, e, Horizon::frames(usize::MAX));
+            if took > 0 && !end.done && next.frames > end.frames {
+                break;
+            }
+            st = next;
             edges.push(e);
             took += 1;
-            if st.done || st.frames >= counted + commit {
+            if c.reached(&st) {
                 break;
             }
         }
@@ -600,27 +819,30 @@ pub fn plan(
         stats,
         notes,
     };
-    evaluate(g, path, &mut plan);
+    evaluate(g, t, &mut plan);
     Ok(plan)
 }
 
 /// Recomputes f, deviations, arc length and frames of a plan's walk from scratch.
-pub fn evaluate(g: &PlanGraph, path: &FloorPath, plan: &mut Plan) {
+pub fn evaluate(g: &PlanGraph, t: &Target, plan: &mut Plan) {
+    let path = t.path;
     let (mut sum, mut max, mut n) = (0.0f64, 0.0f64, 0usize);
     let mut place = plan.start;
     let mut last = path.points[0];
     let mut arc = 0.0;
+    let mut ahead = f64::NEG_INFINITY;
     'outer: for &e in &plan.edges {
         let edge = &g.edges[e];
         for &(x, z) in &edge.track {
             let p = place.apply(x, z);
             arc += (p.0 - last.0).hypot(p.1 - last.1);
             last = p;
-            let q = path.at(arc);
+            n += 1;
+            ahead = t.advance(ahead, arc);
+            let q = path.at(ahead);
             let d = (p.0 - q.0).hypot(p.1 - q.1);
             sum += d;
             max = max.max(d);
-            n += 1;
             if arc >= path.length() {
                 break 'outer;
             }
@@ -650,23 +872,24 @@ pub fn synthesize(analysis: &Analysis, mg: &MotionGraph, g: &PlanGraph, plan: &P
 }
 
 /// Exhaustive search of one horizon from the path's start (the test oracle for
-/// branch and bound): the lowest f over every walk that completes within `limit` frames.
+/// branch and bound): the lowest f over every walk that completes horizon `h`.
 pub fn exhaustive_first_horizon(
     g: &PlanGraph,
-    path: &FloorPath,
-    limit: usize,
+    t: &Target,
+    h: Horizon,
 ) -> Option<(f64, Vec<usize>)> {
+    let path = t.path;
     let mut best: Option<(f64, Vec<usize>)> = None;
     let mut stack: Vec<(State, Vec<usize>)> = g
         .starts
         .iter()
         .map(|&e| {
             let s0 = start_state(g, path, e);
-            (step(g, path, &s0, e, limit), vec![e])
+            (step(g, t, &s0, e, h), vec![e])
         })
         .collect();
     while let Some((st, w)) = stack.pop() {
-        if st.done || st.frames >= limit {
+        if h.reached(&st) {
             if best
                 .as_ref()
                 .is_none_or(|b| st.f < b.0 || (st.f == b.0 && w < b.1))
@@ -675,10 +898,13 @@ pub fn exhaustive_first_horizon(
             }
             continue;
         }
-        for &e in &g.out[st.node] {
+        for &e in g.out[st.node]
+            .iter()
+            .filter(|&&e| t.allows(&st, &g.edges[e]))
+        {
             let mut w2 = w.clone();
             w2.push(e);
-            stack.push((step(g, path, &st, e, limit), w2));
+            stack.push((step(g, t, &st, e, h), w2));
         }
     }
     best
@@ -687,12 +913,9 @@ pub fn exhaustive_first_horizon(
 /// The first horizon's best walk by branch and bound (for the property test).
 pub fn branch_and_bound_first_horizon(
     g: &PlanGraph,
-    path: &FloorPath,
-    limit: usize,
+    t: &Target,
+    h: Horizon,
 ) -> Option<(f64, Vec<usize>)> {
     let mut stats = SearchStats::default();
-    search_horizon(g, path, None, limit, g.max_step(), &mut stats, &mut |_| {
-        true
-    })
-    .map(|(w, st)| (st.f, w))
+    search_horizon(g, t, None, h, g.max_step(), &mut stats, &mut |_| true).map(|(w, st)| (st.f, w))
 }

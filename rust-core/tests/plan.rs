@@ -6,7 +6,9 @@ use common::*;
 use proptest::prelude::*;
 use walkreach::graph::distance::FloorTransform;
 use walkreach::graph::{analyse, GraphParams, Silent};
-use walkreach::plan::{self, FloorPath, PlanEdge, PlanError, PlanGraph, PlanParams};
+use walkreach::plan::{
+    self, FloorPath, Horizon, PlanEdge, PlanError, PlanGraph, PlanParams, Target,
+};
 use walkreach::{fk, parse_amc, parse_asf, Motion, Skeleton};
 
 /// A hand-built graph: `n` nodes, edges with straight tracks of `len` frames turning by
@@ -27,21 +29,26 @@ fn toy_graph(spec: &[(usize, usize, usize, f64, f64)]) -> PlanGraph {
             z0: end,
         };
         out[from].push(edges.len());
-        edges.push(PlanEdge {
-            from,
-            to,
-            track,
-            heading: 0.0,
-            after,
-            source: Vec::new(),
-        });
+        edges.push(
+            PlanEdge {
+                from,
+                to,
+                track,
+                heading: 0.0,
+                after,
+                source: Vec::new(),
+                length: 0.0,
+                end_step: 0.0,
+            }
+            .measure(),
+        );
     }
     let starts = (0..edges.len()).collect();
     PlanGraph { edges, out, starts }
 }
 
 prop_compose! {
-    fn small_graph()(n in 2usize..5, raw in proptest::collection::vec((0usize..5, 0usize..5, 1usize..5, -0.6f64..0.6, 0.02f64..0.08), 3..9)) -> PlanGraph {
+    fn small_graph()(n in 2usize..5, raw in proptest::collection::vec((0usize..5, 0usize..5, 1usize..5, -0.6f64..0.6, prop_oneof![1 => Just(0.0), 4 => 0.02f64..0.08]), 3..9)) -> PlanGraph {
         let spec: Vec<_> = raw.iter().map(|&(a, b, l, t, s)| (a % n, b % n, l, t, s)).collect();
         toy_graph(&spec)
     }
@@ -61,11 +68,14 @@ prop_compose! {
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(300))]
-    /// On small graphs, branch and bound finds a walk exactly as good as exhaustive search.
+    /// On small graphs (some edges standing still), branch and bound finds a walk exactly as
+    /// good as exhaustive search, by eq. 2 alone and with the pace floor and the no-stopping
+    /// rule.
     #[test]
-    fn branch_and_bound_matches_exhaustive_search(g in small_graph(), path in small_path(), limit in 2usize..12) {
-        let ex = plan::exhaustive_first_horizon(&g, &path, limit);
-        let bb = plan::branch_and_bound_first_horizon(&g, &path, limit);
+    fn branch_and_bound_matches_exhaustive_search(g in small_graph(), path in small_path(), limit in 2usize..12, pace in prop_oneof![Just(0.0), 0.0f64..0.1], stand in prop_oneof![Just(0.0), Just(0.01)]) {
+        let t = Target { path: &path, pace, stand };
+        let ex = plan::exhaustive_first_horizon(&g, &t, Horizon::frames(limit));
+        let bb = plan::branch_and_bound_first_horizon(&g, &t, Horizon::frames(limit));
         match (ex, bb) {
             (None, None) => {}
             (Some((fe, _)), Some((fb, _))) => prop_assert!((fe - fb).abs() < 1e-9, "exhaustive {fe} vs branch and bound {fb}"),
@@ -190,14 +200,17 @@ fn a_planned_walk_scores_f_as_the_sum_of_g_is_continuous_and_exports() {
     let g = PlanGraph::new(&an, &mg);
     let path = FloorPath::new(&[(0.0, 0.0), (0.0, 4.0), (4.0, 4.0)]).unwrap();
     let p = plan::plan(&g, &path, &PlanParams::default(), &mut Silent).unwrap();
-    // f recomputed frame by frame from the synthesized motion equals the plan's f.
+    // f recomputed frame by frame from the synthesized motion equals the plan's f: each
+    // frame against the path's point at max(arc, previous + pace).
     let m = plan::synthesize(&an, &mg, &g, &p);
     assert_eq!(m.frames, p.frames);
-    let (mut arc, mut f, mut last) = (0.0, 0.0, path.points[0]);
+    let pace = PlanParams::default().min_speed / 30.0;
+    let (mut arc, mut f, mut last, mut ahead) = (0.0, 0.0, path.points[0], f64::NEG_INFINITY);
     for r in &m.root {
         arc += (r.x - last.0).hypot(r.z - last.1);
         last = (r.x, r.z);
-        let q = path.at(arc);
+        ahead = f64::max(arc, ahead + pace);
+        let q = path.at(ahead);
         f += (r.x - q.0).hypot(r.z - q.1);
     }
     assert!((f - p.f).abs() < 1e-6 * p.f.max(1.0), "f {} vs Σg {f}", p.f);
@@ -246,12 +259,75 @@ fn steps_between_one_frame_edges_bound_the_search() {
         (0, 2, 1, 0.0, 0.04346611643085787),
     ]);
     let path = FloorPath::new(&[(0.0, 0.0), (0.0, 0.2553881931836123)]).unwrap();
-    let ex = plan::exhaustive_first_horizon(&g, &path, 7).unwrap();
-    let bb = plan::branch_and_bound_first_horizon(&g, &path, 7).unwrap();
+    let t = Target::exact(&path);
+    let ex = plan::exhaustive_first_horizon(&g, &t, Horizon::frames(7)).unwrap();
+    let bb = plan::branch_and_bound_first_horizon(&g, &t, Horizon::frames(7)).unwrap();
     assert!(
         (ex.0 - bb.0).abs() < 1e-12,
         "exhaustive {} vs branch and bound {}",
         ex.0,
         bb.0
     );
+}
+
+/// A toy graph with a standing loop and a walking loop at one node.
+fn stand_or_walk() -> PlanGraph {
+    toy_graph(&[(0, 0, 10, 0.0, 0.0), (0, 0, 10, 0.0, 0.04)])
+}
+
+#[test]
+fn eq_2_alone_would_stand_still_the_pace_floor_walks() {
+    let g = stand_or_walk();
+    let path = FloorPath::new(&[(0.0, 0.0), (0.0, 2.0)]).unwrap();
+    // Eq. 2 alone: standing on the path's first point costs nothing, so every horizon stands.
+    let exact = PlanParams {
+        min_speed: 0.0,
+        max_expansions: 5_000,
+        ..PlanParams::default()
+    };
+    let p = plan::plan(&g, &path, &exact, &mut Silent).unwrap();
+    assert!(p.arc_length < 0.5, "eq. 2 alone walked {} m", p.arc_length);
+    // With the pace floor the walk sets off at once: 2 m at 4 cm a frame is 50 frames.
+    let p = plan::plan(&g, &path, &PlanParams::default(), &mut Silent).unwrap();
+    assert!(p.arc_length >= 2.0, "{}", p.arc_length);
+    assert!(p.frames <= 51, "{} frames", p.frames);
+}
+
+/// The default library (made by the project's synthesizer) has idle, start and stop clips:
+/// a straight path is walked at walking pace, without stopping on the way.
+#[test]
+fn the_default_library_walks_a_line_without_dawdling() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../public/clips");
+    let s = parse_asf("walker.asf", &read(&dir, "walker.asf")).unwrap();
+    let names = [
+        "idle",
+        "start",
+        "stop",
+        "walk_slow",
+        "walk_normal",
+        "walk_fast",
+        "veer_left",
+        "veer_right",
+        "turn_left_90",
+        "turn_right_90",
+    ];
+    let ms: Vec<Motion> = names
+        .iter()
+        .map(|n| {
+            let f = format!("{n}.amc");
+            parse_amc(&f, &read(&dir, &f), &s, 120.0).unwrap()
+        })
+        .collect();
+    let clips: Vec<(&Skeleton, &Motion)> = ms.iter().map(|m| (&s, m)).collect();
+    let an = analyse(&clips, &GraphParams::default(), &mut Silent).unwrap();
+    let mg = an.graph(5.0, &mut Silent).unwrap();
+    let g = PlanGraph::new(&an, &mg);
+    let path = FloorPath::new(&[(0.0, 0.0), (0.0, 6.0)]).unwrap();
+    let p = plan::plan(&g, &path, &PlanParams::default(), &mut Silent).unwrap();
+    assert!(p.notes.is_empty(), "{:?}", p.notes);
+    // Slower than the slow walk (0.9 m/s) over the whole path would be dawdling.
+    let seconds = p.frames as f64 / 30.0;
+    assert!(seconds <= 6.0 / 0.9, "{seconds:.1} s for 6 m");
+    assert!(p.mean_deviation_cm <= 15.0, "mean {}", p.mean_deviation_cm);
+    assert!(p.max_deviation_cm <= 50.0, "max {}", p.max_deviation_cm);
 }

@@ -92,14 +92,8 @@ enum Command {
         path: PathBuf,
         #[command(flatten)]
         graph: GraphArgs,
-        /// How far each search looks ahead (s).
-        #[arg(long, default_value_t = 2.0)]
-        horizon_s: f64,
-        /// How much of each search's best walk is kept (s).
-        #[arg(long, default_value_t = 1.0)]
-        commit_s: f64,
-        #[arg(long, default_value_t = 2_000_000)]
-        max_expansions: u64,
+        #[command(flatten)]
+        search: PlanArgs,
         /// Writes the walk as AMC on the same skeleton (at the working rate).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -147,6 +141,31 @@ struct GraphArgs {
     /// Use the brute-force O(N²·k·J) distance (the test oracle).
     #[arg(long)]
     naive: bool,
+}
+
+/// Options of the locomotion search.
+#[derive(clap::Args, Debug, Clone)]
+struct PlanArgs {
+    /// How far each search looks ahead (s).
+    #[arg(long, default_value_t = 2.0)]
+    horizon_s: f64,
+    /// How much of each search's best walk is kept (s).
+    #[arg(long, default_value_t = 1.0)]
+    commit_s: f64,
+    /// Cap on expansions over the whole plan.
+    #[arg(long, default_value_t = 2_000_000)]
+    max_expansions: u64,
+    /// Pace floor (m/s): the path point a frame is compared with moves at least this fast,
+    /// so standing still costs (0: the paper's eq. 2 alone).
+    #[arg(long, default_value_t = 0.5)]
+    min_speed: f64,
+    /// Search a thinned graph: between two clips, only transitions at least this many frames
+    /// apart (0: every transition of the pruned graph).
+    #[arg(long, default_value_t = 0)]
+    thin_gap: usize,
+    /// After a transition, play at least this many frames of the target clip (0: none).
+    #[arg(long, default_value_t = 0)]
+    dwell: usize,
 }
 
 impl GraphArgs {
@@ -242,22 +261,10 @@ fn main() -> ExitCode {
             amc,
             path,
             graph,
-            horizon_s,
-            commit_s,
-            max_expansions,
+            search,
             out,
             json,
-        } => plan_cmd(
-            &asf,
-            &amc,
-            &path,
-            &graph,
-            horizon_s,
-            commit_s,
-            max_expansions,
-            out.as_deref(),
-            json,
-        ),
+        } => plan_cmd(&asf, &amc, &path, &graph, &search, out.as_deref(), json),
         Command::Bench {
             asf,
             amc,
@@ -685,9 +692,7 @@ fn plan_cmd(
     amcs: &[PathBuf],
     path: &Path,
     g: &GraphArgs,
-    horizon_s: f64,
-    commit_s: f64,
-    max_expansions: u64,
+    search: &PlanArgs,
     out: Option<&Path>,
     json: bool,
 ) -> Result<ExitCode, Failure> {
@@ -702,12 +707,13 @@ fn plan_cmd(
     let an = graph::analyse(&clips, &p, &mut clock)?;
     let mg = an.graph(p.threshold_cm, &mut clock)?;
     let t_graph = clock.now_ms();
-    let pg = plan::PlanGraph::new(&an, &mg);
+    let pg = plan::PlanGraph::thinned(&an, &mg, search.thin_gap, search.dwell);
     let params = plan::PlanParams {
         fps: p.fps,
-        horizon_s,
-        commit_s,
-        max_expansions,
+        horizon_s: search.horizon_s,
+        commit_s: search.commit_s,
+        max_expansions: search.max_expansions,
+        min_speed: search.min_speed,
         ..plan::PlanParams::default()
     };
     let result = plan::plan(&pg, &floor, &params, &mut clock)?;

@@ -412,6 +412,9 @@ impl Library {
         if let Some(x) = v["max_ms"].as_f64() {
             p.max_ms = x;
         }
+        if let Some(x) = v["min_speed"].as_f64() {
+            p.min_speed = x;
+        }
         let mut obs = JsObserver::new(progress.as_ref());
         let pg = plan::PlanGraph::new(an, mg);
         let result = plan::plan(&pg, &floor, &p, &mut obs).map_err(js_err)?;
