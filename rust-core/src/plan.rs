@@ -589,7 +589,7 @@ fn start_state(g: &PlanGraph, path: &FloorPath, e: usize) -> State {
 fn search_horizon(
     g: &PlanGraph,
     t: &Target,
-    from: Option<State>,
+    from: Option<(State, &[usize])>,
     h: Horizon,
     max_step: f64,
     stats: &mut SearchStats,
@@ -613,7 +613,7 @@ fn search_horizon(
         c
     };
     let root_children: Vec<(f64, usize, State)> = match from {
-        Some(st) => expand(&st, &g.out[st.node], h, f64::INFINITY),
+        Some((st, _)) => expand(&st, &g.out[st.node], h, f64::INFINITY),
         None => {
             let mut c: Vec<(f64, usize, State)> = g
                 .starts
@@ -634,8 +634,43 @@ fn search_horizon(
         next: 0,
     }];
     let mut walk: Vec<usize> = Vec::new();
+    // A first bound: the previous search's walk beyond what it committed (`seed`), played
+    // on and finished greedily. Only a bound: the search below still looks at every walk.
     let mut best: Option<(f64, Vec<usize>, State)> = None;
-    let base = from.map_or(0.0, |s| s.f);
+    if let Some((st0, seed)) = from {
+        let mut st = st0;
+        let mut w = Vec::new();
+        let mut ok = true;
+        for &e in seed {
+            if h.reached(&st) {
+                break;
+            }
+            if g.edges[e].from != st.node || !t.allows(&st, &g.edges[e]) {
+                ok = false;
+                break;
+            }
+            st = step(g, t, &st, e, h);
+            w.push(e);
+        }
+        while ok && !h.reached(&st) {
+            let next = g.out[st.node]
+                .iter()
+                .filter(|&&e| t.allows(&st, &g.edges[e]))
+                .map(|&e| (step(g, t, &st, e, h), e))
+                .min_by(|a, b| a.0.f.total_cmp(&b.0.f).then(a.1.cmp(&b.1)));
+            match next {
+                Some((n, e)) => {
+                    st = n;
+                    w.push(e);
+                }
+                None => ok = false,
+            }
+        }
+        if ok && !w.is_empty() {
+            best = Some((st.f - st0.f, w, st));
+        }
+    }
+    let base = from.map_or(0.0, |s| s.0.f);
     let path = t.path;
     let shrink = max_step + max_step.max(t.pace);
     while let Some(top) = stack.last_mut() {
@@ -735,6 +770,7 @@ pub fn plan(
     let mut capped = false;
     let mut edges: Vec<usize> = Vec::new();
     let mut state: Option<State> = None;
+    let mut seed: Vec<usize> = Vec::new();
     let mut start = FloorTransform::IDENTITY;
     let max_step = g.max_step();
     // Frames and arc of the whole walk grow as prefixes are committed.
@@ -758,7 +794,15 @@ pub fn plan(
             }
             true
         };
-        let found = search_horizon(g, t, state, h, max_step, &mut stats, &mut budget);
+        let found = search_horizon(
+            g,
+            t,
+            state.map(|s| (s, seed.as_slice())),
+            h,
+            max_step,
+            &mut stats,
+            &mut budget,
+        );
         let Some((walk, end)) = found else {
             notes.push("the search found no walk within its budget".into());
             break;
@@ -805,6 +849,7 @@ pub fn plan(
             notes.push("the walk stops short of the path's end".into());
             break;
         }
+        seed = walk[took..].to_vec();
         state = Some(st);
     }
     stats.ms = obs.now_ms() - t0;
