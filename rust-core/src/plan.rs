@@ -774,11 +774,31 @@ pub fn plan(
     let mut start = FloorTransform::IDENTITY;
     let max_step = g.max_step();
     // Frames and arc of the whole walk grow as prefixes are committed.
+    // A walk that has not finished after this many frames makes no progress worth waiting
+    // for (the path at a tenth of a slow walk's speed).
+    let max_frames = (path.length() / 0.1 * p.fps).ceil() as usize + horizon;
+    let mut clock_check = 0u32;
     loop {
         let counted = state.map_or(0, |s| s.frames);
+        if counted > max_frames {
+            notes.push(format!(
+                "the walk makes no progress: {:.1} m of {:.1} m after {:.0} s",
+                state.map_or(0.0, |s| s.arc),
+                path.length(),
+                counted as f64 / p.fps
+            ));
+            break;
+        }
+        if stats.expanded >= p.max_expansions || obs.now_ms() - t0 > p.max_ms {
+            notes.push(format!(
+                "search capped ({} expansions, {:.0} ms): the walk stops short of the path's end",
+                stats.expanded,
+                obs.now_ms() - t0
+            ));
+            break;
+        }
         let h = Horizon::frames(counted + horizon);
         let c = Horizon::frames(counted + commit);
-        let mut clock_check = 0u32;
         let mut over = false;
         let max_exp = p.max_expansions;
         let max_ms = p.max_ms;
