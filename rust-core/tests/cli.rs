@@ -370,3 +370,63 @@ fn synth_writes_a_deterministic_library_that_inspect_reads() {
         .unwrap()
         .contains("walkreach synth --out"));
 }
+
+fn library_args() -> Vec<String> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../public/clips");
+    let mut a = vec![
+        "--asf".to_string(),
+        dir.join("walker.asf").display().to_string(),
+    ];
+    for n in [
+        "idle",
+        "start",
+        "stop",
+        "walk_slow",
+        "walk_normal",
+        "walk_fast",
+        "veer_left",
+        "veer_right",
+        "turn_left_90",
+        "turn_right_90",
+    ] {
+        a.push("--amc".into());
+        a.push(dir.join(format!("{n}.amc")).display().to_string());
+    }
+    a
+}
+
+#[test]
+fn reach_walks_to_a_target_and_writes_an_amc_that_ends_on_it() {
+    let dir = tmp("reach");
+    let out = dir.join("reach.amc").display().to_string();
+    let mut args: Vec<String> = vec!["reach".into()];
+    args.extend(library_args());
+    args.extend(["--target", "0.4,1.0,3", "--out", &out, "--json"].map(String::from));
+    let o = walkreach(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j = json(&o);
+    assert_eq!(j["result"], "Reached");
+    assert_eq!(j["status"], "Converged");
+    assert!(j["error_mm"].as_f64().unwrap() < 1.0, "{j}");
+    assert!(j["placement"]["frame"].as_u64().unwrap() > 0);
+    assert!(j["iterations"].as_u64().is_some() && j["timings_ms"]["ik"].is_number());
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(text.contains(":DEGREES"));
+    // Out of reach: a status, words, a non-zero exit.
+    let mut args: Vec<String> = vec!["reach".into()];
+    args.extend(library_args());
+    args.extend(["--target", "0,4,3", "--json"].map(String::from));
+    let o = walkreach(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(!o.status.success());
+    assert_eq!(json(&o)["result"], "OutOfReach");
+    // A NaN or malformed target: words, non-zero.
+    for t in ["nan,1,2", "1,2", "a,b,c", "0,-1,3"] {
+        let mut args: Vec<String> = vec!["reach".into()];
+        args.extend(library_args());
+        args.extend(["--target", t].map(String::from));
+        let o = walkreach(&args.iter().map(String::as_str).collect::<Vec<_>>());
+        assert!(!o.status.success(), "{t}");
+        let e = stderr(&o);
+        assert!(e.contains("target"), "{t}: {e}");
+    }
+}

@@ -100,6 +100,33 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Walks to a target (along --path, else straight toward it) and reaches it with FABRIK.
+    Reach {
+        #[arg(long)]
+        asf: PathBuf,
+        #[arg(long, num_args = 1.., required = true)]
+        amc: Vec<PathBuf>,
+        /// The target X,Y,Z in metres (Y up; the floor is Y = 0).
+        #[arg(long, allow_hyphen_values = true)]
+        target: String,
+        /// A floor path to walk (as `plan --path`); without one, a direct approach.
+        #[arg(long)]
+        path: Option<PathBuf>,
+        #[arg(long, value_enum, default_value_t = HandArg::Auto)]
+        hand: HandArg,
+        /// Ease the arm back after the hold.
+        #[arg(long)]
+        give_back: bool,
+        #[command(flatten)]
+        graph: GraphArgs,
+        #[command(flatten)]
+        search: PlanArgs,
+        /// Writes the whole motion as AMC (its last frames hold the hand at the target).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[arg(long)]
+        json: bool,
+    },
     /// Times graph construction (fast and brute force) and prints a Markdown table row set.
     Bench {
         #[arg(long)]
@@ -199,6 +226,135 @@ fn load_clips(asf: &Path, amcs: &[PathBuf], fps: f64) -> Result<(Skeleton, Vec<M
     Ok((s, ms))
 }
 
+#[derive(clap::ValueEnum, Debug, Clone, Copy)]
+enum HandArg {
+    Left,
+    Right,
+    Auto,
+}
+
+struct ReachArgs<'a> {
+    asf: &'a Path,
+    amcs: &'a [PathBuf],
+    target: &'a str,
+    path: Option<&'a Path>,
+    hand: HandArg,
+    give_back: bool,
+    g: &'a GraphArgs,
+    search: &'a PlanArgs,
+    out: Option<&'a Path>,
+    json: bool,
+}
+
+fn parse_target(t: &str) -> Result<glam::DVec3, Failure> {
+    let v: Vec<f64> = t
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| Failure(format!("--target {t}: expected X,Y,Z in metres ({e})")))?;
+    if v.len() != 3 {
+        return Err(Failure(format!(
+            "--target {t}: expected three numbers X,Y,Z, got {}",
+            v.len()
+        )));
+    }
+    Ok(glam::DVec3::new(v[0], v[1], v[2]))
+}
+
+fn reach_cmd(a: ReachArgs) -> Result<ExitCode, Failure> {
+    use walkreach::{plan, reach};
+    let target = parse_target(a.target)?;
+    let floor = match a.path {
+        Some(p) => Some(
+            plan::FloorPath::new(&read_path(p)?)
+                .map_err(|e| Failure(format!("{}: {e}", p.display())))?,
+        ),
+        None => None,
+    };
+    let (s, ms) = load_clips(a.asf, a.amcs, a.g.source_fps)?;
+    let gp = a.g.params();
+    let clips: Vec<(&Skeleton, &Motion)> = ms.iter().map(|m| (&s, m)).collect();
+    let mut clock = Clock(std::time::Instant::now());
+    let an = graph::analyse(&clips, &gp, &mut clock)?;
+    let mg = an.graph(gp.threshold_cm, &mut clock)?;
+    let t_graph = clock.now_ms();
+    let params = reach::ReachParams {
+        plan: plan::PlanParams {
+            fps: gp.fps,
+            horizon_s: a.search.horizon_s,
+            commit_s: a.search.commit_s,
+            max_expansions: a.search.max_expansions,
+            min_speed: a.search.min_speed,
+            ..plan::PlanParams::default()
+        },
+        hand: match a.hand {
+            HandArg::Left => reach::Hand::Left,
+            HandArg::Right => reach::Hand::Right,
+            HandArg::Auto => reach::Hand::Auto,
+        },
+        give_back: a.give_back,
+        ..reach::ReachParams::default()
+    };
+    let r = reach::plan_reach(&s, &an, &mg, target, floor.as_ref(), &params, &mut clock)?;
+    let t_total = clock.now_ms();
+    if let Some(out) = a.out {
+        let name = out
+            .file_stem()
+            .map(|x| x.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let m = fk::to_motion(&s, &r.motion, &name);
+        std::fs::write(out, write_amc(&s, &m))
+            .map_err(|e| Failure(format!("{}: cannot write: {e}", out.display())))?;
+    }
+    let sol = r.solution.as_ref();
+    let placement = r.placement.map(|k| {
+        let p = r.motion.root[k];
+        json!({"frame": k, "time_s": k as f64 / gp.fps, "root": [p.x, p.y, p.z]})
+    });
+    let reached = r.result == reach::ReachResult::Reached;
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&json!({
+                "result": r.result, "message": r.message, "target": [target.x, target.y, target.z],
+                "placement": placement, "hand": sol.map(|s| s.side),
+                "status": sol.map(|s| s.status), "iterations": sol.map(|s| s.iterations),
+                "error_mm": sol.map(|s| s.error_m * 1000.0),
+                "hand_position": sol.map(|s| s.hand().to_array()),
+                "candidates": r.candidates.len(), "reach_m": r.reach_m,
+                "walk": {"frames": r.walk_frames, "mean_deviation_cm": r.walk.mean_deviation_cm,
+                         "max_deviation_cm": r.walk.max_deviation_cm, "stats": r.walk.stats},
+                "frames": r.motion.frames, "hold_from": r.hold_from, "hold_to": r.hold_to, "fps": gp.fps,
+                "timings_ms": {"graph": t_graph, "plan": r.walk.stats.ms, "ik": r.ik_ms, "total": t_total},
+                "notes": r.notes,
+            }))?
+        );
+    } else {
+        eprintln!("{}", r.message);
+        eprintln!(
+            "walk: {} frames to the placement, mean deviation {:.1} cm; {} candidate placements \
+             tried; {} frames in all at {} fps",
+            r.walk_frames,
+            r.walk.mean_deviation_cm,
+            r.candidates.len(),
+            r.motion.frames,
+            gp.fps
+        );
+        eprintln!(
+            "ms: graph {:.1}, plan {:.1}, ik {:.2}",
+            t_graph, r.walk.stats.ms, r.ik_ms
+        );
+        if let Some(out) = a.out {
+            eprintln!("wrote {}", out.display());
+        }
+    }
+    Ok(if reached {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(3)
+    })
+}
+
 /// A failure worth one line on stderr.
 struct Failure(String);
 
@@ -272,6 +428,29 @@ fn main() -> ExitCode {
             runs,
             json,
         } => bench_cmd(&asf, &amc, &graph, runs, json),
+        Command::Reach {
+            asf,
+            amc,
+            target,
+            path,
+            hand,
+            give_back,
+            graph,
+            search,
+            out,
+            json,
+        } => reach_cmd(ReachArgs {
+            asf: &asf,
+            amcs: &amc,
+            target: &target,
+            path: path.as_deref(),
+            hand,
+            give_back,
+            g: &graph,
+            search: &search,
+            out: out.as_deref(),
+            json,
+        }),
     };
     match result {
         Ok(code) => code,

@@ -1,0 +1,150 @@
+//! Walk, then reach (the manipulation planner's coordination): on the default library, the
+//! hand ends on the target, the exported AMC puts it there too, the reach eases in on a still
+//! body within the ASF limits, and bad targets get words.
+
+mod common;
+use common::*;
+use glam::DVec3;
+use walkreach::graph::{analyse, Analysis, GraphParams, MotionGraph, Silent};
+use walkreach::ik::{ReachStatus, Side};
+use walkreach::reach::{self, Hand, ReachError, ReachParams, ReachResult};
+use walkreach::{fk, parse_amc, parse_asf, write_amc, Motion, Skeleton};
+
+fn library() -> (Skeleton, Analysis, MotionGraph) {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../public/clips");
+    let s = parse_asf("walker.asf", &read(&dir, "walker.asf")).unwrap();
+    let names = [
+        "idle",
+        "start",
+        "stop",
+        "walk_slow",
+        "walk_normal",
+        "walk_fast",
+        "veer_left",
+        "veer_right",
+        "turn_left_90",
+        "turn_right_90",
+    ];
+    let ms: Vec<Motion> = names
+        .iter()
+        .map(|n| {
+            let f = format!("{n}.amc");
+            parse_amc(&f, &read(&dir, &f), &s, 120.0).unwrap()
+        })
+        .collect();
+    let clips: Vec<(&Skeleton, &Motion)> = ms.iter().map(|m| (&s, m)).collect();
+    let an = analyse(&clips, &GraphParams::default(), &mut Silent).unwrap();
+    let mg = an.graph(5.0, &mut Silent).unwrap();
+    (s, an, mg)
+}
+
+fn hand_at(s: &Skeleton, lp: &fk::LocalPoses, frame: usize, joint: usize) -> DVec3 {
+    fk::forward(s, lp).position(frame, joint).as_dvec3()
+}
+
+#[test]
+fn walks_then_reaches_and_the_exported_amc_holds_the_hand_on_the_target() {
+    let (s, an, mg) = library();
+    let target = DVec3::new(0.4, 1.0, 3.0);
+    let r = reach::plan_reach(
+        &s,
+        &an,
+        &mg,
+        target,
+        None,
+        &ReachParams::default(),
+        &mut Silent,
+    )
+    .unwrap();
+    assert_eq!(r.result, ReachResult::Reached, "{}", r.message);
+    let sol = r.solution.as_ref().unwrap();
+    assert_eq!(sol.status, ReachStatus::Converged);
+    let hand = sol.joints[sol.joints.len() - 1];
+    let last = r.motion.frames - 1;
+    // The motion's last frame, by forward kinematics, has the hand on the target.
+    let h = hand_at(&s, &r.motion, last, hand);
+    assert!(h.distance(target) < 1.5e-3, "hand {h} vs target {target}");
+    // It walked first: the placement is within reach and came after a walk.
+    let at = r.placement.unwrap();
+    assert!(at > 30, "placement at walk frame {at}");
+    assert!(r.motion.root[at].distance(target) <= r.reach_m[0].1.max(r.reach_m[1].1));
+    // The body holds still while the arm eases in, from the walk's pose.
+    for k in at..r.motion.frames {
+        assert_eq!(r.motion.root[k], r.motion.root[at]);
+    }
+    let h0 = hand_at(&s, &r.motion, at, hand);
+    let h1 = hand_at(&s, &r.motion, at + 1, hand);
+    assert!(
+        h0.distance(h1) < 0.02,
+        "the reach jumps {} m",
+        h0.distance(h1)
+    );
+    assert!(r.hold_from > at && r.hold_to > r.hold_from);
+    // Exported as AMC and read back, the hand is within 1 cm of the target.
+    let m = fk::to_motion(&s, &r.motion, "reach");
+    let back = parse_amc("reach.amc", &write_amc(&s, &m), &s, 30.0).unwrap();
+    let lp = walkreach::local_poses(&s, &back);
+    let hb = hand_at(&s, &lp, last, hand);
+    assert!(hb.distance(target) < 0.01, "read back: hand {hb}");
+    // Every reach frame's chain angles lie inside the ASF limits.
+    let offsets = s.channel_offsets();
+    for f in at..back.frames {
+        for b in &sol.bones {
+            let bone = &s.bones[b.bone];
+            for (d, &(lo, hi)) in bone.limits.iter().enumerate() {
+                let v = back.frame(f)[offsets[b.bone] + d];
+                assert!(
+                    v >= lo - 1e-6 && v <= hi + 1e-6,
+                    "frame {f}: {} dof {d} = {v} outside [{lo}, {hi}]",
+                    bone.name
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn a_hand_can_be_chosen_and_planning_is_deterministic() {
+    let (s, an, mg) = library();
+    let target = DVec3::new(-0.3, 1.1, 2.5);
+    let p = ReachParams {
+        hand: Hand::Right,
+        give_back: true,
+        ..ReachParams::default()
+    };
+    let a = reach::plan_reach(&s, &an, &mg, target, None, &p, &mut Silent).unwrap();
+    let b = reach::plan_reach(&s, &an, &mg, target, None, &p, &mut Silent).unwrap();
+    assert_eq!(a.result, ReachResult::Reached, "{}", a.message);
+    assert_eq!(a.solution.as_ref().unwrap().side, Side::Right);
+    assert!(a.candidates.iter().all(|c| c.side == Side::Right));
+    assert_eq!(a.motion.local, b.motion.local);
+    assert_eq!(a.motion.root, b.motion.root);
+    // Given back: the arm ends where the walk left it.
+    let at = a.placement.unwrap();
+    let j = a.motion.joints;
+    let last = a.motion.frames - 1;
+    for k in 0..j {
+        let (q0, q1) = (a.motion.local[at * j + k], a.motion.local[last * j + k]);
+        assert!(q0.dot(q1).abs() > 1.0 - 1e-9, "joint {k} not given back");
+    }
+}
+
+#[test]
+fn bad_targets_get_a_status_or_words() {
+    let (s, an, mg) = library();
+    let p = ReachParams::default();
+    let go = |t: DVec3| reach::plan_reach(&s, &an, &mg, t, None, &p, &mut Silent);
+    // Far above the head: no frame brings the chain root within reach.
+    let r = go(DVec3::new(0.0, 4.0, 3.0)).unwrap();
+    assert_eq!(r.result, ReachResult::OutOfReach);
+    assert!(r.message.contains("out of reach"), "{}", r.message);
+    assert!(r.solution.is_none());
+    assert!(matches!(
+        go(DVec3::new(f64::NAN, 1.0, 2.0)).unwrap_err(),
+        ReachError::NotFinite { .. }
+    ));
+    let e = go(DVec3::new(0.0, -0.2, 3.0)).unwrap_err();
+    assert!(e.to_string().contains("below the floor"), "{e}");
+    let e = go(DVec3::new(0.0, 1.0, 0.2)).unwrap_err();
+    assert!(matches!(e, ReachError::TooClose { .. }), "{e}");
+}
