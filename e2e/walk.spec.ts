@@ -21,9 +21,10 @@ const graphState = (page: Page) =>
     return g ? { builds: g.builds, building: g.building, error: g.error } : null;
   });
 
-/** Opens the page with the default library's graph; `walkingOnly`: rebuilt over the clips that
- *  always walk (the planner's objective lets a walk stand still for free; see the dawdle test). */
-async function openWithGraph(page: Page, walkingOnly = true): Promise<void> {
+/** Opens the page with the default library's graph (all ten clips, idle, start and stop too: the
+ *  planner's pace floor keeps the walk walking); `walkingOnly`: rebuilt over the clips that
+ *  always walk. */
+async function openWithGraph(page: Page, walkingOnly = false): Promise<void> {
   await openPage(page);
   await expect.poll(async () => (await graphState(page))?.builds ?? 0, { timeout: 30_000 }).toBeGreaterThan(0);
   await expect.poll(async () => (await graphState(page))?.building).toBe(false);

@@ -25,6 +25,7 @@ import type { ClipRequest, TextFile } from './protocol';
 import { expose } from './testing';
 import { TransitionOverlay } from './transition-overlay';
 import { Viewer, type ClipViewOptions } from './viewer';
+import { ReachTool } from './reach/reach-tool';
 import { WalkTool, type WalkPlayback } from './walk/walk-tool';
 
 /** A crashed core is restarted this many times at most; after that the page asks for a reload. */
@@ -584,6 +585,8 @@ const walkTool = new WalkTool({
   },
 });
 
+const reachTool = new ReachTool(viewer, walkTool, document.getElementById('walk-panel')!);
+
 /** Opens or closes the planner. Closing it (`restore`) shows the library clip chosen last. */
 function setWalkOpen(open: boolean, restore = true): void {
   if (open === walkTool.isOpen) return;
@@ -595,6 +598,7 @@ function setWalkOpen(open: boolean, restore = true): void {
     setPlaying(false);
   }
   walkTool.setOpen(open);
+  reachTool.setVisible(open);
   if (!open && restore && lastClip) select(lastClip, true);
 }
 ui.walkToggle.addEventListener('click', () => setWalkOpen(!walkTool.isOpen));
@@ -655,6 +659,13 @@ expose({
   planWalk: (options = {}) => {
     setWalkOpen(true);
     return walkTool.plan(options.debugPanic ?? false);
+  },
+  get reach() {
+    return walkTool.everOpened ? reachTool.state : null;
+  },
+  reachFor: (target, hand = 'auto') => {
+    setWalkOpen(true);
+    return reachTool.reachFor(target, hand);
   },
 });
 

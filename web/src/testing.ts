@@ -6,6 +6,7 @@
 import type { BuildOptions, BuildTimings, GraphStateView } from './inspector/inspector';
 import type { ClipSource } from './library';
 import type { WalkStateView } from './walk/walk-tool';
+import type { ReachStateView } from './reach/reach-tool';
 
 /** The locomotion planner as the page shows it (see walk/walk-tool.ts). */
 export interface WalkHooks extends WalkStateView {
@@ -97,6 +98,10 @@ export interface WalkreachTestHooks {
   /** Plans the path on the floor now, as the Walk button does (opening the planner); resolves
    *  once planning has settled. `debugPanic`: the core panics once the plan has started. */
   planWalk(options?: { debugPanic?: boolean }): Promise<void>;
+  /** The reach tool (walk/reach-tool.ts): null until the planner has been opened. */
+  readonly reach: ReachStateView | null;
+  /** Sets the reach target and plans the walk and reach (opening the planner). */
+  reachFor(target: [number, number, number], hand?: 'left' | 'right' | 'auto'): Promise<void>;
 }
 
 declare global {

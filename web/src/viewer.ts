@@ -8,6 +8,7 @@
 
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { TransformControls } from 'three/addons/controls/TransformControls.js';
 import type { SkeletonInfo } from './core/types';
 import { Mannequin } from './mannequin';
 import type { FloorPoint } from './walk/path';
@@ -159,6 +160,25 @@ export class Viewer {
   /** The canvas the view draws on (pointer input for the path tool). */
   get canvas(): HTMLCanvasElement {
     return this.renderer.domElement;
+  }
+
+  /**
+   * A translate gizmo on `object` (the reach target): the camera holds still while it is
+   * dragged; `onMove` follows the drag, `onDrop` comes when it ends.
+   */
+  attachGizmo(object: THREE.Object3D, onMove: () => void, onDrop: () => void): TransformControls {
+    const gizmo = new TransformControls(this.camera, this.renderer.domElement);
+    gizmo.setMode('translate');
+    gizmo.setSize(0.7);
+    gizmo.attach(object);
+    gizmo.addEventListener('objectChange', onMove);
+    gizmo.addEventListener('dragging-changed', (e) => {
+      const dragging = Boolean((e as unknown as { value: boolean }).value);
+      this.controls.enabled = !dragging;
+      if (!dragging) onDrop();
+    });
+    this.scene.add(gizmo.getHelper());
+    return gizmo;
   }
 
   /** Adds something to the scene (the planner's floor drawings). */

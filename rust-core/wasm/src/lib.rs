@@ -103,6 +103,87 @@ struct Built {
     walk: Option<walkreach::LocalPoses>,
 }
 
+/// The walk's motion-graph edges as the page lists them.
+fn walk_edges(
+    mg: &MotionGraph,
+    pg: &walkreach::plan::PlanGraph,
+    result: &walkreach::plan::Plan,
+) -> Vec<serde_json::Value> {
+    result
+        .edges
+        .iter()
+        .flat_map(|&e| pg.edges[e].source.iter().copied())
+        .map(|e| match mg.graph[e] {
+            Edge::Clip { clip, start, end } => serde_json::json!({"kind": "clip", "clip": clip, "start": start, "end": end}),
+            Edge::Transition { index } => {
+                let c = mg.transitions[index].candidate;
+                serde_json::json!({"kind": "transition", "transition": index, "from": c.from, "i": c.i, "to": c.to, "j": c.j, "rms_cm": c.rms * 100.0})
+            }
+        })
+        .collect()
+}
+
+/// A walk-and-reach (`plan_walk` with a `reach` option): the plan JSON of a walk, with the
+/// walk cut at the placement, and a `reach` object; the motion is the whole body's.
+#[allow(clippy::too_many_arguments)]
+fn reach_json(
+    skeleton: &walkreach::Skeleton,
+    an: &Analysis,
+    mg: &MotionGraph,
+    pg: &walkreach::plan::PlanGraph,
+    floor: Option<&walkreach::plan::FloorPath>,
+    reach: &serde_json::Value,
+    plan: walkreach::plan::PlanParams,
+    obs: &mut JsObserver,
+) -> Result<(serde_json::Value, walkreach::LocalPoses), JsError> {
+    use walkreach::reach::{self as r, Hand, ReachParams};
+    let t: Vec<f64> = reach["target"]
+        .as_array()
+        .map(|a| a.iter().map(|x| x.as_f64().unwrap_or(f64::NAN)).collect())
+        .unwrap_or_default();
+    if t.len() != 3 {
+        return Err(JsError::new("the reach target must be [x, y, z] in metres"));
+    }
+    let hand = match reach["hand"].as_str().unwrap_or("auto") {
+        "left" => Hand::Left,
+        "right" => Hand::Right,
+        "auto" => Hand::Auto,
+        other => {
+            return Err(JsError::new(&format!(
+                "hand must be left, right or auto, not {other}"
+            )))
+        }
+    };
+    let p = ReachParams {
+        plan,
+        hand,
+        give_back: reach["give_back"].as_bool().unwrap_or(false),
+        ..ReachParams::default()
+    };
+    let target = glam::DVec3::new(t[0], t[1], t[2]);
+    let res = r::plan_reach(skeleton, an, mg, target, floor, &p, obs).map_err(js_err)?;
+    let w = &res.walk;
+    let sol = res.solution.as_ref();
+    let out = serde_json::json!({
+        "edges": walk_edges(mg, pg, w), "f": w.f, "mean_deviation_cm": w.mean_deviation_cm,
+        "max_deviation_cm": w.max_deviation_cm, "arc_length_m": w.arc_length,
+        "path_length_m": res.path.length(), "frames": res.motion.frames, "fps": an.params.fps,
+        "stats": w.stats, "notes": res.notes,
+        "reach": {
+            "result": res.result, "message": res.message, "target": t,
+            "path": res.path.points.iter().map(|q| [q.0, q.1]).collect::<Vec<_>>(),
+            "placement": res.placement, "walk_frames": res.walk_frames,
+            "hold_from": res.hold_from, "hold_to": res.hold_to,
+            "hand": sol.map(|s| s.side), "status": sol.map(|s| s.status),
+            "iterations": sol.map(|s| s.iterations), "error_mm": sol.map(|s| s.error_m * 1000.0),
+            "chain_joints": sol.map(|s| s.joints.to_vec()),
+            "chain": sol.map(|s| s.positions.iter().map(|q| q.to_array()).collect::<Vec<_>>()),
+            "candidates": res.candidates, "reach_m": res.reach_m, "ik_ms": res.ik_ms,
+        },
+    });
+    Ok((out, res.motion))
+}
+
 /// `performance.now()` for timings and a JS callback `(stage, fraction) => void` for progress.
 struct JsObserver<'a> {
     performance: Option<js_sys::Function>,
@@ -384,7 +465,13 @@ impl Library {
             return Err(JsError::new("path points come as x, z pairs"));
         }
         let pts: Vec<(f64, f64)> = points.chunks(2).map(|c| (c[0], c[1])).collect();
-        let floor = plan::FloorPath::new(&pts).map_err(js_err)?;
+        let reach = &v["reach"];
+        // A walk-and-reach may come without a path (a direct approach).
+        let floor = if reach.is_object() && pts.is_empty() {
+            None
+        } else {
+            Some(plan::FloorPath::new(&pts).map_err(js_err)?)
+        };
         let b = self
             .built
             .as_mut()
@@ -417,20 +504,21 @@ impl Library {
         }
         let mut obs = JsObserver::new(progress.as_ref());
         let pg = plan::PlanGraph::new(an, mg);
+        if reach.is_object() {
+            let skeleton = &self.skeletons[b.skeleton];
+            let (out, motion) =
+                reach_json(skeleton, an, mg, &pg, floor.as_ref(), reach, p, &mut obs)?;
+            b.walk = Some(motion);
+            return Ok(out.to_string());
+        }
+        let Some(floor) = floor else {
+            return Err(JsError::new(
+                "the path is empty: draw a path on the floor (at least two points)",
+            ));
+        };
         let result = plan::plan(&pg, &floor, &p, &mut obs).map_err(js_err)?;
         let motion = plan::synthesize(an, mg, &pg, &result);
-        let edges: Vec<serde_json::Value> = result
-            .edges
-            .iter()
-            .flat_map(|&e| pg.edges[e].source.iter().copied())
-            .map(|e| match mg.graph[e] {
-                Edge::Clip { clip, start, end } => serde_json::json!({"kind": "clip", "clip": clip, "start": start, "end": end}),
-                Edge::Transition { index } => {
-                    let c = mg.transitions[index].candidate;
-                    serde_json::json!({"kind": "transition", "transition": index, "from": c.from, "i": c.i, "to": c.to, "j": c.j, "rms_cm": c.rms * 100.0})
-                }
-            })
-            .collect();
+        let edges = walk_edges(mg, &pg, &result);
         let out = serde_json::json!({
             "edges": edges, "f": result.f, "mean_deviation_cm": result.mean_deviation_cm,
             "max_deviation_cm": result.max_deviation_cm, "arc_length_m": result.arc_length,

@@ -174,6 +174,52 @@ export interface WalkParamsIn {
   max_expansions?: number;
   /** Cap on time over the whole plan (ms). */
   max_ms?: number;
+  /** Pace floor (m/s): the compared path point moves at least this fast (default 0.5). */
+  min_speed?: number;
+  /** Walk, then reach this target (the path may then be empty: a direct approach). */
+  reach?: ReachParamsIn;
+}
+
+export interface ReachParamsIn {
+  /** x, y, z in metres (y up, the floor at 0). */
+  target: [number, number, number];
+  hand: 'left' | 'right' | 'auto';
+  give_back?: boolean;
+}
+
+/** One placement FABRIK was tried at. */
+export interface ReachCandidate {
+  frame: number;
+  side: 'Left' | 'Right';
+  root: [number, number, number];
+  status: 'Converged' | 'Unreachable' | 'Stalled' | 'Capped' | 'InvalidTarget';
+  error_m: number;
+  iterations: number;
+}
+
+/** The `reach` part of a walk-and-reach plan (`Library.plan_walk` with `reach`). */
+export interface ReachPlan {
+  result: 'Reached' | 'OutOfReach' | 'Failed';
+  message: string;
+  target: [number, number, number];
+  /** The approach walked (the path, or the direct approach), x/z pairs. */
+  path: [number, number][];
+  /** Walk frame of the placement (the motion's frames up to it are the walk). */
+  placement: number | null;
+  walk_frames: number;
+  hold_from: number;
+  hold_to: number;
+  hand: 'Left' | 'Right' | null;
+  status: ReachCandidate['status'] | null;
+  iterations: number | null;
+  error_mm: number | null;
+  /** Joint indices of the arm chain, root first, and their solved world positions. */
+  chain_joints: number[] | null;
+  chain: [number, number, number][] | null;
+  candidates: ReachCandidate[];
+  /** Σd of each chain tried (m). */
+  reach_m: ['Left' | 'Right', number][];
+  ik_ms: number;
 }
 
 /** One graph edge of the planned walk. `clip`, `from`, `to` index `GraphJson.clips`; frames at
@@ -184,6 +230,8 @@ export type WalkEdge =
 
 /** `Library.plan_walk` parsed. */
 export interface WalkPlan {
+  /** Present for a walk-and-reach. */
+  reach?: ReachPlan;
   edges: WalkEdge[];
   /** f(w) = Σ g(w, e): the summed floor distance (m) between the walk's root and the path. */
   f: number;

@@ -21,7 +21,7 @@
  */
 
 import { CrashError, type CoreClient } from '../core-client';
-import type { WalkParamsIn, WalkPlan } from '../core/types';
+import type { ReachParamsIn, WalkParamsIn, WalkPlan } from '../core/types';
 import { POSE_STRIDE } from '../core/types';
 import type { ClipEntry, SkeletonEntry } from '../library';
 import type { Playable } from '../player';
@@ -42,6 +42,14 @@ import {
 import { PathLayer } from './path-layer';
 
 export type WalkToolMode = 'draw' | 'points' | 'view';
+
+/** What the reach tool plugs in (see reach/reach-tool.ts). */
+export interface ReachHook {
+  /** The reach to plan with the walk, or null for a plain walk. */
+  request(): ReachParamsIn | null;
+  /** A plan came back and is shown (its poses: frames × joints × 7). */
+  result(plan: WalkPlan, poses: Float32Array, joints: number): void;
+}
 
 /** A walk ready to play: its motion and the skeleton its poses are on. */
 export interface WalkPlayback {
@@ -205,6 +213,7 @@ export class WalkTool {
   /** Standing clips of the graph when the walk shown dawdles (see WalkStateView.dawdling). */
   private dawdling: string[] | null = null;
   private readonly standing = new Map<number, number>();
+  private reachHook: ReachHook | null = null;
 
   constructor(private readonly host: WalkHost) {
     this.layer.group.visible = false;
@@ -611,7 +620,20 @@ export class WalkTool {
     const horizon = Number(this.ui.horizon.value);
     const commit = Number(this.ui.commit.value);
     // Sent as typed: the core checks them and says what is wrong.
-    return { horizon_s: horizon, commit_s: commit };
+    const reach = this.reachHook?.request() ?? null;
+    return { horizon_s: horizon, commit_s: commit, ...(reach ? { reach } : {}) };
+  }
+
+  /** Lets the reach tool add its target to every plan and see every result. */
+  attachReach(hook: ReachHook): void {
+    this.reachHook = hook;
+  }
+
+  /** Plans now (the reach tool's button: the path may be empty for a direct approach). */
+  planNow(): Promise<void> {
+    if (!this.open) this.setOpen(true);
+    this.requestPlan(true);
+    return this.settled();
   }
 
   /** Plans the current path now (`immediate`) or after a short pause (edits). */
@@ -697,7 +719,8 @@ export class WalkTool {
             loop: false,
           },
         };
-        this.dawdling = this.standingClipsIfDawdling(result.plan);
+        this.dawdling = result.plan.reach ? null : this.standingClipsIfDawdling(result.plan);
+        this.reachHook?.result(result.plan, result.poses, skeleton.info.joints.length);
         this.drawLayer();
         if (this.open) this.host.showWalk(this.walk);
       } catch (thrown) {

@@ -1,0 +1,47 @@
+// Walk, then reach, as a student uses it: a target on its pedestal, "Walk and reach", the hand
+// ends on the target (read from the pose buffer the page plays, via window.__walkreach.reach);
+// a target out of reach gets words and the page keeps going. web/src/reach/reach-tool.ts.
+import type { Page } from '@playwright/test';
+import { expect, openPage, test } from './fixtures';
+
+test.describe.configure({ timeout: 90_000 });
+
+const reach = (page: Page) => page.evaluate(() => window.__walkreach!.reach);
+
+async function openWithGraph(page: Page): Promise<void> {
+  await openPage(page);
+  await expect
+    .poll(async () => (await page.evaluate(() => window.__walkreach!.graph))?.builds ?? 0, { timeout: 30_000 })
+    .toBeGreaterThan(0);
+  await expect.poll(async () => (await page.evaluate(() => window.__walkreach!.graph))?.building).toBe(false);
+}
+
+test('walk and reach: the hand ends within 1 cm of the target', async ({ page }) => {
+  await openWithGraph(page);
+  await page.evaluate(() => window.__walkreach!.reachFor([0.4, 1.0, 3.0]));
+  const r = (await reach(page))!;
+  expect(r.result?.result, r.result?.message).toBe('Reached');
+  expect(r.result!.status).toBe('Converged');
+  expect(r.result!.candidates.length).toBeGreaterThan(0);
+  expect(r.handErrorMm).not.toBeNull();
+  expect(r.handErrorMm!).toBeLessThan(10);
+  // The panel says what happened; the walk plays to its end, where the hand holds the target.
+  await expect(page.getByTestId('reach-message')).toContainText('reached with the');
+  const w = (await page.evaluate(() => window.__walkreach!.walk))!;
+  expect(w.frames).toBe(w.result!.frames);
+  await expect.poll(async () => (await page.evaluate(() => window.__walkreach!.walk))!.playing, { timeout: 30_000 }).toBe(false);
+  await page.screenshot({ path: 'test-results/reach.png' });
+});
+
+test('a target out of reach gets words; the next one is reached', async ({ page }) => {
+  await openWithGraph(page);
+  await page.evaluate(() => window.__walkreach!.reachFor([0, 4, 3]));
+  let r = (await reach(page))!;
+  expect(r.result!.result).toBe('OutOfReach');
+  await expect(page.getByTestId('reach-message')).toContainText('out of reach');
+  await page.evaluate(() => window.__walkreach!.reachFor([-0.3, 1.1, 2.5], 'right'));
+  r = (await reach(page))!;
+  expect(r.result!.result).toBe('Reached');
+  expect(r.result!.hand).toBe('Right');
+  expect(r.handErrorMm!).toBeLessThan(10);
+});
