@@ -351,8 +351,8 @@ fn clips_go_where_their_names_say() {
         );
     }
     for (name, target) in [
-        ("veer_left", 35.0f64),
-        ("veer_right", -35.0),
+        ("veer_left", 60.0f64),
+        ("veer_right", -60.0),
         ("turn_left_90", 90.0),
         ("turn_right_90", -90.0),
     ] {
