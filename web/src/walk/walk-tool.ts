@@ -853,6 +853,7 @@ export class WalkTool {
     if (busy) text = `Searching the graph… ${Math.round((this.progress ?? 0) * 100)} % of the path`;
     else if (this.timer !== null) text = 'Path changed: planning again…';
     else if (this.clicking) text = `${this.clicking.length} point${this.clicking.length === 1 ? '' : 's'}: double-click or Enter to finish.`;
+    else if (!this.model && this.result?.reach) text = `Walked straight toward the target and reached for it: ${(this.result.frames / this.result.fps).toFixed(2)} s.`;
     else if (!this.model) text = 'No path yet: draw one on the floor.';
     else if (this.result && !this.isStale()) text = `Walk planned: ${(this.result.frames / this.result.fps).toFixed(2)} s along ${pathLength(this.resultPath).toFixed(2)} m.`;
     else text = 'Press Walk to plan this path.';
