@@ -155,6 +155,13 @@ impl<'a> Target<'a> {
         }
     }
 
+    /// Whether a walk whose arc is `arc` after all of `edge` has come to its end: it set off and
+    /// has come to a stand within [`STOP_NEAR_END`] of the path's end (it would not set off
+    /// again to cover the last few centimetres).
+    fn stops_here(&self, edge: &PlanEdge, arc: f64) -> bool {
+        edge.end_step < self.stand && arc >= SET_OFF && self.path.length() - arc <= STOP_NEAR_END
+    }
+
     /// Whether a walk in state `st` may go on with `edge`: no stopping mid-path.
     fn allows(&self, st: &State, edge: &PlanEdge) -> bool {
         edge.end_step >= self.stand
@@ -528,8 +535,10 @@ fn step_capped(g: &PlanGraph, t: &Target, st: &State, e: usize, h: Horizon, cap:
     let edge = &g.edges[e];
     let mut s = *st;
     let len = t.path.length();
+    let mut whole = true;
     for &(x, z) in &edge.track {
         if h.reached(&s) {
+            whole = false;
             break;
         }
         let p = st.place.apply(x, z);
@@ -543,8 +552,12 @@ fn step_capped(g: &PlanGraph, t: &Target, st: &State, e: usize, h: Horizon, cap:
             s.done = true;
         }
         if s.f >= cap {
+            whole = false;
             break;
         }
+    }
+    if whole && t.stops_here(edge, s.arc) {
+        s.done = true;
     }
     s.place = edge.after.then(&st.place);
     s.node = edge.to;
@@ -912,6 +925,9 @@ pub fn evaluate(g: &PlanGraph, t: &Target, plan: &mut Plan) {
                 break 'outer;
             }
         }
+        if t.stops_here(edge, arc) {
+            break;
+        }
         place = edge.after.then(&place);
     }
     plan.f = sum;
@@ -922,7 +938,7 @@ pub fn evaluate(g: &PlanGraph, t: &Target, plan: &mut Plan) {
 }
 
 /// The planned walk as one continuous motion in world coordinates, cut where it reaches
-/// the path's end.
+/// the path's end (or comes to a stand near it).
 pub fn synthesize(analysis: &Analysis, mg: &MotionGraph, g: &PlanGraph, plan: &Plan) -> LocalPoses {
     let walk: Vec<EdgeIndex> = plan
         .edges
