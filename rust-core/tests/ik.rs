@@ -831,10 +831,23 @@ fn solving_does_not_allocate() {
 fn bench_release() {
     let (s, m) = walker();
     let lp = one_frame(&s, &m, 0);
-    for side in [Side::Left, Side::Right] {
-        let r = bench_solves(&s, &lp, 0, side, 10_000, 42).unwrap();
-        println!("walker {side:?}: {r:?}");
-    }
+    let report = |name: &str, s: &Skeleton, lp: &LocalPoses| {
+        for side in [Side::Left, Side::Right] {
+            for n in [1000, 10_000] {
+                let r = bench_solves(s, lp, 0, side, n, 42).unwrap();
+                println!(
+                    "{name} {side:?}, {n} targets: mean {:.2} µs, median {:.2} µs, p99 {:.1} µs, \
+                     {:.2} % converged, median {} iterations",
+                    r.mean_us,
+                    r.median_us,
+                    r.p99_us,
+                    100.0 * r.success_rate,
+                    r.median_iterations
+                );
+            }
+        }
+    };
+    report("walker", &s, &lp);
     // The whole call, setup and answer included.
     let t = targets(&s, &lp, Side::Left, 2000, 43);
     let start = std::time::Instant::now();
@@ -852,10 +865,198 @@ fn bench_release() {
     let us = start.elapsed().as_secs_f64() * 1e6 / t.len() as f64;
     println!("walker solve_reach (from_pose + solve + answer): mean {us:.2} µs");
     if let Some((s, m)) = cmu() {
-        let lp = one_frame(&s, &m, 0);
-        for side in [Side::Left, Side::Right] {
-            let r = bench_solves(&s, &lp, 0, side, 10_000, 42).unwrap();
-            println!("CMU 16 {side:?}: {r:?}");
-        }
+        report("CMU 16", &s, &one_frame(&s, &m, 0));
     }
+}
+
+// ---------------------------------------------------------------- the teaching trace
+
+#[test]
+fn trace_steps_through_fabrik_pass_by_pass() {
+    let (s, m) = walker();
+    let lp = one_frame(&s, &m, 0);
+    let options = IkOptions::default();
+    let mut traced = ArmChain::from_pose(&s, &lp, 0, Side::Left).unwrap();
+    let mut plain = ArmChain::from_pose(&s, &lp, 0, Side::Left).unwrap();
+    let start = *traced.start_positions();
+    let lengths = traced.lengths();
+    let mut t = targets(&s, &lp, Side::Left, 300, 12);
+    // And the other paths: out of reach, and a hand on the shoulder (past full flexion).
+    t.push(start[4] + DVec3::new(1.4, 0.0, 1.4));
+    t.push(start[4] + 0.02 * (start[5] - start[4]).normalize());
+    let (mut forward, mut finish, mut best) = (0, 0, 0);
+    for (i, target) in t.iter().enumerate() {
+        let (out, steps) = traced.solve_traced(*target, &options);
+        // The same answer as the untraced solve.
+        assert_eq!(out, plain.solve(*target, &options), "target {i}");
+        assert_eq!(traced.positions(), plain.positions(), "target {i}");
+        // First the start pose, last the solution the chain holds.
+        assert_eq!(steps[0].kind, TraceKind::Start);
+        assert_eq!(steps[0].label, "start");
+        assert_eq!(steps[0].points, start);
+        assert_eq!(
+            &steps.last().unwrap().points,
+            traced.positions(),
+            "target {i}"
+        );
+        let mut iteration = 0;
+        let mut backward = 0;
+        let mut squares = 0;
+        for (k, step) in steps.iter().enumerate() {
+            let p = &step.points;
+            // Every recorded pose keeps the segment lengths.
+            for (j, d) in lengths.iter().enumerate() {
+                assert!(
+                    (p[j].distance(p[j + 1]) - d).abs() < 1e-9,
+                    "target {i} step {k}"
+                );
+            }
+            assert_eq!(step.error_m, p[ARM_POINTS - 1].distance(*target));
+            match step.kind {
+                TraceKind::Start => assert_eq!(k, 0),
+                TraceKind::Forward => {
+                    // A forward pass puts the hand on the target.
+                    assert!(
+                        p[ARM_POINTS - 1].distance(*target) < 1e-12,
+                        "target {i} step {k}"
+                    );
+                    assert_eq!(step.iteration, iteration + 1);
+                    assert_eq!(step.label, format!("forward {}", step.iteration));
+                    forward += 1;
+                }
+                TraceKind::Backward => {
+                    // A backward pass puts the root back at its fixed place.
+                    assert_eq!(p[0], start[0], "target {i} step {k}");
+                    iteration = step.iteration;
+                    backward += 1;
+                    if iteration == 1 {
+                        assert_eq!(step.label, "backward 1 (arm alone)");
+                        assert_eq!(k, 1);
+                    } else {
+                        assert_eq!(steps[k - 1].kind, TraceKind::Forward);
+                        assert_eq!(steps[k - 1].iteration, iteration);
+                        assert_eq!(step.label, format!("backward {iteration}"));
+                    }
+                }
+                TraceKind::Best => {
+                    assert_eq!(p[0], start[0]);
+                    best += 1;
+                }
+                TraceKind::LeastSquares => {
+                    assert_eq!(p[0], start[0]);
+                    squares += 1;
+                    assert_eq!(step.iteration, squares);
+                    assert_eq!(step.label, format!("least squares {squares}"));
+                }
+            }
+        }
+        // One backward step per FABRIK iteration, one per least-squares step.
+        assert_eq!(backward, out.iterations, "target {i}: {out:?}");
+        assert_eq!(squares, out.polish_steps, "target {i}: {out:?}");
+        finish += usize::from(squares > 0);
+    }
+    println!("trace: {forward} forward passes, {finish} solves finished by least squares, {best} returns to a best pose");
+    assert!(
+        forward > 50 && finish > 0,
+        "the targets did not exercise the passes"
+    );
+    // A non-finite target: the start alone, and the error status.
+    let (out, steps) = traced.solve_traced(DVec3::new(f64::NAN, 0.0, 0.0), &options);
+    assert_eq!(out.status, ReachStatus::InvalidTarget);
+    assert_eq!(steps.len(), 1);
+    assert_eq!(steps[0].points, start);
+    assert!(steps[0].error_m.is_nan());
+}
+
+#[test]
+fn crawling_fabrik_hands_over_to_least_squares() {
+    // The same 1,000 targets with the handover on (default) and off: at least as many
+    // solved, for about half the FABRIK passes after the first (the slow tail of the time).
+    let (s, m) = walker();
+    let lp = one_frame(&s, &m, 0);
+    let t = targets(&s, &lp, Side::Right, 1000, 2);
+    let on = IkOptions::default();
+    let off = IkOptions {
+        crawl_fraction: 0.0,
+        ..IkOptions::default()
+    };
+    let mut chain = ArmChain::from_pose(&s, &lp, 0, Side::Right).unwrap();
+    let mut run = |options: &IkOptions| {
+        let (mut ok, mut passes, mut squares) = (0, 0, 0);
+        for target in &t {
+            let out = chain.solve(*target, options);
+            check_solution(&chain, options, "handover");
+            ok += usize::from(out.status.is_success());
+            passes += out.iterations;
+            squares += out.polish_steps;
+        }
+        (ok, passes, squares)
+    };
+    let (ok_on, passes_on, squares_on) = run(&on);
+    let (ok_off, passes_off, squares_off) = run(&off);
+    println!(
+        "handover on: {ok_on} solved, {passes_on} passes, {squares_on} least-squares steps; \
+         off: {ok_off} solved, {passes_off} passes, {squares_off} steps"
+    );
+    assert!(ok_on >= ok_off);
+    // Every solve has iteration 1 (the arm alone); the passes after it are the tail.
+    let n = t.len();
+    assert!(((passes_on - n) as f64) < 0.6 * (passes_off - n) as f64);
+}
+
+#[test]
+fn random_targets_are_seeded_and_reachable() {
+    let (s, m) = walker();
+    let lp = one_frame(&s, &m, 0);
+    let options = IkOptions::default();
+    let chain = ArmChain::from_pose(&s, &lp, 0, Side::Left).unwrap();
+    let a = random_targets(&chain, 200, 7, &options);
+    assert_eq!(a, random_targets(&chain, 200, 7, &options));
+    assert_ne!(a, random_targets(&chain, 200, 8, &options));
+    let root = chain.start_positions()[0];
+    assert!(a
+        .iter()
+        .all(|t| t.is_finite() && t.distance(root) <= chain.reach()));
+    // The hands of in-model poses by the crate's own forward kinematics, too.
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let hand = chain.joints()[ARM_POINTS - 1];
+    for t in &a[..20] {
+        let angles = chain.random_angles(&mut rng, &options);
+        let fk_hand = world(&s, &with_angles(&s, &lp, &chain, &angles))[hand];
+        assert!(fk_hand.distance(*t) < 1e-5);
+    }
+}
+
+#[test]
+fn bench_chain_with_any_clock() {
+    // A fake clock that ticks one microsecond per reading: the report is exact.
+    let (s, m) = walker();
+    let lp = one_frame(&s, &m, 0);
+    let options = IkOptions::default();
+    let mut chain = ArmChain::from_pose(&s, &lp, 0, Side::Left).unwrap();
+    let t = random_targets(&chain, 100, 3, &options);
+    let mut tick = 0.0;
+    let mut clock = || {
+        tick += 1.0;
+        tick
+    };
+    // At least 4 µs a target: four solves between the first reading and the fifth.
+    let r = bench_chain(&mut chain, &t, &options, 4.0, &mut clock);
+    assert_eq!((r.solves, r.timed_solves), (100, 400));
+    assert_eq!((r.median_us, r.mean_us, r.p99_us), (1.0, 1.0, 1.0));
+    // The batch: two readings around 100 solves.
+    assert_eq!(r.batch_mean_us, 0.01);
+    assert!(r.success_rate >= 0.99, "{r:?}");
+    assert!(r.max_converged_error_m < options.tolerance_m);
+    // No minimum: one solve a target.
+    let r = bench_chain(&mut chain, &t, &options, 0.0, &mut clock);
+    assert_eq!(r.timed_solves, 100);
+    // A clock that never advances (or is NaN) does not hang it.
+    let r = bench_chain(&mut chain, &t[..1], &options, 10.0, || 0.0);
+    assert_eq!(r.timed_solves, 100_000);
+    let r = bench_chain(&mut chain, &t[..3], &options, 10.0, || f64::NAN);
+    assert_eq!(r.timed_solves, 3);
+    let empty = bench_chain(&mut chain, &[], &options, 0.0, || 0.0);
+    assert_eq!(empty.solves, 0);
+    assert!(empty.mean_us.is_nan() && empty.success_rate.is_nan());
 }

@@ -4,7 +4,7 @@
 use super::rot::{
     arc, best_in_range, channel_axis, compose_dofs, decompose_into, unit_or, unwrap_near, Cone,
 };
-use super::{IkError, IkOptions, Outcome, ReachStatus, Side, SpineMode};
+use super::{IkError, IkOptions, Outcome, ReachStatus, Side, SpineMode, TraceKind, TraceStep};
 use crate::fk::LocalPoses;
 use crate::skeleton::{axis_rotation, Channel, Skeleton};
 use glam::{DMat3, DQuat, DVec3};
@@ -21,12 +21,16 @@ const WRIST: usize = 6;
 const HAND: usize = 7;
 /// Bones 0..SPINE are lowerback, upperback, thorax.
 const SPINE: usize = 3;
-/// The swivel search's coarse step and bisections (boundary found to 15°/2⁶ ≈ 0.2°). A 5°
-/// step solved no more of the test targets and cost a third more time.
+/// The swivel search's coarse step, and the precision of the boundary after it: 15°/2⁶ ≈
+/// 0.2° (what six bisections gave; `boundary` gets there in two or three checks, and stops
+/// after at most six rounds). A 5° step solved no more of the test targets and cost a third
+/// more time; 30° or 45° steps saved little and lost targets.
 const SWIVEL_STEP_DEG: f64 = 15.0;
 const SWIVEL_BISECTIONS: usize = 6;
-/// Most least-squares steps of the arm's fallback when no swivel is inside the limits.
-const REFINE_STEPS: usize = 8;
+/// Most least-squares steps of the arm's fallback when no swivel is inside the limits (8
+/// solved no more targets once the finish had its active set and the crawl handover, and
+/// cost a fifth more time).
+const REFINE_STEPS: usize = 4;
 /// The polish's dofs: spine bend (3), clavicle (2), humerus (3), elbow (1); the arm's
 /// start at `POLISH_ARM`.
 const POLISH_DOFS: usize = 9;
@@ -34,6 +38,17 @@ const POLISH_ARM: usize = 5;
 /// Bones whose angles the solver changes (spine, clavicle, humerus, radius); the wrist and
 /// hand keep the caller's local rotations.
 pub const ARM_SOLVED_BONES: usize = 6;
+
+/// What the solve tells its observer (see [`ArmChain::solve_traced`]).
+#[derive(Debug, Clone, Copy)]
+enum Event {
+    Start,
+    Forward(usize),
+    Backward(usize),
+    /// Back to the best pose: that of a backward pass, or (None) of the finish.
+    Best(Option<usize>),
+    LeastSquares(usize),
+}
 
 /// The chain's bone names for a side: the spine is shared, the arm is `l*` or `r*`.
 pub fn arm_bone_names(side: Side) -> [String; ARM_BONES] {
@@ -124,6 +139,9 @@ pub struct ArmChain {
     /// The cone the current solve uses (none when turned off, or when widened limits must
     /// admit a start outside it).
     active_cone: Option<Cone>,
+    /// The options the start, ranges and cone above were set up for (a solve with the same
+    /// options skips setting them up again).
+    prepared_for: Option<IkOptions>,
 }
 
 impl ArmChain {
@@ -204,6 +222,7 @@ impl ArmChain {
             reach: links.iter().map(|l| l.length).sum(),
             cone: None,
             active_cone: None,
+            prepared_for: None,
             start_read: start,
             start_clamped: start,
             root_g,
@@ -302,6 +321,18 @@ impl ArmChain {
     pub fn start_angles(&self) -> &[[f64; 3]; ARM_BONES] {
         &self.start.angles
     }
+    /// Local rotations of the chain's bones in the starting pose.
+    pub fn start_locals(&self) -> &[DQuat; ARM_BONES] {
+        &self.start.local
+    }
+    /// Global rotations of the chain's bones in the starting pose.
+    pub fn start_globals(&self) -> &[DQuat; ARM_BONES] {
+        &self.start.g
+    }
+    /// The root's global rotation (fixed: the chain's root neither moves nor turns).
+    pub fn root_rotation(&self) -> DQuat {
+        self.root_g
+    }
     /// The elbow angle (radius dof, radians) after the last solve.
     pub fn elbow_angle(&self) -> f64 {
         self.state.angles[RADIUS][0]
@@ -363,6 +394,9 @@ impl ArmChain {
 
     /// Sets up a solve: its start, ranges and cone.
     fn prepare(&mut self, options: &IkOptions) {
+        if self.prepared_for.as_ref() == Some(options) {
+            return;
+        }
         self.start = *self.start_for(options);
         let (lo, hi) = self.ranges(options);
         self.lo = lo;
@@ -371,6 +405,7 @@ impl ArmChain {
         self.active_cone = self
             .cone
             .filter(|c| options.shoulder_cone && c.excess(start_dir) <= 0.0);
+        self.prepared_for = Some(*options);
     }
 
     /// Sets bone `k`'s angles and places it (its parent must be placed).
@@ -452,8 +487,56 @@ impl ArmChain {
     /// Solves for `target` (metres, world) from the starting pose. The result stays in the
     /// chain (positions, rotations, angles); the outcome says how it went.
     pub fn solve(&mut self, target: DVec3, options: &IkOptions) -> Outcome {
+        self.solve_observed(target, options, &mut |_, _| {})
+    }
+
+    /// [`ArmChain::solve`], recording the chain's nine points as it goes, so that a page
+    /// can step through FABRIK one pass at a time: the start, after each forward pass (the
+    /// hand on the target, the root pulled off its place), after each backward pass (the
+    /// root back in place, every joint inside its limits), the best pose when the last pass
+    /// was not it, and after each step of the least-squares finish. The first step is the
+    /// start pose and the last is the solution the chain now holds. Allocates (the labels
+    /// and the list); [`ArmChain::solve`] does not, and gives the same answer.
+    pub fn solve_traced(
+        &mut self,
+        target: DVec3,
+        options: &IkOptions,
+    ) -> (Outcome, Vec<TraceStep>) {
+        let mut steps = Vec::new();
+        let outcome = self.solve_observed(target, options, &mut |event, p| {
+            let (kind, iteration, label) = match event {
+                Event::Start => (TraceKind::Start, 0, "start".to_string()),
+                Event::Forward(n) => (TraceKind::Forward, n, format!("forward {n}")),
+                Event::Backward(1) => (TraceKind::Backward, 1, "backward 1 (arm alone)".into()),
+                Event::Backward(n) => (TraceKind::Backward, n, format!("backward {n}")),
+                Event::Best(Some(n)) => (TraceKind::Best, n, format!("best pose (backward {n})")),
+                Event::Best(None) => (TraceKind::Best, 0, "best pose (least squares)".into()),
+                Event::LeastSquares(n) => {
+                    (TraceKind::LeastSquares, n, format!("least squares {n}"))
+                }
+            };
+            steps.push(TraceStep {
+                kind,
+                iteration,
+                label,
+                points: *p,
+                error_m: p[ARM_POINTS - 1].distance(target),
+            });
+        });
+        (outcome, steps)
+    }
+
+    /// The solve, telling `observe` (kind, iteration or step number, the nine points) what
+    /// it does. [`ArmChain::solve`] passes a closure that does nothing, which compiles away.
+    fn solve_observed(
+        &mut self,
+        target: DVec3,
+        options: &IkOptions,
+        observe: &mut impl FnMut(Event, &[DVec3; ARM_POINTS]),
+    ) -> Outcome {
         self.prepare(options);
         self.state = self.start;
+        observe(Event::Start, &self.state.p);
         if !target.is_finite() {
             return Outcome {
                 status: ReachStatus::InvalidTarget,
@@ -482,54 +565,109 @@ impl ArmChain {
         if s.p[ARM_POINTS - 1].distance(target) < error {
             self.state = s;
         }
+        observe(Event::Backward(1), &self.state.p);
         let mut best = self.state.p[ARM_POINTS - 1].distance(target);
         self.best = self.state;
+        // Where the best pose came from (a backward pass, or None: the finish), and whether
+        // it is the last one observed.
+        let mut best_from = Some(1);
+        let mut best_is_last = true;
         let mut iterations = 1;
-        let mut stalls = 0;
-        let mut status = loop {
-            if best < options.tolerance_m {
-                break ReachStatus::Converged;
-            }
-            if iterations >= options.max_iterations {
-                break ReachStatus::Capped;
-            }
-            iterations += 1;
-            self.forward(target);
-            self.backward(target, options);
-            let e = self.state.p[ARM_POINTS - 1].distance(target);
-            if !e.is_finite() {
-                // Cannot happen with finite input; keep the best finite pose.
-                break ReachStatus::Stalled;
-            }
-            let progress = e < best * (1.0 - options.stall_fraction);
-            if e < best {
-                best = e;
-                self.best = self.state;
-            }
-            stalls = if progress { 0 } else { stalls + 1 };
-            if stalls >= options.stall_iterations && best >= options.tolerance_m {
-                break ReachStatus::Stalled;
-            }
-        };
-        self.state = self.best;
         let mut polish_steps = 0;
-        if status != ReachStatus::Converged && options.polish_steps > 0 {
-            let mut s = self.state;
-            polish_steps = self.polish(&mut s, target, options, true, options.polish_steps);
-            let e = s.p[ARM_POINTS - 1].distance(target);
-            if e < best {
-                best = e;
-                self.state = s;
-                if e < options.tolerance_m {
-                    status = ReachStatus::Converged;
+        // FABRIK hands over to the least-squares finish when it crawls; if the finish does
+        // not get there either, FABRIK resumes from the finish's pose (without handing over
+        // again) until it stalls or reaches the cap, and the finish has a last go.
+        let mut crawl = options.polish_steps > 0;
+        let status = loop {
+            let mut stalls = 0;
+            let mut crawled = false;
+            let mut status = loop {
+                if best < options.tolerance_m {
+                    break ReachStatus::Converged;
+                }
+                if iterations >= options.max_iterations {
+                    break ReachStatus::Capped;
+                }
+                iterations += 1;
+                self.forward(target);
+                observe(Event::Forward(iterations), &self.fwd);
+                self.backward(target, options);
+                observe(Event::Backward(iterations), &self.state.p);
+                let e = self.state.p[ARM_POINTS - 1].distance(target);
+                if !e.is_finite() {
+                    // Cannot happen with finite input; keep the best finite pose.
+                    break ReachStatus::Stalled;
+                }
+                let before = best;
+                best_is_last = e < best;
+                if e < best {
+                    best = e;
+                    self.best = self.state;
+                    best_from = Some(iterations);
+                }
+                if best < options.tolerance_m {
+                    continue;
+                }
+                stalls = if e < before * (1.0 - options.stall_fraction) {
+                    0
+                } else {
+                    stalls + 1
+                };
+                if stalls >= options.stall_iterations {
+                    break ReachStatus::Stalled;
+                }
+                // Crawling: FABRIK converges linearly, and slowly where the limits bind
+                // (the spine and clavicle at their caps, the humerus at its twist limit);
+                // the least-squares finish gets there in far fewer steps for the work.
+                if crawl
+                    && options.crawl_fraction > 0.0
+                    && e >= before * (1.0 - options.crawl_fraction)
+                {
+                    crawled = true;
+                    break ReachStatus::Stalled;
+                }
+            };
+            self.state = self.best;
+            if !best_is_last {
+                observe(Event::Best(best_from), &self.state.p);
+                best_is_last = true;
+            }
+            if status != ReachStatus::Converged && options.polish_steps > 0 {
+                let mut s = self.state;
+                let mut step = polish_steps;
+                polish_steps += self.polish(
+                    &mut s,
+                    target,
+                    options,
+                    true,
+                    options.polish_steps,
+                    &mut |p| {
+                        step += 1;
+                        observe(Event::LeastSquares(step), p);
+                    },
+                );
+                let e = s.p[ARM_POINTS - 1].distance(target);
+                if e < best {
+                    best = e;
+                    self.state = s;
+                    self.best = s;
+                    best_from = None;
+                    if e < options.tolerance_m {
+                        status = ReachStatus::Converged;
+                    }
                 }
             }
-        }
-        if unreachable {
-            status = ReachStatus::Unreachable;
-        }
+            if !crawled || status == ReachStatus::Converged {
+                break status;
+            }
+            crawl = false;
+        };
         Outcome {
-            status,
+            status: if unreachable {
+                ReachStatus::Unreachable
+            } else {
+                status
+            },
             iterations,
             polish_steps,
             error_m: best,
@@ -657,39 +795,48 @@ impl ArmChain {
                 0.0
             };
             let swing = |psi: f64| DQuat::from_axis_angle(axis, psi) * base;
-            let violation = |psi: f64| self.humerus_violation(parent, swing(psi), &reference);
-            let psi = if violation(psi0) <= 0.0 {
+            // The search works in the humerus's axis frame, where the limits are: with
+            // X = C⁻¹·G_parent⁻¹, X·R(axis, ψ)·base·C = R(X·axis, ψ)·(X·base·C), so each
+            // candidate costs one rotation instead of a change of frame and a re-composition.
+            let to_axis = link.c_inv * parent.inverse();
+            let m0 = to_axis * base * link.c;
+            let axis_m = to_axis * axis;
+            // (violation, signed margin) of the swivel ψ: see `humerus_limits_axis`.
+            let limits = |psi: f64| {
+                self.humerus_limits_axis(DQuat::from_axis_angle(axis_m, psi) * m0, &reference)
+            };
+            let (v0, m0_margin) = limits(psi0);
+            let psi = if v0 <= 0.0 {
                 psi0
             } else {
-                // Coarse search outward from the preferred swivel, both ways; then bisect
-                // to the boundary nearest it.
+                // Coarse search outward from the preferred swivel, both ways (ψ0 ± 180° is
+                // one swivel, tried once); then the boundary nearest it.
                 let step = SWIVEL_STEP_DEG.to_radians();
+                let steps = (180.0 / SWIVEL_STEP_DEG) as i32;
                 let mut best = (f64::INFINITY, psi0);
                 let mut found = None;
-                'search: for j in 1..=(180.0 / SWIVEL_STEP_DEG) as i32 {
-                    for sign in [1.0, -1.0] {
+                // The margin at the last swivel tried each way.
+                let mut last = [m0_margin; 2];
+                'search: for j in 1..=steps {
+                    for (way, sign) in [1.0, -1.0].into_iter().enumerate() {
+                        if j == steps && sign < 0.0 {
+                            break;
+                        }
                         let psi = psi0 + sign * step * j as f64;
-                        let v = violation(psi);
+                        let (v, m) = limits(psi);
                         if v <= 0.0 {
-                            found = Some((psi - sign * step, psi));
+                            found = Some((psi - sign * step, last[way], psi, m));
                             break 'search;
                         }
+                        last[way] = m;
                         if v < best.0 {
                             best = (v, psi);
                         }
                     }
                 }
                 match found {
-                    Some((mut outside, mut inside)) => {
-                        for _ in 0..SWIVEL_BISECTIONS {
-                            let mid = 0.5 * (outside + inside);
-                            if violation(mid) <= 0.0 {
-                                inside = mid;
-                            } else {
-                                outside = mid;
-                            }
-                        }
-                        inside
+                    Some((outside, m_out, inside, m_in)) => {
+                        boundary(outside, m_out, inside, m_in, |psi| limits(psi).1)
                     }
                     None => {
                         inside_limits = false;
@@ -710,7 +857,7 @@ impl ArmChain {
         self.set_angles(s, HUMERUS, angles);
         self.place_elbow(s, target);
         if !inside_limits && s.p[ARM_POINTS - 1].distance(target) >= options.tolerance_m {
-            self.polish(s, target, options, false, REFINE_STEPS);
+            self.polish(s, target, options, false, REFINE_STEPS, &mut |_| {});
         }
     }
 
@@ -771,6 +918,7 @@ impl ArmChain {
         options: &IkOptions,
         shoulder: bool,
         steps: usize,
+        on_step: &mut impl FnMut(&[DVec3; ARM_POINTS]),
     ) -> usize {
         let first = if shoulder { 0 } else { POLISH_ARM };
         let n = POLISH_DOFS - first;
@@ -778,8 +926,9 @@ impl ArmChain {
         let mut lambda = 1e-3;
         let mut taken = 0;
         while taken < steps && error >= options.tolerance_m * 0.5 {
-            let jac = self.polish_jacobian(s);
+            let mut jac = self.polish_jacobian(s);
             let r = s.p[ARM_POINTS - 1] - target;
+            self.freeze_bound_dofs(s, &mut jac, r);
             let mut m = [[0.0; POLISH_DOFS]; POLISH_DOFS];
             let mut g = [0.0; POLISH_DOFS];
             for i in 0..n {
@@ -816,8 +965,35 @@ impl ArmChain {
             *s = trial;
             error = e;
             taken += 1;
+            on_step(&s.p);
         }
         taken
+    }
+
+    /// Active set: a dof at a limit of its range whose descent direction (−∂½|r|²/∂a)
+    /// points out of the range is frozen for the step (its column zeroed), so the step is
+    /// spent on the dofs that can move instead of being clamped away.
+    fn freeze_bound_dofs(&self, s: &State, jac: &mut [DVec3; POLISH_DOFS], r: DVec3) {
+        let slots = [
+            (3, CLAVICLE, 0),
+            (4, CLAVICLE, 1),
+            (POLISH_ARM, HUMERUS, 0),
+            (POLISH_ARM + 1, HUMERUS, 1),
+            (POLISH_ARM + 2, HUMERUS, 2),
+            (POLISH_DOFS - 1, RADIUS, 0),
+        ];
+        for (slot, k, i) in slots {
+            if i >= self.links[k].ndof {
+                continue;
+            }
+            let a = s.angles[k][i];
+            let descent = -jac[slot].dot(r);
+            let at_lo = a <= self.lo[k][i] + 1e-9 && descent < 0.0;
+            let at_hi = a >= self.hi[k][i] - 1e-9 && descent > 0.0;
+            if at_lo || at_hi {
+                jac[slot] = DVec3::ZERO;
+            }
+        }
     }
 
     /// ∂hand/∂dof for the polish's dofs: the spine's shared bend (a world rotation vector
@@ -882,25 +1058,30 @@ impl ArmChain {
         t
     }
 
-    /// How far a global humerus rotation is outside its limits: radians beyond the box,
-    /// summed over the dofs, plus beyond the cone (when it is on).
-    fn humerus_violation(&self, parent: DQuat, g: DQuat, reference: &[f64; 3]) -> f64 {
+    /// How far a humerus rotation M (its dof rotation, in its axis frame: C⁻¹·local·C) is
+    /// outside its limits, two ways: the violation (radians beyond the box, summed over the
+    /// dofs, plus beyond the cone when it is on; 0 inside) and the signed margin (the
+    /// largest signed excess over the limits: ≤ 0 exactly when inside, and continuous
+    /// across the boundary, so a root finder can find where it crosses).
+    fn humerus_limits_axis(&self, m: DQuat, reference: &[f64; 3]) -> (f64, f64) {
         let link = &self.links[HUMERUS];
         let mut a = [0.0; 3];
-        decompose_into(
-            link.c_inv * (parent.inverse() * g) * link.c,
-            link.dofs(),
-            &mut a,
-        );
+        decompose_into(m, link.dofs(), &mut a);
         let mut v = 0.0;
+        let mut margin = f64::NEG_INFINITY;
         for i in 0..link.ndof {
             let x = unwrap_near(a[i], reference[i]);
-            v += (self.lo[HUMERUS][i] - x).max(0.0) + (x - self.hi[HUMERUS][i]).max(0.0);
+            let excess = (self.lo[HUMERUS][i] - x).max(x - self.hi[HUMERUS][i]);
+            v += excess.max(0.0);
+            margin = margin.max(excess);
         }
         if let Some(cone) = self.active_cone {
-            v += cone.excess(compose_dofs(link.dofs(), &a) * (link.c_inv * link.dir));
+            // The cone exists only for three dofs, where M is exactly compose(decompose(M)).
+            let excess = cone.signed_excess(m * (link.c_inv * link.dir));
+            v += excess.max(0.0);
+            margin = margin.max(excess);
         }
-        v
+        (v, margin)
     }
 
     /// The elbow: one dof, solved in closed form — the hinge angle within its range that
@@ -977,6 +1158,52 @@ fn plane_coords(channel: Channel, v: DVec3) -> (f64, f64, f64) {
         Channel::Ry => (v.x.atan2(v.z), v.z.hypot(v.x), v.y),
         _ => (v.y.atan2(v.x), v.x.hypot(v.y), v.z),
     }
+}
+
+/// The limit boundary between swivels `outside` (margin `m_out` > 0) and `inside` (margin
+/// `m_in` ≤ 0), to within the bisection's precision (`SWIVEL_STEP_DEG`/2^`SWIVEL_BISECTIONS`);
+/// returns the inside end. Regula falsi on the signed margin, each interpolated point
+/// followed by a probe one tolerance toward the far end of the bracket: the margin is
+/// smooth near the boundary, so the first interpolation usually lands within the tolerance
+/// and the probe closes the bracket — two evaluations where bisection took six. Bisects
+/// when interpolation would not shrink the bracket; never more evaluations than bisection's
+/// twice over.
+fn boundary(outside: f64, m_out: f64, inside: f64, m_in: f64, margin: impl Fn(f64) -> f64) -> f64 {
+    let (mut out, mut inn) = ((outside, m_out), (inside, m_in));
+    let tolerance = SWIVEL_STEP_DEG.to_radians() / (1u32 << SWIVEL_BISECTIONS) as f64;
+    // A new point replaces the end of the bracket on its side.
+    let place = |x: f64, m: f64, out: &mut (f64, f64), inn: &mut (f64, f64)| {
+        if m <= 0.0 {
+            *inn = (x, m);
+        } else {
+            *out = (x, m);
+        }
+    };
+    for _ in 0..SWIVEL_BISECTIONS {
+        let ((xo, mo), (xi, mi)) = (out, inn);
+        if (xi - xo).abs() <= tolerance {
+            break;
+        }
+        let (lo, hi) = (xo.min(xi), xo.max(xi));
+        let mut x = if mo - mi > 0.0 {
+            xi + (xo - xi) * mi / (mi - mo)
+        } else {
+            f64::NAN
+        };
+        if !(x > lo + 0.5 * tolerance && x < hi - 0.5 * tolerance) {
+            x = 0.5 * (lo + hi);
+        }
+        let m = margin(x);
+        place(x, m, &mut out, &mut inn);
+        // The probe: one tolerance from x toward the other end, if that is still inside
+        // the bracket.
+        let other = if m <= 0.0 { out.0 } else { inn.0 };
+        if (other - x).abs() > tolerance {
+            let probe = x + tolerance.copysign(other - x);
+            place(probe, margin(probe), &mut out, &mut inn);
+        }
+    }
+    inn.0
 }
 
 /// Solves `m·x = b` for the leading `n`×`n` block in place (Gaussian elimination with

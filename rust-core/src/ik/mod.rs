@@ -65,13 +65,38 @@
 //!    shoulder's proposal respects the arm's limits), then the thorax, upperback, lowerback
 //!    and root points are pulled as in the paper, P_i = P_(i+1) + d_i·unit(P_i − P_(i+1)).
 //!    Backward pass: the root back in place, then spine, clavicle, shoulder and elbow as
-//!    above. Stop at |hand − target| < `tolerance_m` (1 mm), at `max_iterations` (50), or
-//!    when the best error has shrunk by less than `stall_fraction` for `stall_iterations`
-//!    passes. The best pose seen is kept.
+//!    above. Stop at |hand − target| < `tolerance_m` (1 mm), at `max_iterations` (50), when
+//!    the best error has shrunk by less than `stall_fraction` for `stall_iterations`
+//!    passes, or — FABRIK *crawls* — when one pass shrank it by less than `crawl_fraction`
+//!    (10 %): then step 4 at once. The best pose seen is kept.
 //! 4. If not converged, a damped least-squares finish (`polish_steps`, 20) on the same
 //!    in-limit angles (spine bend, clavicle, humerus, elbow) — FABRIK's shoulder updates
-//!    crawl when the spine and clavicle sit at their caps. The elbow step also falls back to
-//!    a few such steps on the arm alone when no swivel is inside the humerus's limits.
+//!    crawl when the spine and clavicle sit at their caps. A dof at a limit that the step
+//!    would push further out is held for that step (an active set), so the step goes to
+//!    the dofs that can move instead of being clamped away. If the finish after a crawl
+//!    does not converge either, FABRIK resumes from its pose (handing over no more) to a
+//!    stall or the cap, and the finish has one more go. The elbow step also falls back to
+//!    a few (4) such steps on the arm alone when no swivel is inside the humerus's limits.
+//!
+//! # Speed
+//!
+//! Measured while this was tuned (release build, 10,000 random reachable walker targets a
+//! side, 2 cores of an Intel Xeon): the mean was 8 µs a solve but the median 3 µs; the 5 %
+//! of solves that took three or more FABRIK iterations took more than half of the time,
+//! and inside them the swivel search (a limit check per candidate: an Euler decomposition
+//! and the cone) and the arm's least-squares fallback after a failed search. Each candidate
+//! is now one quaternion product in the humerus's axis frame; the boundary is found by
+//! regula falsi on a signed margin with a probe (two or three checks where bisection took
+//! six); crawling FABRIK hands over to the finish; the finish's active set converges at
+//! the limits where it used to stall; a solve with the last solve's options skips setting
+//! up the ranges again. Mean 4 µs, median 1.5 µs, more targets solved (on 16,000 walker and
+//! CMU targets, 7 failures where there were 53). [`ArmChain::solve`] allocates nothing.
+//!
+//! # Teaching trace
+//!
+//! [`ArmChain::solve_traced`] records the nine points after the start, each forward pass,
+//! each backward pass and each least-squares step ([`TraceStep`]), so a page can step
+//! through FABRIK one pass at a time; it returns what [`ArmChain::solve`] returns.
 //!
 //! Degenerate cases: coincident points fall back to the segment's old direction; a target on
 //! the shoulder keeps the humerus as it is. The bare [`Chain`] (the 2011 algorithm on
@@ -84,12 +109,13 @@ mod rot;
 
 pub use arm::{arm_bone_names, ArmChain, ARM_BONES, ARM_POINTS, ARM_SOLVED_BONES};
 pub use chain::{Chain, ChainError};
+/// The vector and quaternion types of the API (glam's), for callers without glam.
+pub use glam::{DQuat, DVec3};
 pub use rot::Cone;
 
 use crate::amc::Motion;
 use crate::fk::LocalPoses;
 use crate::skeleton::Skeleton;
-use glam::{DQuat, DVec3};
 
 /// Which arm.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
@@ -135,6 +161,38 @@ pub struct Outcome {
     pub error_m: f64,
 }
 
+/// What a step of [`ArmChain::solve_traced`] shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub enum TraceKind {
+    /// The starting pose (iteration 0).
+    Start,
+    /// After a forward pass: the hand on the target, the points pulled back toward the
+    /// root, the root itself off its place.
+    Forward,
+    /// After a backward pass: the root back in place and every joint inside its limits.
+    /// Iteration 1 is the arm alone (no forward pass before it).
+    Backward,
+    /// The best backward pose, kept when the last pass was worse.
+    Best,
+    /// After a step of the least-squares finish (numbered from 1).
+    LeastSquares,
+}
+
+/// One recorded step of a traced solve.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TraceStep {
+    pub kind: TraceKind,
+    /// The FABRIK iteration (0 for the start; the least-squares step for that kind).
+    pub iteration: usize,
+    /// "start", "backward 1 (arm alone)", "forward 2", "backward 2", …, "best pose
+    /// (backward k)", "least squares 1", …
+    pub label: String,
+    /// The chain's nine points (root first), metres.
+    pub points: [DVec3; ARM_POINTS],
+    /// |hand − target| at this step, metres (NaN for a non-finite target).
+    pub error_m: f64,
+}
+
 /// How the spine follows the forward pass.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub enum SpineMode {
@@ -168,8 +226,14 @@ pub struct IkOptions {
     /// chain may jump there). True: each range is widened just enough to hold the start, so
     /// the pose does not jump and no dof moves farther outside than it began.
     pub widen_limits_to_start: bool,
-    /// Steps of the damped least-squares finish when FABRIK stalls or caps (0: none).
+    /// Steps of the damped least-squares finish when FABRIK stalls, crawls or caps (0: none).
     pub polish_steps: usize,
+    /// "Crawling": a FABRIK pass that shrinks the best error by less than this fraction
+    /// (default 0.1) hands over to the least-squares finish at once (when `polish_steps` >
+    /// 0; 0 turns the handover off). Near binding limits FABRIK converges linearly and
+    /// slowly: on 10,000 random walker targets, the 5 % of solves that took three or more
+    /// iterations took more than half of the time, and the finish solves them sooner.
+    pub crawl_fraction: f64,
 }
 
 impl Default for IkOptions {
@@ -185,6 +249,7 @@ impl Default for IkOptions {
             spine: SpineMode::Coherent,
             widen_limits_to_start: false,
             polish_steps: 20,
+            crawl_fraction: 0.1,
         }
     }
 }
@@ -316,14 +381,21 @@ pub fn solution(
     }
 }
 
-/// What [`bench_solves`] measured.
+/// What [`bench_solves`] or [`bench_chain`] measured.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct BenchReport {
     pub solves: usize,
-    /// Median, mean and 99th-percentile wall time of one [`ArmChain::solve`], microseconds.
+    /// Median, mean and 99th-percentile wall time of one [`ArmChain::solve`], microseconds,
+    /// over the targets (each target's time: its solves repeated back to back until the
+    /// clock has advanced by the minimum asked for, divided by their number).
     pub median_us: f64,
     pub mean_us: f64,
     pub p99_us: f64,
+    /// Solves run for those per-target times (one a target with no minimum).
+    pub timed_solves: usize,
+    /// The first pass over all targets, timed as one batch, divided by the solves: the
+    /// number a caller looping over the targets sees (microseconds).
+    pub batch_mean_us: f64,
     /// Fraction of solves that converged within the tolerance.
     pub success_rate: f64,
     pub median_iterations: f64,
@@ -331,9 +403,94 @@ pub struct BenchReport {
     pub max_converged_error_m: f64,
 }
 
-/// Solves `n` random reachable targets (hand positions of random in-model arm poses, seeded)
-/// from frame `frame` of `poses` and times each solve. Not available in WebAssembly (no
-/// clock there).
+/// `n` random reachable targets, seeded: the hand positions of random poses inside the
+/// solver's model ([`ArmChain::random_angles`], by [`ArmChain::positions_for`]), ChaCha8
+/// from `seed`, so the same on every platform.
+pub fn random_targets(chain: &ArmChain, n: usize, seed: u64, options: &IkOptions) -> Vec<DVec3> {
+    use rand::SeedableRng;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    (0..n)
+        .map(|_| chain.positions_for(&chain.random_angles(&mut rng, options))[ARM_POINTS - 1])
+        .collect()
+}
+
+/// Solves `targets` with `chain` and times the solves with `now_us` (any clock in
+/// microseconds: `Instant` natively, `performance.now()` in a browser). First one pass over
+/// all targets timed as a batch (and checked: success, iterations, errors); then each
+/// target timed alone: solved once, or, with `min_us` > 0 (for a coarse clock: browsers
+/// round `performance.now()` to 5–100 µs), solved again and again until `min_us` have
+/// passed (at most 100,000 times), its time the mean of those solves.
+pub fn bench_chain(
+    chain: &mut ArmChain,
+    targets: &[DVec3],
+    options: &IkOptions,
+    min_us: f64,
+    mut now_us: impl FnMut() -> f64,
+) -> BenchReport {
+    let n = targets.len();
+    let mut iterations = Vec::with_capacity(n);
+    let mut ok = 0;
+    let mut max_err: f64 = 0.0;
+    let batch_start = now_us();
+    for t in targets {
+        let out = chain.solve(std::hint::black_box(*t), options);
+        iterations.push(out.iterations as f64);
+        if out.status.is_success() {
+            ok += 1;
+            max_err = max_err.max(out.error_m);
+        }
+    }
+    let batch = now_us() - batch_start;
+    let mut times = Vec::with_capacity(n);
+    let mut timed_solves = 0;
+    for t in targets {
+        let start = now_us();
+        let mut runs = 0usize;
+        let elapsed = loop {
+            std::hint::black_box(chain.solve(std::hint::black_box(*t), options));
+            runs += 1;
+            let elapsed = now_us() - start;
+            // A clock that is not a number, or does not advance, ends the loop too.
+            if elapsed.is_nan() || elapsed >= min_us || runs >= 100_000 {
+                break elapsed;
+            }
+        };
+        timed_solves += runs;
+        times.push(elapsed / runs as f64);
+    }
+    let median = |v: &mut Vec<f64>| {
+        if v.is_empty() {
+            return f64::NAN;
+        }
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let per = |total: f64| if n == 0 { f64::NAN } else { total / n as f64 };
+    let mean = per(times.iter().sum::<f64>());
+    let p99 = {
+        times.sort_by(f64::total_cmp);
+        times
+            .get(((times.len() as f64) * 0.99) as usize)
+            .or(times.last())
+            .copied()
+            .unwrap_or(f64::NAN)
+    };
+    BenchReport {
+        solves: n,
+        median_us: median(&mut times),
+        mean_us: mean,
+        p99_us: p99,
+        timed_solves,
+        batch_mean_us: per(batch),
+        success_rate: per(ok as f64),
+        median_iterations: median(&mut iterations),
+        max_converged_error_m: max_err,
+    }
+}
+
+/// Solves `n` random reachable targets ([`random_targets`], seeded) from frame `frame` of
+/// `poses` with the default options and times each solve. Not available in WebAssembly
+/// (no clock there: use [`bench_chain`] with the page's).
 #[cfg(not(target_arch = "wasm32"))]
 pub fn bench_solves(
     skeleton: &Skeleton,
@@ -343,54 +500,11 @@ pub fn bench_solves(
     n: usize,
     seed: u64,
 ) -> Result<BenchReport, IkError> {
-    use rand::SeedableRng;
     let options = IkOptions::default();
     let mut chain = ArmChain::from_pose(skeleton, poses, frame, side)?;
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    let targets: Vec<DVec3> = (0..n)
-        .map(|_| chain.positions_for(&chain.random_angles(&mut rng, &options))[ARM_POINTS - 1])
-        .collect();
-    let mut times = Vec::with_capacity(n);
-    let mut iterations = Vec::with_capacity(n);
-    let mut ok = 0;
-    let mut max_err: f64 = 0.0;
-    for t in &targets {
-        let start = std::time::Instant::now();
-        let out = chain.solve(std::hint::black_box(*t), &options);
-        times.push(start.elapsed().as_secs_f64() * 1e6);
-        iterations.push(out.iterations as f64);
-        if out.status.is_success() {
-            ok += 1;
-            max_err = max_err.max(out.error_m);
-        }
-    }
-    let median = |v: &mut Vec<f64>| {
-        if v.is_empty() {
-            return f64::NAN;
-        }
-        v.sort_by(f64::total_cmp);
-        v[v.len() / 2]
-    };
-    let mean = times.iter().sum::<f64>() / n.max(1) as f64;
-    let p99 = {
-        times.sort_by(f64::total_cmp);
-        times
-            .get(((times.len() as f64) * 0.99) as usize)
-            .or(times.last())
-            .copied()
-            .unwrap_or(f64::NAN)
-    };
-    Ok(BenchReport {
-        solves: n,
-        median_us: median(&mut times),
-        mean_us: mean,
-        p99_us: p99,
-        success_rate: if n == 0 {
-            f64::NAN
-        } else {
-            ok as f64 / n as f64
-        },
-        median_iterations: median(&mut iterations),
-        max_converged_error_m: max_err,
-    })
+    let targets = random_targets(&chain, n, seed, &options);
+    let clock = std::time::Instant::now();
+    Ok(bench_chain(&mut chain, &targets, &options, 0.0, || {
+        clock.elapsed().as_secs_f64() * 1e6
+    }))
 }

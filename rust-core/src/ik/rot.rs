@@ -206,6 +206,13 @@ impl Cone {
         (theta - bound).max(0.0)
     }
 
+    /// Radians by which the unit direction `v` lies outside the cone, negative inside (how
+    /// far inside, along its azimuth).
+    pub fn signed_excess(&self, v: DVec3) -> f64 {
+        let (theta, bound, _) = self.measure(v);
+        theta - bound
+    }
+
     /// `v` (unit) moved radially (same azimuth) onto the cone's boundary when it lies outside.
     /// Radial projection, not the closest point on the sphere: cheaper, and the same for a
     /// circular cone.

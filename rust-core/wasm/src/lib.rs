@@ -8,6 +8,7 @@
 //! Ownership: the worker holds one [`Library`] for the page's life; every buffer returned
 //! is a fresh copy owned by JavaScript (safe to transfer to the page).
 
+pub mod ik;
 use std::sync::Mutex;
 use walkreach::graph::{self, Analysis, Edge, GraphParams, MotionGraph, Observer};
 use walkreach::{fk, parse_amc, parse_asf, Motion, Poses, Skeleton};

@@ -1,0 +1,505 @@
+//! The FABRIK arm solver for the page: one [`IkArm`] per skeleton, pose and side.
+//!
+//! Built from plain data (ASF text and an AMC frame, or one frame of channel values), so it
+//! needs nothing of the [`crate::Library`]. Answers cross as JSON strings (NaN as `null`),
+//! bulk numbers as `Float64Array`s. Bad input is an error status or a thrown `Error` with a
+//! message, never a trap. Each method's doc comment gives its shapes.
+//!
+//! ```ts
+//! const arm = IkArm.from_texts('walker.asf', asfText, 'idle.amc', amcText, 0, 'left');
+//! const r = JSON.parse(arm.solve(x, y, z));      // {status, success, iterations, …, points, bones}
+//! const t = JSON.parse(arm.trace(x, y, z));      // {…, steps: [{kind, iteration, label, points}]}
+//! const targets = arm.random_targets(1000, 1);   // Float64Array, x y z per target
+//! const b = JSON.parse(arm.bench_targets(targets, 1000)); // {success_rate, mean_us, median_us, …}
+//! ```
+
+use serde_json::{json, Value};
+use walkreach::ik::{
+    self, ArmChain, DQuat, DVec3, IkOptions, Outcome, ReachStatus, Side, SpineMode, TraceKind,
+    ARM_POINTS,
+};
+use walkreach::{local_poses, parse_amc, parse_asf, Motion, Skeleton};
+use wasm_bindgen::prelude::*;
+use wasm_bindgen::JsCast;
+
+/// The arm chain of one skeleton, pose and side, with the solver's options.
+#[wasm_bindgen]
+pub struct IkArm {
+    skeleton: Skeleton,
+    chain: ArmChain,
+    options: IkOptions,
+}
+
+fn side_of(side: &str) -> Result<Side, JsError> {
+    match side {
+        "left" | "l" => Ok(Side::Left),
+        "right" | "r" => Ok(Side::Right),
+        other => Err(JsError::new(&format!(
+            "side must be \"left\" or \"right\", not \"{other}\""
+        ))),
+    }
+}
+
+fn status_name(status: ReachStatus) -> &'static str {
+    match status {
+        ReachStatus::Converged => "converged",
+        ReachStatus::Unreachable => "unreachable",
+        ReachStatus::Stalled => "stalled",
+        ReachStatus::Capped => "capped",
+        ReachStatus::InvalidTarget => "invalid-target",
+    }
+}
+
+fn kind_name(kind: TraceKind) -> &'static str {
+    match kind {
+        TraceKind::Start => "start",
+        TraceKind::Forward => "forward",
+        TraceKind::Backward => "backward",
+        TraceKind::Best => "best",
+        TraceKind::LeastSquares => "least-squares",
+    }
+}
+
+fn v3(v: DVec3) -> [f64; 3] {
+    v.to_array()
+}
+
+fn q4(q: DQuat) -> [f64; 4] {
+    q.to_array()
+}
+
+fn points(p: &[DVec3; ARM_POINTS]) -> Vec<[f64; 3]> {
+    p.iter().map(|v| v3(*v)).collect()
+}
+
+/// The outcome's fields every answer starts with.
+fn outcome_json(out: &Outcome) -> Value {
+    json!({
+        "status": status_name(out.status),
+        "success": out.status.is_success(),
+        "iterations": out.iterations,
+        "polishSteps": out.polish_steps,
+        "errorM": out.error_m,
+    })
+}
+
+/// `performance.now` of the global scope (window or worker), as a callable.
+fn performance_now() -> Option<(js_sys::Function, JsValue)> {
+    let performance = js_sys::Reflect::get(&js_sys::global(), &"performance".into()).ok()?;
+    let now = js_sys::Reflect::get(&performance, &"now".into())
+        .ok()?
+        .dyn_into::<js_sys::Function>()
+        .ok()?;
+    Some((now, performance))
+}
+
+impl IkArm {
+    /// The arm of `side` in frame `frame` of a parsed clip (for a `Library` method that
+    /// builds one from a clip it holds).
+    pub(crate) fn from_motion(
+        skeleton: Skeleton,
+        motion: &Motion,
+        frame: usize,
+        side: &str,
+    ) -> Result<IkArm, JsError> {
+        let side = side_of(side)?;
+        if frame >= motion.frames {
+            return Err(JsError::new(&format!(
+                "frame {frame} is not in {} ({} frames)",
+                motion.file, motion.frames
+            )));
+        }
+        let one = Motion {
+            name: motion.name.clone(),
+            file: motion.file.clone(),
+            fps: motion.fps,
+            frames: 1,
+            channels: motion.channels,
+            values: motion.frame(frame).to_vec(),
+        };
+        let poses = local_poses(&skeleton, &one);
+        let chain = ArmChain::from_pose(&skeleton, &poses, 0, side)
+            .map_err(|e| JsError::new(&e.to_string()))?;
+        Ok(IkArm {
+            skeleton,
+            chain,
+            options: IkOptions::default(),
+        })
+    }
+
+    fn target(x: f64, y: f64, z: f64) -> DVec3 {
+        DVec3::new(x, y, z)
+    }
+
+    fn targets_of(flat: &[f64]) -> Result<Vec<DVec3>, JsError> {
+        if !flat.len().is_multiple_of(3) {
+            return Err(JsError::new(&format!(
+                "targets must be x, y, z per target: {} numbers is not a multiple of 3",
+                flat.len()
+            )));
+        }
+        Ok(flat
+            .chunks_exact(3)
+            .map(|c| DVec3::new(c[0], c[1], c[2]))
+            .collect())
+    }
+
+    /// A clock in microseconds: the caller's `now()` (milliseconds, like
+    /// `performance.now`), else the global `performance.now`.
+    fn clock(now: Option<js_sys::Function>) -> Result<impl FnMut() -> f64, JsError> {
+        let (f, this) = match now {
+            Some(f) => (f, JsValue::UNDEFINED),
+            None => performance_now().ok_or_else(|| {
+                JsError::new("no clock: pass now() or run where performance.now exists")
+            })?,
+        };
+        Ok(move || {
+            f.call0(&this)
+                .ok()
+                .and_then(|v| v.as_f64())
+                .unwrap_or(f64::NAN)
+                * 1e3
+        })
+    }
+}
+
+#[wasm_bindgen]
+impl IkArm {
+    /// The arm of `side` ("left" | "right") in frame `frame` of an AMC clip of the ASF.
+    /// Throws an `Error` naming file and line for a bad file, or naming the missing bone
+    /// or frame.
+    pub fn from_texts(
+        asf_name: &str,
+        asf_text: &str,
+        amc_name: &str,
+        amc_text: &str,
+        frame: u32,
+        side: &str,
+    ) -> Result<IkArm, JsError> {
+        let skeleton = parse_asf(asf_name, asf_text).map_err(|e| JsError::new(&e.to_string()))?;
+        let motion = parse_amc(amc_name, amc_text, &skeleton, 120.0)
+            .map_err(|e| JsError::new(&e.to_string()))?;
+        IkArm::from_motion(skeleton, &motion, frame as usize, side)
+    }
+
+    /// The arm of `side` in one frame given as channel values, in the skeleton's channel
+    /// order (the root's, then each bone's dofs in ASF order), radians and metres as the
+    /// core holds AMC frames; an empty array is the rest pose (every value 0).
+    pub fn from_values(
+        asf_name: &str,
+        asf_text: &str,
+        values: &[f64],
+        side: &str,
+    ) -> Result<IkArm, JsError> {
+        let skeleton = parse_asf(asf_name, asf_text).map_err(|e| JsError::new(&e.to_string()))?;
+        let channels = skeleton.channel_count();
+        let values = if values.is_empty() {
+            vec![0.0; channels]
+        } else {
+            values.to_vec()
+        };
+        if values.len() != channels {
+            return Err(JsError::new(&format!(
+                "{asf_name} has {channels} channels; {} values were given",
+                values.len()
+            )));
+        }
+        if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+            return Err(JsError::new(&format!(
+                "value {i} of the pose is not a finite number"
+            )));
+        }
+        let motion = Motion {
+            name: "pose".into(),
+            file: "pose".into(),
+            fps: 120.0,
+            frames: 1,
+            channels,
+            values,
+        };
+        IkArm::from_motion(skeleton, &motion, 0, side)
+    }
+
+    /// Σd: the chain's length from the root to the hand's end, metres.
+    pub fn reach(&self) -> f64 {
+        self.chain.reach()
+    }
+
+    /// The solver's options as JSON (see `set_options`).
+    pub fn options(&self) -> String {
+        let o = &self.options;
+        json!({
+            "tolerance_m": o.tolerance_m, "max_iterations": o.max_iterations,
+            "stall_fraction": o.stall_fraction, "stall_iterations": o.stall_iterations,
+            "spine_cap_deg": o.spine_cap_deg, "clavicle_cap_deg": o.clavicle_cap_deg,
+            "shoulder_cone": o.shoulder_cone,
+            "spine": match o.spine { SpineMode::Coherent => "coherent", SpineMode::PerBone => "per-bone" },
+            "widen_limits_to_start": o.widen_limits_to_start, "polish_steps": o.polish_steps,
+            "crawl_fraction": o.crawl_fraction,
+        })
+        .to_string()
+    }
+
+    /// Changes some options: a JSON object with any of the keys `options()` lists (others
+    /// are refused, as are values of the wrong type or out of range). Throws and keeps the
+    /// options as they were on a bad key or value.
+    pub fn set_options(&mut self, json: &str) -> Result<(), JsError> {
+        let v: Value =
+            serde_json::from_str(json).map_err(|e| JsError::new(&format!("options: {e}")))?;
+        let map = v
+            .as_object()
+            .ok_or_else(|| JsError::new("options must be a JSON object"))?;
+        let mut o = self.options;
+        let bad = |k: &str, want: &str| JsError::new(&format!("option {k} must be {want}"));
+        for (k, val) in map {
+            let num = || val.as_f64().filter(|x| x.is_finite());
+            let count = || val.as_u64().map(|x| x as usize);
+            match k.as_str() {
+                "tolerance_m" => {
+                    o.tolerance_m = num()
+                        .filter(|x| *x > 0.0)
+                        .ok_or_else(|| bad(k, "a positive number"))?
+                }
+                "max_iterations" => {
+                    o.max_iterations = count()
+                        .filter(|x| (1..=10_000).contains(x))
+                        .ok_or_else(|| bad(k, "an integer 1…10000"))?
+                }
+                "stall_fraction" => {
+                    o.stall_fraction = num()
+                        .filter(|x| (0.0..1.0).contains(x))
+                        .ok_or_else(|| bad(k, "a number in [0, 1)"))?
+                }
+                "stall_iterations" => {
+                    o.stall_iterations = count()
+                        .filter(|x| *x >= 1)
+                        .ok_or_else(|| bad(k, "an integer ≥ 1"))?
+                }
+                "spine_cap_deg" => {
+                    o.spine_cap_deg = num()
+                        .filter(|x| *x >= 0.0)
+                        .ok_or_else(|| bad(k, "a number ≥ 0"))?
+                }
+                "clavicle_cap_deg" => {
+                    o.clavicle_cap_deg = num()
+                        .filter(|x| *x >= 0.0)
+                        .ok_or_else(|| bad(k, "a number ≥ 0"))?
+                }
+                "shoulder_cone" => {
+                    o.shoulder_cone = val.as_bool().ok_or_else(|| bad(k, "true or false"))?
+                }
+                "widen_limits_to_start" => {
+                    o.widen_limits_to_start =
+                        val.as_bool().ok_or_else(|| bad(k, "true or false"))?
+                }
+                "spine" => {
+                    o.spine = match val.as_str() {
+                        Some("coherent") => SpineMode::Coherent,
+                        Some("per-bone") => SpineMode::PerBone,
+                        _ => return Err(bad(k, "\"coherent\" or \"per-bone\"")),
+                    }
+                }
+                "polish_steps" => {
+                    o.polish_steps = count()
+                        .filter(|x| *x <= 10_000)
+                        .ok_or_else(|| bad(k, "an integer 0…10000"))?
+                }
+                "crawl_fraction" => {
+                    o.crawl_fraction = num()
+                        .filter(|x| (0.0..1.0).contains(x))
+                        .ok_or_else(|| bad(k, "a number in [0, 1)"))?
+                }
+                other => return Err(JsError::new(&format!("unknown option {other}"))),
+            }
+        }
+        self.options = o;
+        Ok(())
+    }
+
+    /// The chain as JSON, enough to build the same chain elsewhere (a three.js bone
+    /// hierarchy): `{side, reach, rootPosition: [x, y, z], rootRotation: [x, y, z, w],
+    /// startPoints: [[x, y, z] × 9], links: [{name, bone, length, direction: [x, y, z]
+    /// (global rest frame), axis: [x, y, z, w] (the ASF axis frame C), dofs: ["rx", …],
+    /// lo: [rad …], hi: [rad …] (the ranges the solver holds each dof to, with these
+    /// options), startAngles: [rad …], startLocal: [x, y, z, w], solved: bool} × 8],
+    /// tolerance_m}`. Link k is bone k of the chain (lowerback … lhand), placed at point k,
+    /// ending at point k + 1; its local rotation is C·M(angles)·C⁻¹, M composed with the
+    /// first dof applied first. The wrist and hand are not solved (they keep their start).
+    pub fn chain_json(&self) -> String {
+        let (lo, hi) = self.chain.ranges(&self.options);
+        let start = self.chain.start_positions();
+        let bones = self.chain.bones();
+        let locals = self.chain.start_locals();
+        let links: Vec<Value> = (0..ik::ARM_BONES)
+            .map(|k| {
+                let bone = &self.skeleton.bones[bones[k]];
+                let rot: Vec<&'static str> = bone
+                    .dofs
+                    .iter()
+                    .filter(|c| c.is_rotation())
+                    .take(3)
+                    .map(|c| c.name())
+                    .collect();
+                let n = rot.len();
+                let solved = k < ik::ARM_SOLVED_BONES;
+                let angles = if solved {
+                    self.chain.start_angles()[k][..n].to_vec()
+                } else {
+                    Vec::new()
+                };
+                json!({
+                    "name": bone.name, "bone": bones[k], "length": bone.length,
+                    "direction": v3(bone.direction.normalize_or_zero()),
+                    "axis": q4(bone.axis_rotation), "dofs": rot,
+                    "lo": lo[k][..n].to_vec(), "hi": hi[k][..n].to_vec(),
+                    "startAngles": angles, "startLocal": q4(locals[k]), "solved": solved,
+                })
+            })
+            .collect();
+        json!({
+            "side": match self.chain.side() { Side::Left => "left", Side::Right => "right" },
+            "reach": self.chain.reach(),
+            "rootPosition": v3(start[0]),
+            "rootRotation": q4(self.chain.root_rotation()),
+            "startPoints": points(start),
+            "links": links,
+            "tolerance_m": self.options.tolerance_m,
+        })
+        .to_string()
+    }
+
+    /// Solves one reach from the start pose. JSON: `{status: "converged" | "unreachable" |
+    /// "stalled" | "capped" | "invalid-target", success, iterations, polishSteps, errorM
+    /// (null for an invalid target), target, points: [[x, y, z] × 9] (root first, metres),
+    /// bones: [{name, bone, local: [x, y, z, w], global: [x, y, z, w], amc: [values in the
+    /// bone's dof order, radians]} × 8]}`. A NaN or infinite target is the status
+    /// "invalid-target" with the start pose, never a throw.
+    pub fn solve(&mut self, x: f64, y: f64, z: f64) -> String {
+        let target = IkArm::target(x, y, z);
+        let out = self.chain.solve(target, &self.options);
+        let sol = ik::solution(&self.skeleton, &self.chain, out, target);
+        let mut v = outcome_json(&out);
+        v["target"] = json!([x, y, z]);
+        v["points"] = json!(points(&sol.positions));
+        v["bones"] = sol
+            .bones
+            .iter()
+            .map(|b| {
+                json!({"name": b.name, "bone": b.bone, "local": q4(b.local),
+                       "global": q4(b.global), "amc": b.amc})
+            })
+            .collect();
+        v.to_string()
+    }
+
+    /// Solves one reach and answers only |hand − target| in metres (NaN for a NaN or
+    /// infinite target): the cheap call for timing loops. `points()` has the chain after.
+    pub fn solve_error(&mut self, x: f64, y: f64, z: f64) -> f64 {
+        self.chain
+            .solve(IkArm::target(x, y, z), &self.options)
+            .error_m
+    }
+
+    /// The chain's nine points after the last solve (the start before any): x, y, z each.
+    pub fn points(&self) -> Vec<f64> {
+        self.chain
+            .positions()
+            .iter()
+            .flat_map(|p| p.to_array())
+            .collect()
+    }
+
+    /// The teaching trace of one reach: the fields of `solve`'s answer but `bones`, and
+    /// `steps: [{kind: "start" | "forward" | "backward" | "best" | "least-squares",
+    /// iteration, label ("start", "backward 1 (arm alone)", "forward 2", "backward 2", …,
+    /// "least squares 1", …), errorM, points: [[x, y, z] × 9]}]`: the start, each forward
+    /// pass (the hand on the target), each backward pass (the root back in place), the best
+    /// pose when the last pass was not it, each least-squares step. The first step is the
+    /// start pose, the last the solution.
+    pub fn trace(&mut self, x: f64, y: f64, z: f64) -> String {
+        let target = IkArm::target(x, y, z);
+        let (out, steps) = self.chain.solve_traced(target, &self.options);
+        let mut v = outcome_json(&out);
+        v["target"] = json!([x, y, z]);
+        v["points"] = json!(points(self.chain.positions()));
+        v["steps"] = steps
+            .iter()
+            .map(|s| {
+                json!({"kind": kind_name(s.kind), "iteration": s.iteration, "label": s.label,
+                       "errorM": s.error_m, "points": points(&s.points)})
+            })
+            .collect();
+        v.to_string()
+    }
+
+    /// `n` random reachable targets, seeded (the same on every platform): the hand
+    /// positions of random poses inside the solver's model (every dof in its range, the
+    /// humerus in its cone), by forward kinematics. x, y, z per target, metres.
+    /// Throws for more than a million targets.
+    pub fn random_targets(&self, n: u32, seed: u32) -> Result<Vec<f64>, JsError> {
+        check_count(n)?;
+        Ok(
+            ik::random_targets(&self.chain, n as usize, seed as u64, &self.options)
+                .iter()
+                .flat_map(|t| t.to_array())
+                .collect(),
+        )
+    }
+
+    /// Times solves of `targets` (x, y, z each) in wasm: one pass over all of them timed as
+    /// a batch (`batch_mean_us`; and success, iterations, errors), then each target alone,
+    /// solved again and again until `min_us` microseconds have passed (browsers round
+    /// `performance.now()` to 5–100 µs: 1000 gives per-target times to a few per cent), for
+    /// the per-target `median_us`, `mean_us`, `p99_us`. `now`: a clock in milliseconds
+    /// (default `performance.now`). JSON: `{solves, median_us, mean_us, p99_us,
+    /// timed_solves, batch_mean_us, success_rate, median_iterations,
+    /// max_converged_error_m}`. Throws for a length that is not a multiple of 3 or when
+    /// there is no clock.
+    pub fn bench_targets(
+        &mut self,
+        targets: &[f64],
+        min_us: f64,
+        now: Option<js_sys::Function>,
+    ) -> Result<String, JsError> {
+        let targets = IkArm::targets_of(targets)?;
+        let clock = IkArm::clock(now)?;
+        let r = ik::bench_chain(&mut self.chain, &targets, &self.options, min_us, clock);
+        Ok(bench_json(&r))
+    }
+
+    /// `bench_targets` on `random_targets(n, seed)` (at most a million).
+    pub fn bench(
+        &mut self,
+        n: u32,
+        seed: u32,
+        min_us: f64,
+        now: Option<js_sys::Function>,
+    ) -> Result<String, JsError> {
+        check_count(n)?;
+        let targets = ik::random_targets(&self.chain, n as usize, seed as u64, &self.options);
+        let clock = IkArm::clock(now)?;
+        let r = ik::bench_chain(&mut self.chain, &targets, &self.options, min_us, clock);
+        Ok(bench_json(&r))
+    }
+}
+
+/// Most targets `random_targets` and `bench` make (24 MB of them).
+const MAX_TARGETS: u32 = 1_000_000;
+
+fn check_count(n: u32) -> Result<(), JsError> {
+    if n > MAX_TARGETS {
+        return Err(JsError::new(&format!(
+            "{n} targets is more than {MAX_TARGETS}"
+        )));
+    }
+    Ok(())
+}
+
+fn bench_json(r: &ik::BenchReport) -> String {
+    json!({
+        "solves": r.solves, "median_us": r.median_us, "mean_us": r.mean_us, "p99_us": r.p99_us,
+        "timed_solves": r.timed_solves, "batch_mean_us": r.batch_mean_us, "success_rate": r.success_rate,
+        "median_iterations": r.median_iterations, "max_converged_error_m": r.max_converged_error_m,
+    })
+    .to_string()
+}
