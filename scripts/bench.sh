@@ -43,3 +43,6 @@ if npm run | grep -q 'bench:web'; then
   npm run --silent build >/dev/null
   npm run --silent bench:web
 fi
+if npm run | grep -q 'bench:ik'; then
+  npm run --silent bench:ik
+fi
