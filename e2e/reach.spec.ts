@@ -45,3 +45,35 @@ test('a target out of reach gets words; the next one is reached', async ({ page 
   expect(r.result!.hand).toBe('Right');
   expect(r.handErrorMm!).toBeLessThan(10);
 });
+
+test('FABRIK step by step: forward passes put the hand on the target, backward passes the root back', async ({ page }) => {
+  await openWithGraph(page);
+  await page.evaluate(() => window.__walkreach!.reachFor([0.5, 1.2, 3.0]));
+  const r = (await reach(page))!;
+  expect(r.result!.result).toBe('Reached');
+  const trace = r.result!.trace;
+  expect(trace.length).toBeGreaterThanOrEqual(2);
+  expect(trace[0]!.label).toBe('start');
+  await expect(page.getByTestId('reach-teach')).toBeVisible();
+  await expect(page.getByTestId('reach-step')).toContainText(`${trace.length} steps`);
+  // Step through the first passes with the buttons; the page shows each step's label.
+  const root = trace[0]!.points[0]!;
+  const target = r.target;
+  const clicks = Math.min(trace.length, 4);
+  for (let k = 0; k < clicks; k++) {
+    await page.getByTestId('reach-next').click();
+    await expect(page.getByTestId('reach-step')).toContainText(`${k + 1}/${trace.length}: ${trace[k]!.label}`);
+    expect((await reach(page))!.step).toBe(k);
+  }
+  await page.getByTestId('reach-prev').click();
+  await expect(page.getByTestId('reach-step')).toContainText(`${clicks - 1}/${trace.length}`);
+  // Every step keeps FABRIK's invariants.
+  for (const s of trace) {
+    const hand = s.points.at(-1)!;
+    if (s.kind === 'Forward') expect(Math.hypot(hand[0] - target[0], hand[1] - target[1], hand[2] - target[2])).toBeLessThan(1e-6);
+    if (s.kind === 'Backward') expect(Math.hypot(s.points[0]![0] - root[0], s.points[0]![1] - root[1], s.points[0]![2] - root[2])).toBeLessThan(1e-9);
+  }
+  // The last step is the solution the character holds.
+  expect(trace.at(-1)!.error_mm).toBeLessThan(1);
+  await page.screenshot({ path: 'test-results/reach-teach.png' });
+});

@@ -165,6 +165,26 @@ fn reach_json(
     let res = r::plan_reach(skeleton, an, mg, target, floor, &p, obs).map_err(js_err)?;
     let w = &res.walk;
     let sol = res.solution.as_ref();
+    // FABRIK pass by pass at the placement, for the page's teaching view: the same solve
+    // (the placement frame of the motion is the walk's pose there).
+    let trace: Vec<serde_json::Value> = match (res.placement, sol) {
+        (Some(at), Some(s)) => {
+            let mut chain = walkreach::ik::ArmChain::from_pose(skeleton, &res.motion, at, s.side)
+                .map_err(js_err)?;
+            let (_, steps) = chain.solve_traced(target, &p.ik);
+            steps
+                .iter()
+                .map(|t| {
+                    serde_json::json!({
+                        "label": t.label, "kind": t.kind, "iteration": t.iteration,
+                        "error_mm": t.error_m * 1000.0,
+                        "points": t.points.iter().map(|q| q.to_array()).collect::<Vec<_>>(),
+                    })
+                })
+                .collect()
+        }
+        _ => Vec::new(),
+    };
     let out = serde_json::json!({
         "edges": walk_edges(mg, pg, w), "f": w.f, "mean_deviation_cm": w.mean_deviation_cm,
         "max_deviation_cm": w.max_deviation_cm, "arc_length_m": w.arc_length,
@@ -180,6 +200,7 @@ fn reach_json(
             "chain_joints": sol.map(|s| s.joints.to_vec()),
             "chain": sol.map(|s| s.positions.iter().map(|q| q.to_array()).collect::<Vec<_>>()),
             "candidates": res.candidates, "reach_m": res.reach_m, "ik_ms": res.ik_ms,
+            "trace": trace,
         },
     });
     Ok((out, res.motion))

@@ -220,6 +220,18 @@ export interface ReachPlan {
   /** Σd of each chain tried (m). */
   reach_m: ['Left' | 'Right', number][];
   ik_ms: number;
+  /** FABRIK at the placement, pass by pass (the teaching view): the chain's nine points after
+   *  the start, each forward and each backward pass, and any least-squares finishing step. */
+  trace: ReachTraceStep[];
+}
+
+export interface ReachTraceStep {
+  /** "start", "backward 1 (arm alone)", "forward 2", "backward 2", …, "least squares 1", … */
+  label: string;
+  kind: 'Start' | 'Forward' | 'Backward' | 'Best' | 'LeastSquares';
+  iteration: number;
+  error_mm: number;
+  points: [number, number, number][];
 }
 
 /** One graph edge of the planned walk. `clip`, `from`, `to` index `GraphJson.clips`; frames at

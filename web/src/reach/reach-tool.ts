@@ -28,6 +28,8 @@ export interface ReachStateView {
   handFinal: [number, number, number] | null;
   /** |handFinal − target| in mm. */
   handErrorMm: number | null;
+  /** The teaching view: the FABRIK step shown (index into result.trace), or null when off. */
+  step: number | null;
 }
 
 const COLORS = { ok: 0x3fb950, fail: 0xf85149, chosen: 0xffd33d, chain: 0x58a6ff, target: 0xff9f1c };
@@ -43,6 +45,9 @@ export class ReachTool {
   private result: ReachPlan | null = null;
   private handFinal: [number, number, number] | null = null;
   private fps = 30;
+  /** The FABRIK step the teaching view shows, or null. */
+  private step: number | null = null;
+  private readonly stepGroup = new THREE.Group();
 
   private readonly group = new THREE.Group();
   private readonly marker = new THREE.Group();
@@ -56,6 +61,10 @@ export class ReachTool {
     go: HTMLButtonElement;
     message: HTMLParagraphElement;
     stats: HTMLDListElement;
+    teach: HTMLDivElement;
+    prev: HTMLButtonElement;
+    next: HTMLButtonElement;
+    stepLabel: HTMLSpanElement;
   };
 
   constructor(
@@ -74,7 +83,7 @@ export class ReachTool {
     this.pedestal.receiveShadow = true;
     this.pedestal.castShadow = true;
     this.marker.add(this.sphere);
-    this.group.add(this.marker, this.pedestal, this.overlay);
+    this.group.add(this.marker, this.pedestal, this.overlay, this.stepGroup);
     this.group.visible = false;
     viewer.add(this.group);
     const gizmo = viewer.attachGizmo(
@@ -131,7 +140,20 @@ export class ReachTool {
     const message = el('p', { className: 'reach-message' });
     message.dataset['testid'] = 'reach-message';
     const stats = el('dl', { className: 'walk-stats' });
-    section.append(message, stats);
+    // Teaching: FABRIK at the placement, one pass at a time.
+    const teach = el('div', { className: 'reach-teach' });
+    teach.dataset['testid'] = 'reach-teach';
+    const prev = el('button', { type: 'button', className: 'button small', textContent: '◀ Pass' });
+    const next = el('button', { type: 'button', className: 'button small', textContent: 'Pass ▶' });
+    prev.dataset['testid'] = 'reach-prev';
+    next.dataset['testid'] = 'reach-next';
+    const stepLabel = el('span', { className: 'reach-step' });
+    stepLabel.dataset['testid'] = 'reach-step';
+    prev.addEventListener('click', () => this.showStep(this.step === null ? 0 : this.step - 1));
+    next.addEventListener('click', () => this.showStep(this.step === null ? 0 : this.step + 1));
+    teach.append(el('strong', { textContent: 'FABRIK step by step ' }), prev, next, stepLabel);
+    teach.hidden = true;
+    section.append(message, stats, teach);
     section.append(
       el('p', {
         className: 'explain',
@@ -146,7 +168,7 @@ export class ReachTool {
     );
     panel.append(section);
     enable.addEventListener('change', () => this.setEnabled(enable.checked));
-    this.ui = { enable, xyz, hand, go, message, stats };
+    this.ui = { enable, xyz, hand, go, message, stats, teach, prev, next, stepLabel };
     this.gizmo = gizmo;
     walk.attachReach({
       request: () => (this.enabled ? { target: [...this.target], hand: this.hand } : null),
@@ -168,7 +190,56 @@ export class ReachTool {
       result: this.result ? (JSON.parse(JSON.stringify(this.result)) as ReachPlan) : null,
       handFinal: h ? [...h] : null,
       handErrorMm: h ? Math.hypot(h[0] - t[0], h[1] - t[1], h[2] - t[2]) * 1000 : null,
+      step: this.step,
     };
+  }
+
+  /**
+   * The teaching view: shows FABRIK's chain after step `index` of the trace (clamped), in
+   * magenta over the character — a forward pass puts the hand on the target and pulls the root
+   * off its place, a backward pass puts the root back and the joints inside their limits.
+   * `null` hides it.
+   */
+  showStep(index: number | null): void {
+    const trace = this.result?.trace ?? [];
+    this.step = index === null || trace.length === 0 ? null : Math.max(0, Math.min(trace.length - 1, index));
+    for (const child of [...this.stepGroup.children]) {
+      this.stepGroup.remove(child);
+      if (child instanceof THREE.Mesh || child instanceof THREE.Line) child.geometry.dispose();
+    }
+    if (this.step !== null) {
+      const s = trace[this.step]!;
+      const pts = s.points.map(([x, y, z]) => new THREE.Vector3(x, y, z));
+      const color = s.kind === 'Forward' ? 0xff4fd8 : s.kind === 'Start' ? 0xc9d1d9 : 0xb36bff;
+      const line = new THREE.Line(
+        new THREE.BufferGeometry().setFromPoints(pts),
+        new THREE.LineBasicMaterial({ color, depthTest: false }),
+      );
+      line.renderOrder = 12;
+      this.stepGroup.add(line);
+      pts.forEach((p, i) => {
+        const m = new THREE.Mesh(
+          new THREE.SphereGeometry(i === 0 ? 0.025 : 0.018, 10, 8),
+          new THREE.MeshBasicMaterial({ color: i === 0 ? 0xffffff : color, depthTest: false }),
+        );
+        m.renderOrder = 13;
+        m.position.copy(p);
+        this.stepGroup.add(m);
+      });
+    }
+    this.renderTeach();
+  }
+
+  private renderTeach(): void {
+    const trace = this.result?.trace ?? [];
+    const ui = this.ui;
+    ui.teach.hidden = trace.length === 0;
+    ui.prev.disabled = this.step === null || this.step <= 0;
+    ui.next.disabled = this.step !== null && this.step >= trace.length - 1;
+    const s = this.step === null ? null : trace[this.step];
+    ui.stepLabel.textContent = s
+      ? ` ${this.step! + 1}/${trace.length}: ${s.label} — hand ${s.error_mm.toFixed(1)} mm from the target`
+      : ` ${trace.length} steps: press Pass ▶ to start`;
   }
 
   /** Shows the reach tool's 3D parts with the planner. */
@@ -233,6 +304,7 @@ export class ReachTool {
       this.handFinal = [poses[at]!, poses[at + 1]!, poses[at + 2]!];
     }
     this.drawOverlay();
+    this.showStep(null);
     this.render();
   }
 
