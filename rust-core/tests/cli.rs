@@ -430,3 +430,23 @@ fn reach_walks_to_a_target_and_writes_an_amc_that_ends_on_it() {
         assert!(e.contains("target"), "{t}: {e}");
     }
 }
+
+#[test]
+fn a_closed_stdout_ends_the_program_quietly() {
+    // `walkreach … --json | head` closes the pipe early: no panic, no backtrace.
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../public/clips");
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let o = Command::new(env!("CARGO_BIN_EXE_walkreach"))
+        .args([
+            "inspect",
+            &dir.join("walker.asf").display().to_string(),
+            "--json",
+        ])
+        .stdout(writer)
+        .output()
+        .expect("runs");
+    let e = stderr(&o);
+    assert!(!e.contains("panicked"), "{e}");
+    assert!(o.status.success(), "{:?} {e}", o.status);
+}

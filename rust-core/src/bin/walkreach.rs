@@ -7,6 +7,24 @@ use std::process::ExitCode;
 use walkreach::graph::{self, GraphParams, Observer};
 use walkreach::{fk, library, parse_amc, parse_asf, synth, write_amc, write_asf, Motion, Skeleton};
 
+/// `println!` that ends the program quietly when stdout is closed (`walkreach … --json | head`)
+/// instead of panicking, and says so on any other write error.
+macro_rules! println {
+    () => {
+        println!("")
+    };
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        if let Err(e) = writeln!(std::io::stdout(), $($t)*) {
+            if e.kind() == std::io::ErrorKind::BrokenPipe {
+                std::process::exit(0);
+            }
+            eprintln!("error: cannot write to stdout: {e}");
+            std::process::exit(1);
+        }
+    }};
+}
+
 #[derive(Parser)]
 #[command(
     name = "walkreach",
