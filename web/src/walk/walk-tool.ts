@@ -434,7 +434,15 @@ export class WalkTool {
 
   /** Frames the path and the walk (or the floor ahead of the origin when there is none). */
   private frame(): void {
-    const b = bounds(this.sentPath(), this.result ? this.rootTrack() : []);
+    // A walk-and-reach: the target with its reach range (about the arm chain's length) too.
+    const t = this.result?.reach?.target;
+    const around: FloorPoint[] = t
+      ? [
+          [t[0] - 1.3, t[2] - 1.3],
+          [t[0] + 1.3, t[2] + 1.3],
+        ]
+      : [];
+    const b = bounds(this.sentPath(), this.result ? this.rootTrack() : [], around);
     this.host.viewer.frameFloor(b ?? DEFAULT_AREA);
   }
 
@@ -722,6 +730,8 @@ export class WalkTool {
         this.dawdling = result.plan.reach ? null : this.standingClipsIfDawdling(result.plan);
         this.reachHook?.result(result.plan, result.poses, skeleton.info.joints.length);
         this.drawLayer();
+        // A direct walk-and-reach has no drawn path to frame: frame the walk.
+        if (result.plan.reach && !this.model && this.open) this.frame();
         if (this.open) this.host.showWalk(this.walk);
       } catch (thrown) {
         if (thrown instanceof CrashError) {
