@@ -124,9 +124,13 @@ test('a path drawn with the mouse gives a walk that follows it, and the characte
   // The character walks it once, from the path's start, and stops at its end.
   // (Where it stood when the plan came back: near the start, as far on as the frames shown allow.)
   expect(near(w.rootNow!, target[0]!)).toBeLessThan(0.2 + (w.frame / r.fps) * 2);
+  // It arrives within the issue's tolerance of the path (50 cm): the walk ends once its arc
+  // length reaches the path's (its last frame scored against the end point, so no farther than
+  // the max deviation) or where it comes to a stand within 50 cm of the end.
+  const arrival = 0.5;
   await expect
     .poll(async () => near((await walk(page))!.rootNow!, w.path.at(-1)!), { timeout: 30_000, intervals: [250] })
-    .toBeLessThan(0.3);
+    .toBeLessThan(arrival);
   await expect.poll(async () => (await walk(page))!.playing).toBe(false);
   expect(await page.evaluate(() => window.__walkreach!.ready)).toBe(true);
 });
