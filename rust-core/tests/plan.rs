@@ -331,3 +331,53 @@ fn the_default_library_walks_a_line_without_dawdling() {
     assert!(p.mean_deviation_cm <= 15.0, "mean {}", p.mean_deviation_cm);
     assert!(p.max_deviation_cm <= 50.0, "max {}", p.max_deviation_cm);
 }
+
+/// A walk that comes to a stand near the path's end has arrived: it does not stand on, waiting
+/// for a cap. Node 0 walks 1 m and slows to a stand (node 1, which only stands).
+#[test]
+fn a_stand_near_the_end_ends_the_walk() {
+    let mut track: Vec<(f64, f64)> = (0..25).map(|f| (0.0, f as f64 * 0.04)).collect();
+    let mut z = 0.96;
+    for k in (0..8).rev() {
+        z += 0.005 * k as f64;
+        track.push((0.0, z));
+    }
+    let stop = PlanEdge {
+        from: 0,
+        to: 1,
+        track,
+        heading: 0.0,
+        after: FloorTransform {
+            theta: 0.0,
+            x0: 0.0,
+            z0: z,
+        },
+        source: Vec::new(),
+        length: 0.0,
+        end_step: 0.0,
+    }
+    .measure();
+    let stand = PlanEdge {
+        from: 1,
+        to: 1,
+        track: vec![(0.0, 0.0); 10],
+        heading: 0.0,
+        after: FloorTransform::IDENTITY,
+        source: Vec::new(),
+        length: 0.0,
+        end_step: 0.0,
+    }
+    .measure();
+    assert!(stop.ends_standing(30.0));
+    let g = PlanGraph {
+        edges: vec![stop, stand],
+        out: vec![vec![0], vec![1]],
+        starts: vec![0],
+    };
+    // The stand is 1.1 m along a 1.3 m path: within 0.5 m of the end.
+    let path = FloorPath::new(&[(0.0, 0.0), (0.0, 1.3)]).unwrap();
+    let p = plan::plan(&g, &path, &PlanParams::default(), &mut Silent).unwrap();
+    assert!(p.notes.is_empty(), "{:?}", p.notes);
+    assert_eq!(p.edges, vec![0]);
+    assert_eq!(p.frames, g.edges[0].track.len());
+}
