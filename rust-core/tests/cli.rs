@@ -344,18 +344,7 @@ fn synth_writes_a_deterministic_library_that_inspect_reads() {
         args.push(a.join(f).to_string_lossy().into_owned());
     }
     assert!(seconds >= 40.0, "{seconds} s of motion");
-    for name in [
-        "idle",
-        "walk_slow",
-        "walk_normal",
-        "walk_fast",
-        "veer_left",
-        "veer_right",
-        "turn_left_90",
-        "turn_right_90",
-        "start",
-        "stop",
-    ] {
+    for name in LIBRARY_CLIPS {
         assert!(clips.iter().any(|c| c["name"] == name), "{name} missing");
     }
     args.push("--json".into());
@@ -372,23 +361,12 @@ fn synth_writes_a_deterministic_library_that_inspect_reads() {
 }
 
 fn library_args() -> Vec<String> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../public/clips");
+    let dir = library_dir();
     let mut a = vec![
         "--asf".to_string(),
         dir.join("walker.asf").display().to_string(),
     ];
-    for n in [
-        "idle",
-        "start",
-        "stop",
-        "walk_slow",
-        "walk_normal",
-        "walk_fast",
-        "veer_left",
-        "veer_right",
-        "turn_left_90",
-        "turn_right_90",
-    ] {
+    for n in LIBRARY_CLIPS {
         a.push("--amc".into());
         a.push(dir.join(format!("{n}.amc")).display().to_string());
     }
@@ -434,7 +412,7 @@ fn reach_walks_to_a_target_and_writes_an_amc_that_ends_on_it() {
 #[test]
 fn a_closed_stdout_ends_the_program_quietly() {
     // `walkreach … --json | head` closes the pipe early: no panic, no backtrace.
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../public/clips");
+    let dir = library_dir();
     let (reader, writer) = std::io::pipe().unwrap();
     drop(reader);
     let o = Command::new(env!("CARGO_BIN_EXE_walkreach"))

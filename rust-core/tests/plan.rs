@@ -297,27 +297,7 @@ fn eq_2_alone_would_stand_still_the_pace_floor_walks() {
 /// a straight path is walked at walking pace, without stopping on the way.
 #[test]
 fn the_default_library_walks_a_line_without_dawdling() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../public/clips");
-    let s = parse_asf("walker.asf", &read(&dir, "walker.asf")).unwrap();
-    let names = [
-        "idle",
-        "start",
-        "stop",
-        "walk_slow",
-        "walk_normal",
-        "walk_fast",
-        "veer_left",
-        "veer_right",
-        "turn_left_90",
-        "turn_right_90",
-    ];
-    let ms: Vec<Motion> = names
-        .iter()
-        .map(|n| {
-            let f = format!("{n}.amc");
-            parse_amc(&f, &read(&dir, &f), &s, 120.0).unwrap()
-        })
-        .collect();
+    let (s, ms) = default_library();
     let clips: Vec<(&Skeleton, &Motion)> = ms.iter().map(|m| (&s, m)).collect();
     let an = analyse(&clips, &GraphParams::default(), &mut Silent).unwrap();
     let mg = an.graph(5.0, &mut Silent).unwrap();

@@ -8,30 +8,10 @@ use glam::DVec3;
 use walkreach::graph::{analyse, Analysis, GraphParams, MotionGraph, Silent};
 use walkreach::ik::{ReachStatus, Side};
 use walkreach::reach::{self, Hand, ReachError, ReachParams, ReachResult};
-use walkreach::{fk, parse_amc, parse_asf, write_amc, Motion, Skeleton};
+use walkreach::{fk, parse_amc, write_amc, Motion, Skeleton};
 
 fn library() -> (Skeleton, Analysis, MotionGraph) {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../public/clips");
-    let s = parse_asf("walker.asf", &read(&dir, "walker.asf")).unwrap();
-    let names = [
-        "idle",
-        "start",
-        "stop",
-        "walk_slow",
-        "walk_normal",
-        "walk_fast",
-        "veer_left",
-        "veer_right",
-        "turn_left_90",
-        "turn_right_90",
-    ];
-    let ms: Vec<Motion> = names
-        .iter()
-        .map(|n| {
-            let f = format!("{n}.amc");
-            parse_amc(&f, &read(&dir, &f), &s, 120.0).unwrap()
-        })
-        .collect();
+    let (s, ms) = default_library();
     let clips: Vec<(&Skeleton, &Motion)> = ms.iter().map(|m| (&s, m)).collect();
     let an = analyse(&clips, &GraphParams::default(), &mut Silent).unwrap();
     let mg = an.graph(5.0, &mut Silent).unwrap();

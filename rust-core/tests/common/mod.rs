@@ -22,6 +22,39 @@ pub fn read(dir: &std::path::Path, name: &str) -> String {
     std::fs::read_to_string(dir.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
+/// The clips of the default library (`public/clips`, made by `walkreach synth`).
+pub const LIBRARY_CLIPS: [&str; 10] = [
+    "idle",
+    "start",
+    "stop",
+    "walk_slow",
+    "walk_normal",
+    "walk_fast",
+    "veer_left",
+    "veer_right",
+    "turn_left_90",
+    "turn_right_90",
+];
+
+/// `public/clips` of this checkout.
+pub fn library_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../public/clips")
+}
+
+/// The default library's skeleton and its [`LIBRARY_CLIPS`] (120 fps AMC).
+pub fn default_library() -> (walkreach::Skeleton, Vec<walkreach::Motion>) {
+    let dir = library_dir();
+    let s = walkreach::parse_asf("walker.asf", &read(&dir, "walker.asf")).unwrap();
+    let ms = LIBRARY_CLIPS
+        .iter()
+        .map(|n| {
+            let f = format!("{n}.amc");
+            walkreach::parse_amc(&f, &read(&dir, &f), &s, 120.0).unwrap()
+        })
+        .collect();
+    (s, ms)
+}
+
 /// A tiny valid skeleton: root → hip (no dof) → thigh (rx ry rz) → shin (rx), and root → spine (rz).
 pub const TINY_ASF: &str = "\
 # a comment
