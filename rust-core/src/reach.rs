@@ -171,10 +171,13 @@ fn smoothstep(x: f64) -> f64 {
 }
 
 /// Plans a walk along `path` (or a direct approach) and a reach of the target at the end of it.
+/// `pg` is the search's view of `mg` ([`PlanGraph::new`], or a thinned one).
+#[allow(clippy::too_many_arguments)]
 pub fn plan_reach(
     skeleton: &Skeleton,
     analysis: &Analysis,
     mg: &MotionGraph,
+    pg: &PlanGraph,
     target: DVec3,
     path: Option<&FloorPath>,
     p: &ReachParams,
@@ -204,9 +207,8 @@ pub fn plan_reach(
         Some(p) => p.clone(),
         None => direct_approach(p.from, target, p.standoff_m)?,
     };
-    let pg = PlanGraph::new(analysis, mg);
-    let walk = plan::plan(&pg, &path, &p.plan, obs)?;
-    let mut motion = plan::synthesize(analysis, mg, &pg, &walk);
+    let walk = plan::plan(pg, &path, &p.plan, obs)?;
+    let mut motion = plan::synthesize(analysis, mg, pg, &walk);
     let t_ik = obs.now_ms();
     let mut candidates = Vec::new();
     let mut reach_m = Vec::new();

@@ -7,6 +7,7 @@ use common::*;
 use glam::DVec3;
 use walkreach::graph::{analyse, Analysis, GraphParams, MotionGraph, Silent};
 use walkreach::ik::{ReachStatus, Side};
+use walkreach::plan::PlanGraph;
 use walkreach::reach::{self, Hand, ReachError, ReachParams, ReachResult};
 use walkreach::{fk, parse_amc, write_amc, Motion, Skeleton};
 
@@ -25,11 +26,13 @@ fn hand_at(s: &Skeleton, lp: &fk::LocalPoses, frame: usize, joint: usize) -> DVe
 #[test]
 fn walks_then_reaches_and_the_exported_amc_holds_the_hand_on_the_target() {
     let (s, an, mg) = library();
+    let pg = PlanGraph::new(&an, &mg);
     let target = DVec3::new(0.4, 1.0, 3.0);
     let r = reach::plan_reach(
         &s,
         &an,
         &mg,
+        &pg,
         target,
         None,
         &ReachParams::default(),
@@ -86,14 +89,15 @@ fn walks_then_reaches_and_the_exported_amc_holds_the_hand_on_the_target() {
 #[test]
 fn a_hand_can_be_chosen_and_planning_is_deterministic() {
     let (s, an, mg) = library();
+    let pg = PlanGraph::new(&an, &mg);
     let target = DVec3::new(-0.3, 1.1, 2.5);
     let p = ReachParams {
         hand: Hand::Right,
         give_back: true,
         ..ReachParams::default()
     };
-    let a = reach::plan_reach(&s, &an, &mg, target, None, &p, &mut Silent).unwrap();
-    let b = reach::plan_reach(&s, &an, &mg, target, None, &p, &mut Silent).unwrap();
+    let a = reach::plan_reach(&s, &an, &mg, &pg, target, None, &p, &mut Silent).unwrap();
+    let b = reach::plan_reach(&s, &an, &mg, &pg, target, None, &p, &mut Silent).unwrap();
     assert_eq!(a.result, ReachResult::Reached, "{}", a.message);
     assert_eq!(a.solution.as_ref().unwrap().side, Side::Right);
     assert!(a.candidates.iter().all(|c| c.side == Side::Right));
@@ -112,8 +116,9 @@ fn a_hand_can_be_chosen_and_planning_is_deterministic() {
 #[test]
 fn bad_targets_get_a_status_or_words() {
     let (s, an, mg) = library();
+    let pg = PlanGraph::new(&an, &mg);
     let p = ReachParams::default();
-    let go = |t: DVec3| reach::plan_reach(&s, &an, &mg, t, None, &p, &mut Silent);
+    let go = |t: DVec3| reach::plan_reach(&s, &an, &mg, &pg, t, None, &p, &mut Silent);
     // Far above the head: no frame brings the chain root within reach.
     let r = go(DVec3::new(0.0, 4.0, 3.0)).unwrap();
     assert_eq!(r.result, ReachResult::OutOfReach);

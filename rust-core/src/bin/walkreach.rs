@@ -313,7 +313,17 @@ fn reach_cmd(a: ReachArgs) -> Result<ExitCode, Failure> {
         give_back: a.give_back,
         ..reach::ReachParams::default()
     };
-    let r = reach::plan_reach(&s, &an, &mg, target, floor.as_ref(), &params, &mut clock)?;
+    let pg = plan::PlanGraph::thinned(&an, &mg, a.search.thin_gap, a.search.dwell);
+    let r = reach::plan_reach(
+        &s,
+        &an,
+        &mg,
+        &pg,
+        target,
+        floor.as_ref(),
+        &params,
+        &mut clock,
+    )?;
     let t_total = clock.now_ms();
     if let Some(out) = a.out {
         let name = out

@@ -162,7 +162,7 @@ fn reach_json(
         ..ReachParams::default()
     };
     let target = glam::DVec3::new(t[0], t[1], t[2]);
-    let res = r::plan_reach(skeleton, an, mg, target, floor, &p, obs).map_err(js_err)?;
+    let res = r::plan_reach(skeleton, an, mg, pg, target, floor, &p, obs).map_err(js_err)?;
     let w = &res.walk;
     let sol = res.solution.as_ref();
     // FABRIK pass by pass at the placement, for the page's teaching view: the same solve
