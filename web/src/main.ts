@@ -27,6 +27,7 @@ import { TransitionOverlay } from './transition-overlay';
 import { Viewer, type ClipViewOptions } from './viewer';
 import { ReachTool } from './reach/reach-tool';
 import { WalkTool, type WalkPlayback } from './walk/walk-tool';
+import { byId, messageOf } from './util';
 
 /** A crashed core is restarted this many times at most; after that the page asks for a reload. */
 const MAX_RESTARTS = 3;
@@ -36,11 +37,6 @@ const BLEND_TINT = 0xf2a33a;
 /** Windows at least this wide open with the inspector shown. */
 const INSPECTOR_MIN_WIDTH = 1100;
 
-function byId<T extends HTMLElement>(id: string): T {
-  const element = document.getElementById(id);
-  if (!element) throw new Error(`walkreach: the page has no #${id}`);
-  return element as T;
-}
 
 const ui = {
   coreVersion: byId<HTMLSpanElement>('core-version'),
@@ -182,9 +178,6 @@ async function restartCore(): Promise<void> {
   walkTool.coreRestarted();
 }
 
-function messageOf(thrown: unknown): string {
-  return thrown instanceof Error ? thrown.message : String(thrown);
-}
 
 /**
  * Adds a parsed batch to the library. `requests` and `skeletonFiles` are what was sent, in order;

@@ -8,6 +8,7 @@
 
 import { Core, CoreCrash } from './core';
 import type { AddedClip, AddedSkeleton, FromWorker, ToWorker } from './protocol';
+import { messageOf } from './util';
 
 /** The slice of the worker global scope used here (the DOM lib types `self` as a Window). */
 interface WorkerScope {
@@ -20,9 +21,6 @@ function post(message: FromWorker, transfer: Transferable[] = []): void {
   scope.postMessage(message, transfer);
 }
 
-function messageOf(thrown: unknown): string {
-  return thrown instanceof Error ? thrown.message : String(thrown);
-}
 
 let crashed = false;
 

@@ -30,6 +30,8 @@ import type {
   TransitionInfo,
   WalkParamsIn,
   WalkPlan, PairShape } from './types';
+// wasm-bindgen may throw Errors or plain strings: messageOf reads both.
+import { messageOf } from '../util';
 
 export type {
   ClipInfo,
@@ -53,12 +55,6 @@ export class CoreError extends Error {
 /** The core panicked; the wasm instance is unusable from now on. */
 export class CoreCrash extends Error {
   override name = 'CoreCrash';
-}
-
-/** Text of anything thrown across the boundary (wasm-bindgen may throw Errors or plain strings). */
-function messageOf(thrown: unknown): string {
-  if (thrown instanceof Error) return thrown.message;
-  return String(thrown);
 }
 
 export class Core {

@@ -16,6 +16,7 @@ import type { ClipEntry, Library, SkeletonEntry } from '../library';
 import { clipColor, drawLegend, formatCm, niceCeil } from './colors';
 import { GraphView, type ArcColoring } from './graph-view';
 import { HeatMap, scaleTop, type HeatMinimum } from './heatmap';
+import { byId, messageOf } from '../util';
 
 /** The slider's range (cm). The number field beside it goes lower, down to FIELD_MIN_CM. */
 export const MIN_THRESHOLD_CM = 0.5;
@@ -114,15 +115,7 @@ interface Shown {
   names: string[];
 }
 
-function byId<T extends HTMLElement>(id: string): T {
-  const element = document.getElementById(id);
-  if (!element) throw new Error(`walkreach: the page has no #${id}`);
-  return element as T;
-}
 
-function messageOf(thrown: unknown): string {
-  return thrown instanceof Error ? thrown.message : String(thrown);
-}
 
 const LEGS = /^root$|hip|femur|tibia|foot|toe|thigh|leg|ankle/i;
 const HANDS = /hand|finger|thumb|wrist/i;

@@ -40,6 +40,7 @@ import {
   type FloorPoint,
 } from './path';
 import { PathLayer } from './path-layer';
+import { byId, messageOf } from '../util';
 
 export type WalkToolMode = 'draw' | 'points' | 'view';
 
@@ -131,15 +132,7 @@ const HINTS: Record<WalkToolMode, string> = {
   view: 'Move view: drag to turn the camera, right-drag to pan, wheel to zoom. Pick Draw or Points to draw a path.',
 };
 
-function byId<T extends HTMLElement>(id: string): T {
-  const element = document.getElementById(id);
-  if (!element) throw new Error(`walkreach: the page has no #${id}`);
-  return element as T;
-}
 
-function messageOf(thrown: unknown): string {
-  return thrown instanceof Error ? thrown.message : String(thrown);
-}
 
 function capitalize(text: string): string {
   return text.charAt(0).toUpperCase() + text.slice(1);
