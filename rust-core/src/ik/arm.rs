@@ -538,12 +538,7 @@ impl ArmChain {
         self.state = self.start;
         observe(Event::Start, &self.state.p);
         if !target.is_finite() {
-            return Outcome {
-                status: ReachStatus::InvalidTarget,
-                iterations: 0,
-                polish_steps: 0,
-                error_m: f64::NAN,
-            };
+            return Outcome::invalid_target(0);
         }
         let unreachable = target.distance(self.start.p[0]) > self.reach;
         let error = self.state.p[ARM_POINTS - 1].distance(target);

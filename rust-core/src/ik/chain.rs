@@ -70,12 +70,7 @@ impl Chain {
     pub fn solve(&mut self, target: DVec3, options: &IkOptions) -> Outcome {
         let n = self.points.len();
         if !target.is_finite() {
-            return Outcome {
-                status: ReachStatus::InvalidTarget,
-                iterations: 0,
-                polish_steps: 0,
-                error_m: f64::NAN,
-            };
+            return Outcome::invalid_target(0);
         }
         self.previous.copy_from_slice(&self.points);
         let root = self.points[0];
@@ -146,12 +141,7 @@ impl Chain {
         if !self.points.iter().all(|p| p.is_finite()) {
             // Cannot happen with finite inputs; never hand back NaN positions.
             self.points.copy_from_slice(&self.previous);
-            return Outcome {
-                status: ReachStatus::InvalidTarget,
-                iterations,
-                polish_steps: 0,
-                error_m: f64::NAN,
-            };
+            return Outcome::invalid_target(iterations);
         }
         Outcome {
             status,

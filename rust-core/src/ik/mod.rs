@@ -161,6 +161,18 @@ pub struct Outcome {
     pub error_m: f64,
 }
 
+impl Outcome {
+    /// A non-finite target after `iterations` iterations: nothing solved, no error to measure.
+    pub fn invalid_target(iterations: usize) -> Outcome {
+        Outcome {
+            status: ReachStatus::InvalidTarget,
+            iterations,
+            polish_steps: 0,
+            error_m: f64::NAN,
+        }
+    }
+}
+
 /// What a step of [`ArmChain::solve_traced`] shows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub enum TraceKind {
