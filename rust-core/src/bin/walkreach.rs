@@ -213,6 +213,24 @@ struct PlanArgs {
     dwell: usize,
 }
 
+impl PlanArgs {
+    fn params(&self, fps: f64) -> walkreach::plan::PlanParams {
+        walkreach::plan::PlanParams {
+            fps,
+            horizon_s: self.horizon_s,
+            commit_s: self.commit_s,
+            max_expansions: self.max_expansions,
+            min_speed: self.min_speed,
+            ..walkreach::plan::PlanParams::default()
+        }
+    }
+
+    /// The search's view of the graph, thinned as asked.
+    fn graph(&self, an: &graph::Analysis, mg: &graph::MotionGraph) -> walkreach::plan::PlanGraph {
+        walkreach::plan::PlanGraph::thinned(an, mg, self.thin_gap, self.dwell)
+    }
+}
+
 impl GraphArgs {
     fn params(&self) -> GraphParams {
         GraphParams {
@@ -242,6 +260,21 @@ fn load_clips(asf: &Path, amcs: &[PathBuf], fps: f64) -> Result<(Skeleton, Vec<M
         .map(|p| Ok(parse_amc(&file_name(p), &read(p)?, &s, fps)?))
         .collect::<Result<Vec<_>, Failure>>()?;
     Ok((s, ms))
+}
+
+/// Loads the clips and builds their motion graph with `g`'s options, timed by `clock`.
+fn load_graph(
+    asf: &Path,
+    amcs: &[PathBuf],
+    g: &GraphArgs,
+    clock: &mut Clock,
+) -> Result<(Skeleton, graph::Analysis, graph::MotionGraph), Failure> {
+    let (s, ms) = load_clips(asf, amcs, g.source_fps)?;
+    let p = g.params();
+    let clips: Vec<(&Skeleton, &Motion)> = ms.iter().map(|m| (&s, m)).collect();
+    let an = graph::analyse(&clips, &p, clock)?;
+    let mg = an.graph(p.threshold_cm, clock)?;
+    Ok((s, an, mg))
 }
 
 #[derive(clap::ValueEnum, Debug, Clone, Copy)]
@@ -280,31 +313,15 @@ fn parse_target(t: &str) -> Result<glam::DVec3, Failure> {
 }
 
 fn reach_cmd(a: ReachArgs) -> Result<ExitCode, Failure> {
-    use walkreach::{plan, reach};
+    use walkreach::reach;
     let target = parse_target(a.target)?;
-    let floor = match a.path {
-        Some(p) => Some(
-            plan::FloorPath::new(&read_path(p)?)
-                .map_err(|e| Failure(format!("{}: {e}", p.display())))?,
-        ),
-        None => None,
-    };
-    let (s, ms) = load_clips(a.asf, a.amcs, a.g.source_fps)?;
+    let floor = a.path.map(read_floor_path).transpose()?;
     let gp = a.g.params();
-    let clips: Vec<(&Skeleton, &Motion)> = ms.iter().map(|m| (&s, m)).collect();
     let mut clock = Clock(std::time::Instant::now());
-    let an = graph::analyse(&clips, &gp, &mut clock)?;
-    let mg = an.graph(gp.threshold_cm, &mut clock)?;
+    let (s, an, mg) = load_graph(a.asf, a.amcs, a.g, &mut clock)?;
     let t_graph = clock.now_ms();
     let params = reach::ReachParams {
-        plan: plan::PlanParams {
-            fps: gp.fps,
-            horizon_s: a.search.horizon_s,
-            commit_s: a.search.commit_s,
-            max_expansions: a.search.max_expansions,
-            min_speed: a.search.min_speed,
-            ..plan::PlanParams::default()
-        },
+        plan: a.search.params(gp.fps),
         hand: match a.hand {
             HandArg::Left => reach::Hand::Left,
             HandArg::Right => reach::Hand::Right,
@@ -313,7 +330,7 @@ fn reach_cmd(a: ReachArgs) -> Result<ExitCode, Failure> {
         give_back: a.give_back,
         ..reach::ReachParams::default()
     };
-    let pg = plan::PlanGraph::thinned(&an, &mg, a.search.thin_gap, a.search.dwell);
+    let pg = a.search.graph(&an, &mg);
     let r = reach::plan_reach(
         &s,
         &an,
@@ -765,12 +782,9 @@ fn distance_cmd(
 }
 
 fn graph_cmd(asf: &Path, amcs: &[PathBuf], g: &GraphArgs, json: bool) -> Result<ExitCode, Failure> {
-    let (s, ms) = load_clips(asf, amcs, g.source_fps)?;
     let p = g.params();
-    let clips: Vec<(&Skeleton, &Motion)> = ms.iter().map(|m| (&s, m)).collect();
     let mut clock = Clock(std::time::Instant::now());
-    let an = graph::analyse(&clips, &p, &mut clock)?;
-    let mg = an.graph(p.threshold_cm, &mut clock)?;
+    let (_, an, mg) = load_graph(asf, amcs, g, &mut clock)?;
     let t = an.timings.with_graph(&mg.timings);
     let st = mg.stats;
     for n in &an.notes {
@@ -893,6 +907,12 @@ fn read_path(p: &Path) -> Result<Vec<(f64, f64)>, Failure> {
         .collect()
 }
 
+/// A `{"points": …}` file as a checked floor path (its errors name the file).
+fn read_floor_path(p: &Path) -> Result<walkreach::plan::FloorPath, Failure> {
+    walkreach::plan::FloorPath::new(&read_path(p)?)
+        .map_err(|e| Failure(format!("{}: {e}", p.display())))
+}
+
 #[allow(clippy::too_many_arguments)]
 fn plan_cmd(
     asf: &Path,
@@ -904,25 +924,13 @@ fn plan_cmd(
     json: bool,
 ) -> Result<ExitCode, Failure> {
     use walkreach::plan;
-    let points = read_path(path)?;
-    let floor =
-        plan::FloorPath::new(&points).map_err(|e| Failure(format!("{}: {e}", path.display())))?;
-    let (s, ms) = load_clips(asf, amcs, g.source_fps)?;
+    let floor = read_floor_path(path)?;
     let p = g.params();
-    let clips: Vec<(&Skeleton, &Motion)> = ms.iter().map(|m| (&s, m)).collect();
     let mut clock = Clock(std::time::Instant::now());
-    let an = graph::analyse(&clips, &p, &mut clock)?;
-    let mg = an.graph(p.threshold_cm, &mut clock)?;
+    let (s, an, mg) = load_graph(asf, amcs, g, &mut clock)?;
     let t_graph = clock.now_ms();
-    let pg = plan::PlanGraph::thinned(&an, &mg, search.thin_gap, search.dwell);
-    let params = plan::PlanParams {
-        fps: p.fps,
-        horizon_s: search.horizon_s,
-        commit_s: search.commit_s,
-        max_expansions: search.max_expansions,
-        min_speed: search.min_speed,
-        ..plan::PlanParams::default()
-    };
+    let pg = search.graph(&an, &mg);
+    let params = search.params(p.fps);
     let result = plan::plan(&pg, &floor, &params, &mut clock)?;
     let motion = plan::synthesize(&an, &mg, &pg, &result);
     if let Some(out) = out {
