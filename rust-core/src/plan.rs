@@ -31,6 +31,14 @@ use petgraph::graph::EdgeIndex;
 use serde::Serialize;
 use thiserror::Error;
 
+/// Floor distance between two points: √(dx² + dz²). (Not `hypot`, whose guard against
+/// overflow the planner cannot need, and which took a third of its time.)
+#[inline]
+pub fn dist(a: (f64, f64), b: (f64, f64)) -> f64 {
+    let (dx, dz) = (a.0 - b.0, a.1 - b.1);
+    (dx * dx + dz * dz).sqrt()
+}
+
 /// Paths longer than this are refused (a planner for rooms and yards, not cities).
 pub const MAX_PATH_M: f64 = 1000.0;
 
@@ -56,6 +64,8 @@ pub struct FloorPath {
     pub points: Vec<(f64, f64)>,
     /// Arc length at each point.
     pub cum: Vec<f64>,
+    /// 1 / length of each segment (index k: the segment ending at point k; 0 unused).
+    inv: Vec<f64>,
 }
 
 impl FloorPath {
@@ -75,7 +85,7 @@ impl FloorPath {
         let mut pts: Vec<(f64, f64)> = vec![points[0]];
         for &p in &points[1..] {
             let q = *pts.last().unwrap();
-            if (p.0 - q.0).hypot(p.1 - q.1) > 1e-9 {
+            if dist(p, q) > 1e-9 {
                 pts.push(p);
             }
         }
@@ -84,13 +94,20 @@ impl FloorPath {
         }
         let mut cum = vec![0.0];
         for w in pts.windows(2) {
-            cum.push(cum.last().unwrap() + (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1));
+            cum.push(cum.last().unwrap() + dist(w[1], w[0]));
         }
         let length = *cum.last().unwrap();
         if length > MAX_PATH_M {
             return Err(PlanError::TooLong { length });
         }
-        Ok(FloorPath { points: pts, cum })
+        let inv = std::iter::once(0.0)
+            .chain(cum.windows(2).map(|w| 1.0 / (w[1] - w[0])))
+            .collect();
+        Ok(FloorPath {
+            points: pts,
+            cum,
+            inv,
+        })
     }
 
     pub fn length(&self) -> f64 {
@@ -99,19 +116,29 @@ impl FloorPath {
 
     /// The point at arc length s (clamped to the ends).
     pub fn at(&self, s: f64) -> (f64, f64) {
+        self.at_from(s, self.cum.partition_point(|&c| c <= s)).0
+    }
+
+    /// [`FloorPath::at`], searching forward from segment `seg` (which must not be past the
+    /// segment of `s`: a cursor returned by an earlier call for a smaller `s`, or 1), and the
+    /// cursor for the next call. The same point as `at`, to the bit.
+    #[inline]
+    pub fn at_from(&self, s: f64, seg: usize) -> ((f64, f64), usize) {
+        let n = self.points.len();
         if s <= 0.0 {
-            return self.points[0];
+            return (self.points[0], seg);
         }
         if s >= self.length() {
-            return *self.points.last().unwrap();
+            return (self.points[n - 1], seg);
         }
-        let k = self
-            .cum
-            .partition_point(|&c| c <= s)
-            .clamp(1, self.points.len() - 1);
+        // The first k with cum[k] > s.
+        let mut k = seg.clamp(1, n - 1);
+        while k < n - 1 && self.cum[k] <= s {
+            k += 1;
+        }
         let (a, b) = (self.points[k - 1], self.points[k]);
-        let t = (s - self.cum[k - 1]) / (self.cum[k] - self.cum[k - 1]);
-        (a.0 + (b.0 - a.0) * t, a.1 + (b.1 - a.1) * t)
+        let t = (s - self.cum[k - 1]) * self.inv[k];
+        ((a.0 + (b.0 - a.0) * t, a.1 + (b.1 - a.1) * t), k)
     }
 
     /// Direction of the first segment as a heading atan2(dx, dz).
@@ -192,18 +219,47 @@ pub struct PlanEdge {
     pub length: f64,
     /// The root's floor step into the track's last frame (m; ∞ for one-frame tracks).
     pub end_step: f64,
+    /// The root's floor step into each frame of the track from the one before (0 for the
+    /// first): a rigid placement keeps them, so the search adds them up instead of measuring
+    /// placed frames.
+    pub steps: Vec<f64>,
 }
 
 impl PlanEdge {
-    /// Fills `length` and `end_step` from the track.
+    /// An edge with its lengths measured.
+    pub fn new(
+        from: usize,
+        to: usize,
+        track: Vec<(f64, f64)>,
+        heading: f64,
+        after: FloorTransform,
+        source: Vec<EdgeIndex>,
+    ) -> PlanEdge {
+        PlanEdge {
+            from,
+            to,
+            track,
+            heading,
+            after,
+            source,
+            length: 0.0,
+            end_step: 0.0,
+            steps: Vec::new(),
+        }
+        .measure()
+    }
+
+    /// Fills `length`, `end_step` and `steps` from the track.
     pub fn measure(mut self) -> PlanEdge {
-        let steps: Vec<f64> = self
-            .track
-            .windows(2)
-            .map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1))
+        self.steps = std::iter::once(0.0)
+            .chain(self.track.windows(2).map(|w| dist(w[1], w[0])))
             .collect();
-        self.length = steps.iter().sum();
-        self.end_step = steps.last().copied().unwrap_or(f64::INFINITY);
+        self.length = self.steps.iter().sum();
+        self.end_step = if self.track.len() > 1 {
+            self.steps[self.steps.len() - 1]
+        } else {
+            f64::INFINITY
+        };
         self
     }
 
@@ -247,7 +303,7 @@ impl PlanGraph {
         let mut m: f64 = 0.0;
         for e in &self.edges {
             for w in e.track.windows(2) {
-                m = m.max((w[1].0 - w[0].0).hypot(w[1].1 - w[0].1));
+                m = m.max(dist(w[1], w[0]));
             }
             let Some(&last) = e.track.last() else {
                 continue;
@@ -255,7 +311,7 @@ impl PlanGraph {
             for &n in &self.out[e.to] {
                 if let Some(&first) = self.edges[n].track.first() {
                     let p = e.after.apply(first.0, first.1);
-                    m = m.max((p.0 - last.0).hypot(p.1 - last.1));
+                    m = m.max(dist(p, last));
                 }
             }
         }
@@ -326,19 +382,14 @@ impl PlanGraph {
             let track = f.root.iter().map(|p| (p.x, p.z)).collect();
             let heading = heading_of(f.local[0]);
             out[a.index()].push(edges.len());
-            edges.push(
-                PlanEdge {
-                    from: a.index(),
-                    to: b.index(),
-                    track,
-                    heading,
-                    after: mg.edge_transform(e),
-                    source: vec![e],
-                    length: 0.0,
-                    end_step: 0.0,
-                }
-                .measure(),
-            );
+            edges.push(PlanEdge::new(
+                a.index(),
+                b.index(),
+                track,
+                heading,
+                mg.edge_transform(e),
+                vec![e],
+            ));
         }
         let is_clip =
             |e: &PlanEdge| matches!(mg.graph[e.source[0]], crate::graph::Edge::Clip { .. });
@@ -501,6 +552,8 @@ struct State {
     arc: f64,
     /// The compared arc length s* of the last frame (see [`Target`]).
     ahead: f64,
+    /// The path segment of `ahead` (a cursor for [`FloorPath::at_from`]).
+    seg: usize,
     frames: usize,
     f: f64,
     done: bool,
@@ -536,18 +589,24 @@ fn step_capped(g: &PlanGraph, t: &Target, st: &State, e: usize, h: Horizon, cap:
     let mut s = *st;
     let len = t.path.length();
     let mut whole = true;
-    for &(x, z) in &edge.track {
+    let place = st.place.applier();
+    for (k, &(x, z)) in edge.track.iter().enumerate() {
         if h.reached(&s) {
             whole = false;
             break;
         }
-        let p = st.place.apply(x, z);
-        s.arc += (p.0 - s.last.0).hypot(p.1 - s.last.1);
+        let p = place.apply(x, z);
+        s.arc += if k == 0 {
+            dist(p, s.last)
+        } else {
+            edge.steps[k]
+        };
         s.last = p;
         s.frames += 1;
         s.ahead = t.advance(s.ahead, s.arc);
-        let q = t.path.at(s.ahead);
-        s.f += (p.0 - q.0).hypot(p.1 - q.1);
+        let (q, seg) = t.path.at_from(s.ahead, s.seg);
+        s.seg = seg;
+        s.f += dist(p, q);
         if s.arc >= len {
             s.done = true;
         }
@@ -559,7 +618,7 @@ fn step_capped(g: &PlanGraph, t: &Target, st: &State, e: usize, h: Horizon, cap:
     if whole && t.stops_here(edge, s.arc) {
         s.done = true;
     }
-    s.place = edge.after.then(&st.place);
+    s.place = edge.after.then_applied(&st.place, &place);
     s.node = edge.to;
     s
 }
@@ -591,6 +650,7 @@ fn start_state(g: &PlanGraph, path: &FloorPath, e: usize) -> State {
         last: p0,
         arc: 0.0,
         ahead: f64::NEG_INFINITY,
+        seg: 1,
         frames: 0,
         f: 0.0,
         done: false,
@@ -608,44 +668,41 @@ fn search_horizon(
     stats: &mut SearchStats,
     budget: &mut dyn FnMut(&SearchStats) -> bool,
 ) -> Option<(Vec<usize>, State)> {
-    // Each stack frame: the walk's state and its children sorted by g, with a cursor.
+    // The children of every walk on the stack, in one pool: each level is a range of it,
+    // sorted by g, with a cursor.
+    type Child = (f64, usize, State);
     struct Level {
-        children: Vec<(f64, usize, State)>,
+        start: usize,
         next: usize,
     }
-    let expand = |st: &State, edges: &[usize], h: Horizon, cap: f64| -> Vec<(f64, usize, State)> {
-        let mut c: Vec<(f64, usize, State)> = edges
-            .iter()
-            .filter(|&&e| t.allows(st, &g.edges[e]))
-            .map(|&e| {
+    let by_g = |a: &Child, b: &Child| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
+    let expand = |pool: &mut Vec<Child>, st: &State, edges: &[usize], h: Horizon, cap: f64| {
+        let start = pool.len();
+        for &e in edges {
+            if t.allows(st, &g.edges[e]) {
                 let n = step_capped(g, t, st, e, h, cap);
-                (n.f - st.f, e, n)
-            })
-            .collect();
-        c.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        c
-    };
-    let root_children: Vec<(f64, usize, State)> = match from {
-        Some((st, _)) => expand(&st, &g.out[st.node], h, f64::INFINITY),
-        None => {
-            let mut c: Vec<(f64, usize, State)> = g
-                .starts
-                .iter()
-                .map(|&e| {
-                    let s0 = start_state(g, t.path, e);
-                    let n = step(g, t, &s0, e, h);
-                    (n.f, e, n)
-                })
-                .collect();
-            c.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-            c
+                pool.push((n.f - st.f, e, n));
+            }
         }
+        pool[start..].sort_by(by_g);
+        start
     };
+    let mut pool: Vec<Child> = Vec::with_capacity(256);
+    match from {
+        Some((st, _)) => {
+            expand(&mut pool, &st, &g.out[st.node], h, f64::INFINITY);
+        }
+        None => {
+            for &e in &g.starts {
+                let s0 = start_state(g, t.path, e);
+                let n = step(g, t, &s0, e, h);
+                pool.push((n.f, e, n));
+            }
+            pool.sort_by(by_g);
+        }
+    }
     stats.expanded += 1;
-    let mut stack = vec![Level {
-        children: root_children,
-        next: 0,
-    }];
+    let mut stack = vec![Level { start: 0, next: 0 }];
     let mut walk: Vec<usize> = Vec::new();
     // A first bound: the previous search's walk beyond what it committed (`seed`), played
     // on and finished greedily. Only a bound: the search below still looks at every walk.
@@ -687,24 +744,25 @@ fn search_horizon(
     let path = t.path;
     let shrink = max_step + max_step.max(t.pace);
     while let Some(top) = stack.last_mut() {
-        if top.next >= top.children.len() {
+        if top.next >= pool.len() {
+            pool.truncate(top.start);
             stack.pop();
             walk.pop();
             continue;
         }
-        let (_, e, child) = top.children[top.next];
+        let (_, e, child) = pool[top.next];
         top.next += 1;
         let bound = best.as_ref().map_or(f64::INFINITY, |b| b.0);
         if child.f - base >= bound {
             // Children are sorted by g: the rest of this level is no better.
-            stats.cut += (top.children.len() - top.next + 1) as u64;
-            top.next = top.children.len();
+            stats.cut += (pool.len() - top.next + 1) as u64;
+            top.next = pool.len();
             continue;
         }
         let complete = h.reached(&child);
         if !complete && bound.is_finite() {
-            let q = path.at(child.ahead);
-            let d = (child.last.0 - q.0).hypot(child.last.1 - q.1);
+            let q = path.at_from(child.ahead, child.seg).0;
+            let d = dist(child.last, q);
             let lb = remaining_bound(
                 d,
                 h.frames - child.frames,
@@ -726,13 +784,13 @@ fn search_horizon(
         if !budget(stats) {
             break;
         }
-        let children = expand(&child, &g.out[child.node], h, base + bound);
+        let start = expand(&mut pool, &child, &g.out[child.node], h, base + bound);
         stats.expanded += 1;
-        if children.is_empty() {
+        if pool.len() == start {
             continue;
         }
         walk.push(e);
-        stack.push(Level { children, next: 0 });
+        stack.push(Level { start, next: start });
     }
     best.map(|(_, w, st)| (w, st))
 }
@@ -909,16 +967,20 @@ pub fn evaluate(g: &PlanGraph, t: &Target, plan: &mut Plan) {
     let mut last = path.points[0];
     let mut arc = 0.0;
     let mut ahead = f64::NEG_INFINITY;
+    let mut seg = 1;
     'outer: for &e in &plan.edges {
         let edge = &g.edges[e];
-        for &(x, z) in &edge.track {
-            let p = place.apply(x, z);
-            arc += (p.0 - last.0).hypot(p.1 - last.1);
+        let placer = place.applier();
+        for (k, &(x, z)) in edge.track.iter().enumerate() {
+            // As `step` scores them, to the bit.
+            let p = placer.apply(x, z);
+            arc += if k == 0 { dist(p, last) } else { edge.steps[k] };
             last = p;
             n += 1;
             ahead = t.advance(ahead, arc);
-            let q = path.at(ahead);
-            let d = (p.0 - q.0).hypot(p.1 - q.1);
+            let q;
+            (q, seg) = path.at_from(ahead, seg);
+            let d = dist(p, q);
             sum += d;
             max = max.max(d);
             if arc >= path.length() {

@@ -29,19 +29,7 @@ fn toy_graph(spec: &[(usize, usize, usize, f64, f64)]) -> PlanGraph {
             z0: end,
         };
         out[from].push(edges.len());
-        edges.push(
-            PlanEdge {
-                from,
-                to,
-                track,
-                heading: 0.0,
-                after,
-                source: Vec::new(),
-                length: 0.0,
-                end_step: 0.0,
-            }
-            .measure(),
-        );
+        edges.push(PlanEdge::new(from, to, track, 0.0, after, Vec::new()));
     }
     let starts = (0..edges.len()).collect();
     PlanGraph { edges, out, starts }
@@ -81,6 +69,30 @@ proptest! {
             (Some((fe, _)), Some((fb, _))) => prop_assert!((fe - fb).abs() < 1e-9, "exhaustive {fe} vs branch and bound {fb}"),
             (a, b) => prop_assert!(false, "one found a walk, the other not: {a:?} / {b:?}"),
         }
+    }
+
+    /// The search's cursor lookup of path points gives `at`'s points to the bit, so what the
+    /// search scores is what `evaluate` reports.
+    #[test]
+    fn the_path_cursor_matches_random_access(path in small_path(), mut ss in proptest::collection::vec(-0.5f64..4.0, 1..40)) {
+        ss.sort_by(f64::total_cmp);
+        let mut seg = 1;
+        for s in ss {
+            let (p, next) = path.at_from(s, seg);
+            prop_assert_eq!(p, path.at(s), "at arc length {}", s);
+            seg = next;
+        }
+    }
+
+    /// A floor transform applied through its applier, and composed with it, is bit-identical
+    /// to applying and composing it directly.
+    #[test]
+    fn the_floor_applier_is_the_transform(theta in -7.0f64..7.0, x0 in -9.0f64..9.0, z0 in -9.0f64..9.0, x in -9.0f64..9.0, z in -9.0f64..9.0, inner in -7.0f64..7.0) {
+        let t = FloorTransform { theta, x0, z0 };
+        let a = t.applier();
+        prop_assert_eq!(a.apply(x, z), t.apply(x, z));
+        let s = FloorTransform { theta: inner, x0: x, z0: z };
+        prop_assert_eq!(s.then_applied(&t, &a), s.then(&t));
     }
 }
 
@@ -322,32 +334,26 @@ fn a_stand_near_the_end_ends_the_walk() {
         z += 0.005 * k as f64;
         track.push((0.0, z));
     }
-    let stop = PlanEdge {
-        from: 0,
-        to: 1,
+    let stop = PlanEdge::new(
+        0,
+        1,
         track,
-        heading: 0.0,
-        after: FloorTransform {
+        0.0,
+        FloorTransform {
             theta: 0.0,
             x0: 0.0,
             z0: z,
         },
-        source: Vec::new(),
-        length: 0.0,
-        end_step: 0.0,
-    }
-    .measure();
-    let stand = PlanEdge {
-        from: 1,
-        to: 1,
-        track: vec![(0.0, 0.0); 10],
-        heading: 0.0,
-        after: FloorTransform::IDENTITY,
-        source: Vec::new(),
-        length: 0.0,
-        end_step: 0.0,
-    }
-    .measure();
+        Vec::new(),
+    );
+    let stand = PlanEdge::new(
+        1,
+        1,
+        vec![(0.0, 0.0); 10],
+        0.0,
+        FloorTransform::IDENTITY,
+        Vec::new(),
+    );
     assert!(stop.ends_standing(30.0));
     let g = PlanGraph {
         edges: vec![stop, stand],

@@ -55,6 +55,23 @@ pub struct FloorTransform {
     pub z0: f64,
 }
 
+/// A [`FloorTransform`] ready to apply: see [`FloorTransform::applier`].
+#[derive(Debug, Clone, Copy)]
+pub struct FloorApplier {
+    s: f64,
+    c: f64,
+    x0: f64,
+    z0: f64,
+}
+
+impl FloorApplier {
+    #[inline]
+    pub fn apply(&self, x: f64, z: f64) -> (f64, f64) {
+        let (s, c) = (self.s, self.c);
+        (x * c + z * s + self.x0, -x * s + z * c + self.z0)
+    }
+}
+
 impl FloorTransform {
     pub const IDENTITY: FloorTransform = FloorTransform {
         theta: 0.0,
@@ -63,13 +80,29 @@ impl FloorTransform {
     };
 
     pub fn apply(&self, x: f64, z: f64) -> (f64, f64) {
+        self.applier().apply(x, z)
+    }
+
+    /// The transform with its sine and cosine taken once, for applying it to many points
+    /// (bit-identical to [`FloorTransform::apply`]).
+    pub fn applier(&self) -> FloorApplier {
         let (s, c) = self.theta.sin_cos();
-        (x * c + z * s + self.x0, -x * s + z * c + self.z0)
+        FloorApplier {
+            s,
+            c,
+            x0: self.x0,
+            z0: self.z0,
+        }
     }
 
     /// `outer ∘ self`: first self, then outer.
     pub fn then(&self, outer: &FloorTransform) -> FloorTransform {
-        let (x0, z0) = outer.apply(self.x0, self.z0);
+        self.then_applied(outer, &outer.applier())
+    }
+
+    /// [`FloorTransform::then`] with `outer`'s applier at hand (the same result, to the bit).
+    pub fn then_applied(&self, outer: &FloorTransform, applier: &FloorApplier) -> FloorTransform {
+        let (x0, z0) = applier.apply(self.x0, self.z0);
         FloorTransform {
             theta: self.theta + outer.theta,
             x0,
