@@ -170,6 +170,23 @@ pub struct Target<'a> {
     /// ([`SET_OFF`]) takes an edge that ends standing only where the stand is within
     /// [`STOP_NEAR_END`] of the path's end. 0 turns the rule off.
     pub stand: f64,
+    /// A place to get to instead of the path's end ([`Goal`]); `None` for a plain walk.
+    pub goal: Option<&'a dyn Goal>,
+}
+
+/// Where a walk ends when it is not the path's end: the manipulation planner's placements.
+/// The search asks at the end of every branch it plays whole; a walk is complete only where
+/// [`Goal::reached`] says so (not at the path's end, which it may pass: the compared point
+/// stays at the end, so passing it costs more with every frame), and it may stop wherever
+/// [`Goal::may_stop`] allows as well as near the path's end. (Methods take `&self`: a goal that
+/// keeps records does so in a cell.)
+pub trait Goal: std::fmt::Debug {
+    /// Whether a walk that has just played all of edge `edge`, placed by `place`, is complete
+    /// there (for the manipulation planner: FABRIK converged at that placement). Called with
+    /// the same arguments again when the walk is replayed.
+    fn reached(&self, g: &PlanGraph, edge: usize, place: &FloorTransform) -> bool;
+    /// Whether a walk may come to a stand at the end of edge `edge` placed by `place`.
+    fn may_stop(&self, g: &PlanGraph, edge: usize, place: &FloorTransform) -> bool;
 }
 
 impl<'a> Target<'a> {
@@ -179,6 +196,7 @@ impl<'a> Target<'a> {
             path,
             pace: 0.0,
             stand: 0.0,
+            goal: None,
         }
     }
 
@@ -189,11 +207,14 @@ impl<'a> Target<'a> {
         edge.end_step < self.stand && arc >= SET_OFF && self.path.length() - arc <= STOP_NEAR_END
     }
 
-    /// Whether a walk in state `st` may go on with `edge`: no stopping mid-path.
-    fn allows(&self, st: &State, edge: &PlanEdge) -> bool {
+    /// Whether a walk in state `st` may go on with edge `e`: no stopping mid-path (except
+    /// where the goal allows it).
+    fn allows(&self, g: &PlanGraph, st: &State, e: usize) -> bool {
+        let edge = &g.edges[e];
         edge.end_step >= self.stand
             || st.arc < SET_OFF
             || self.path.length() - st.arc <= edge.length + STOP_NEAR_END
+            || self.goal.is_some_and(|goal| goal.may_stop(g, e, &st.place))
     }
 
     /// The compared arc length after a frame that brought the root's arc to `arc`, when the
@@ -541,6 +562,9 @@ pub struct Plan {
     pub frames: usize,
     pub stats: SearchStats,
     pub notes: Vec<String>,
+    /// Whether the walk ends at its [`Goal`] (false for a plain walk, which ends at the
+    /// path's end).
+    pub reached_goal: bool,
 }
 
 /// Where a walk stands after its last edge.
@@ -607,7 +631,7 @@ fn step_capped(g: &PlanGraph, t: &Target, st: &State, e: usize, h: Horizon, cap:
         let (q, seg) = t.path.at_from(s.ahead, s.seg);
         s.seg = seg;
         s.f += dist(p, q);
-        if s.arc >= len {
+        if s.arc >= len && t.goal.is_none() {
             s.done = true;
         }
         if s.f >= cap {
@@ -615,8 +639,11 @@ fn step_capped(g: &PlanGraph, t: &Target, st: &State, e: usize, h: Horizon, cap:
             break;
         }
     }
-    if whole && t.stops_here(edge, s.arc) {
-        s.done = true;
+    if whole {
+        match t.goal {
+            Some(goal) => s.done = goal.reached(g, e, &st.place),
+            None => s.done |= t.stops_here(edge, s.arc),
+        }
     }
     s.place = edge.after.then_applied(&st.place, &place);
     s.node = edge.to;
@@ -679,7 +706,7 @@ fn search_horizon(
     let expand = |pool: &mut Vec<Child>, st: &State, edges: &[usize], h: Horizon, cap: f64| {
         let start = pool.len();
         for &e in edges {
-            if t.allows(st, &g.edges[e]) {
+            if t.allows(g, st, e) {
                 let n = step_capped(g, t, st, e, h, cap);
                 pool.push((n.f - st.f, e, n));
             }
@@ -715,7 +742,7 @@ fn search_horizon(
             if h.reached(&st) {
                 break;
             }
-            if g.edges[e].from != st.node || !t.allows(&st, &g.edges[e]) {
+            if g.edges[e].from != st.node || !t.allows(g, &st, e) {
                 ok = false;
                 break;
             }
@@ -725,7 +752,7 @@ fn search_horizon(
         while ok && !h.reached(&st) {
             let next = g.out[st.node]
                 .iter()
-                .filter(|&&e| t.allows(&st, &g.edges[e]))
+                .filter(|&&e| t.allows(g, &st, e))
                 .map(|&e| (step(g, t, &st, e, h), e))
                 .min_by(|a, b| a.0.f.total_cmp(&b.0.f).then(a.1.cmp(&b.1)));
             match next {
@@ -802,6 +829,21 @@ pub fn plan(
     p: &PlanParams,
     obs: &mut dyn Observer,
 ) -> Result<Plan, PlanError> {
+    plan_to(g, path, p, None, obs)
+}
+
+/// A walk may pass the path's end by this much (m) looking for its [`Goal`].
+pub const GOAL_OVERSHOOT_M: f64 = 1.5;
+
+/// [`plan`] toward a [`Goal`]: the walk follows `path` until the goal says it is complete
+/// (or, with no goal, until the path's end).
+pub fn plan_to(
+    g: &PlanGraph,
+    path: &FloorPath,
+    p: &PlanParams,
+    goal: Option<&dyn Goal>,
+    obs: &mut dyn Observer,
+) -> Result<Plan, PlanError> {
     let bad = |what: String| Err(PlanError::BadParameter { what });
     if !(p.fps.is_finite() && p.fps > 0.0) {
         return bad(format!("the frame rate must be above 0, not {}", p.fps));
@@ -831,6 +873,7 @@ pub fn plan(
         path,
         pace: p.min_speed / p.fps,
         stand: STANDING_SPEED / p.fps,
+        goal,
     };
     let t = &target;
     let t0 = obs.now_ms();
@@ -847,17 +890,34 @@ pub fn plan(
     // Frames and arc of the whole walk grow as prefixes are committed.
     // A walk that has not finished after this many frames makes no progress worth waiting
     // for (the path at a tenth of a slow walk's speed).
-    let max_frames = (path.length() / 0.1 * p.fps).ceil() as usize + horizon;
+    // A walk toward a goal gives up sooner: once it could have walked the path and the
+    // overshoot at the pace floor (or 0.25 m/s), and 2 s more.
+    let max_frames = match goal {
+        None => (path.length() / 0.1 * p.fps).ceil() as usize + horizon,
+        Some(_) => ((path.length() + GOAL_OVERSHOOT_M) / p.min_speed.max(0.25) * p.fps
+            + 2.0 * p.fps)
+            .ceil() as usize,
+    };
     let mut clock_check = 0u32;
+    let mut reached_goal = false;
     loop {
         let counted = state.map_or(0, |s| s.frames);
         if counted > max_frames {
-            notes.push(format!(
-                "the walk makes no progress: {:.1} m of {:.1} m after {:.0} s",
-                state.map_or(0.0, |s| s.arc),
-                path.length(),
-                counted as f64 / p.fps
-            ));
+            notes.push(if goal.is_some() {
+                format!(
+                    "the walk found no goal after {:.0} s ({:.1} m walked of a {:.1} m path)",
+                    counted as f64 / p.fps,
+                    state.map_or(0.0, |s| s.arc),
+                    path.length()
+                )
+            } else {
+                format!(
+                    "the walk makes no progress: {:.1} m of {:.1} m after {:.0} s",
+                    state.map_or(0.0, |s| s.arc),
+                    path.length(),
+                    counted as f64 / p.fps
+                )
+            });
             break;
         }
         if stats.expanded >= p.max_expansions || obs.now_ms() - t0 > p.max_ms {
@@ -932,6 +992,13 @@ pub fn plan(
         stats.committed_steps += 1;
         obs.progress("plan", (st.arc / path.length()).min(1.0));
         if st.done {
+            reached_goal = goal.is_some();
+            break;
+        }
+        if goal.is_some() && st.arc > path.length() + GOAL_OVERSHOOT_M {
+            notes.push(format!(
+                "the walk passed the path's end by {GOAL_OVERSHOOT_M} m without reaching its goal"
+            ));
             break;
         }
         if capped {
@@ -954,6 +1021,7 @@ pub fn plan(
         frames: 0,
         stats,
         notes,
+        reached_goal,
     };
     evaluate(g, t, &mut plan);
     Ok(plan)
@@ -983,11 +1051,11 @@ pub fn evaluate(g: &PlanGraph, t: &Target, plan: &mut Plan) {
             let d = dist(p, q);
             sum += d;
             max = max.max(d);
-            if arc >= path.length() {
+            if arc >= path.length() && t.goal.is_none() {
                 break 'outer;
             }
         }
-        if t.stops_here(edge, arc) {
+        if t.goal.is_none() && t.stops_here(edge, arc) {
             break;
         }
         place = edge.after.then(&place);
@@ -1041,10 +1109,7 @@ pub fn exhaustive_first_horizon(
             }
             continue;
         }
-        for &e in g.out[st.node]
-            .iter()
-            .filter(|&&e| t.allows(&st, &g.edges[e]))
-        {
+        for &e in g.out[st.node].iter().filter(|&&e| t.allows(g, &st, e)) {
             let mut w2 = w.clone();
             w2.push(e);
             stack.push((step(g, t, &st, e, h), w2));

@@ -3,28 +3,36 @@
 //!
 //! 1. The approach: along the user's floor path if there is one, else a straight path from
 //!    the start toward the target's floor point that ends `standoff_m` short of it.
-//! 2. The locomotion planner ([`crate::plan`]) plans the walk along it.
-//! 3. Every frame of the walk that puts the arm chain's root (the skeleton root) within the
-//!    chain's length Σd of the target is a candidate placement, for each hand asked for. FABRIK
-//!    ([`crate::ik`]) is tried at each; a failure lets the next candidate be tried. Of the
-//!    placements where it converges, the slowest moment (the root's floor speed) is taken, the
-//!    earliest on a tie, so the walk stops where the library lets it slow or stop; `auto`
-//!    takes the hand with the smaller error there.
+//! 2. The locomotion planner ([`crate::plan`]) searches for the walk along it with a
+//!    [`plan::Goal`]: during the branch and bound, the end of every branch that puts the arm
+//!    chain's root (the skeleton root) within the chain's length Σd of the target is a
+//!    candidate placement, and FABRIK ([`crate::ik`]) is tried there for each hand asked for.
+//!    Where it converges the walk is complete; where it fails the branch goes on, and so does
+//!    the search, with other branches and so other placements. When the library can stand
+//!    (it has edges that end standing), only branch ends where the body stands are placements,
+//!    and a walk may stop wherever it is within reach, so the character walks up, stops and
+//!    reaches; otherwise (a library of walks) it reaches from the stride it is in. The path's
+//!    end does not end the walk: the search may go past it (costing more with every frame)
+//!    looking for a placement.
+//! 3. If the search finds none, the walk is planned plainly along the path and each of its
+//!    frames within reach is tried, the slowest converged one kept (reaching on the move),
+//!    with a note; if none converges, the result says why.
 //! 4. The whole-body motion: the walk up to the placement, then the body holds that frame while
 //!    the chain's AMC angles ease (smoothstep) from the walk's to the solution's over `ease_s`,
 //!    hold for `hold_s`, and, if asked, ease back. Angles are interpolated dof by dof, so every
-//!    frame stays inside the ASF's box limits wherever both ends are.
-//!
-//! The search is not re-entered for each candidate: the candidates are the frames of the walk
-//! the branch and bound chose, tried in walk order.
+//!    frame stays inside the ASF's box limits wherever both ends are. `auto` takes the hand
+//!    with the smaller error at the placement.
 
 use crate::fk::LocalPoses;
-use crate::graph::{Analysis, MotionGraph, Observer};
+use crate::graph::distance::FloorTransform;
+use crate::graph::{append_placed, slice, Analysis, MotionGraph, Observer};
 use crate::ik::{self, ArmChain, IkError, IkOptions, ReachSolution, ReachStatus, Side};
 use crate::plan::{self, FloorPath, Plan, PlanError, PlanGraph, PlanParams};
 use crate::skeleton::{compose, decompose, Skeleton};
 use glam::DVec3;
 use serde::Serialize;
+use std::cell::RefCell;
+use std::collections::HashMap;
 use thiserror::Error;
 
 /// Which hand reaches.
@@ -101,14 +109,192 @@ pub enum ReachError {
 /// One placement FABRIK was tried at.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Candidate {
-    /// Frame of the walk.
-    pub frame: usize,
+    /// Frame of the planned walk, for placements on it (the chosen one, and every frame tried
+    /// when reaching on the move); `None` for the ends of branches the search left.
+    pub frame: Option<usize>,
     pub side: Side,
     /// The chain root's world position there.
     pub root: [f64; 3],
     pub status: ReachStatus,
     pub error_m: f64,
     pub iterations: usize,
+}
+
+impl Candidate {
+    fn of(frame: Option<usize>, root: DVec3, s: &ReachSolution) -> Candidate {
+        Candidate {
+            frame,
+            side: s.side,
+            root: root.to_array(),
+            status: s.status,
+            error_m: s.error_m,
+            iterations: s.iterations,
+        }
+    }
+}
+
+/// Candidates kept per hand and 2 cm floor cell, and at most this many.
+const MAX_CANDIDATES: usize = 4000;
+
+/// The manipulation planner's [`plan::Goal`]: the end of a branch is a placement when it puts
+/// the chain root within reach of the target (and, if the library can stand, the body
+/// stands there); the walk is complete there when FABRIK converges.
+#[derive(Debug)]
+struct ReachGoal<'a> {
+    skeleton: &'a Skeleton,
+    target: DVec3,
+    sides: &'static [Side],
+    ik: &'a IkOptions,
+    /// Σd of each hand's chain, and the longest.
+    reach: Vec<(Side, f64)>,
+    longest: f64,
+    /// Each search edge's last frame in the edge's own coordinates (`None` for edges of a
+    /// hand-built graph, which has no poses).
+    ends: Vec<Option<LocalPoses>>,
+    /// Placements must stand (edge's last step below this, m per frame); 0: any.
+    stand: f64,
+    /// FABRIK's verdict per (edge, placement bits), so a replayed walk is not solved again.
+    verdicts: RefCell<HashMap<(usize, [u64; 3]), bool>>,
+    candidates: RefCell<Vec<Candidate>>,
+    /// Floor cell (hand, 2 cm) → index in `candidates`.
+    cells: RefCell<HashMap<(bool, i64, i64), usize>>,
+    tried: std::cell::Cell<usize>,
+}
+
+impl<'a> ReachGoal<'a> {
+    fn new(
+        skeleton: &'a Skeleton,
+        analysis: &Analysis,
+        mg: &MotionGraph,
+        pg: &PlanGraph,
+        target: DVec3,
+        p: &'a ReachParams,
+    ) -> Result<ReachGoal<'a>, ReachError> {
+        let ends: Vec<Option<LocalPoses>> = pg
+            .edges
+            .iter()
+            .map(|e| {
+                let (&last, rest) = e.source.split_last()?;
+                let mut place = FloorTransform::IDENTITY;
+                for &s in rest {
+                    place = mg.edge_transform(s).then(&place);
+                }
+                let f = mg.edge_frames(analysis, last);
+                let mut out = LocalPoses {
+                    fps: f.fps,
+                    frames: 0,
+                    joints: f.joints,
+                    root: Vec::new(),
+                    local: Vec::new(),
+                };
+                append_placed(&mut out, &slice(&f, f.frames - 1, f.frames), &place);
+                Some(out)
+            })
+            .collect();
+        let mut reach = Vec::new();
+        if let Some(pose) = ends.iter().flatten().next() {
+            for &side in p.hand.sides() {
+                reach.push((side, ArmChain::from_pose(skeleton, pose, 0, side)?.reach()));
+            }
+        }
+        let longest = reach.iter().map(|r| r.1).fold(0.0, f64::max);
+        let stand = plan::STANDING_SPEED / p.plan.fps;
+        let can_stand = pg.edges.iter().any(|e| e.end_step < stand);
+        Ok(ReachGoal {
+            skeleton,
+            target,
+            sides: p.hand.sides(),
+            ik: &p.ik,
+            reach,
+            longest,
+            ends,
+            stand: if can_stand { stand } else { 0.0 },
+            verdicts: RefCell::new(HashMap::new()),
+            candidates: RefCell::new(Vec::new()),
+            cells: RefCell::new(Default::default()),
+            tried: std::cell::Cell::new(0),
+        })
+    }
+
+    /// The chain root's world position at the end of edge `e` placed by `place`.
+    fn root_at(&self, e: usize, place: &FloorTransform) -> Option<DVec3> {
+        let r = self.ends[e].as_ref()?.root[0];
+        let (x, z) = place.apply(r.x, r.z);
+        Some(DVec3::new(x, r.y, z))
+    }
+}
+
+impl plan::Goal for ReachGoal<'_> {
+    fn may_stop(&self, _: &PlanGraph, e: usize, place: &FloorTransform) -> bool {
+        self.root_at(e, place)
+            .is_some_and(|r| r.distance(self.target) <= self.longest)
+    }
+
+    fn reached(&self, g: &PlanGraph, e: usize, place: &FloorTransform) -> bool {
+        if g.edges[e].end_step >= self.stand && self.stand > 0.0 {
+            return false;
+        }
+        let Some(root) = self.root_at(e, place) else {
+            return false;
+        };
+        if root.distance(self.target) > self.longest {
+            return false;
+        }
+        let key = (
+            e,
+            [
+                place.theta.to_bits(),
+                place.x0.to_bits(),
+                place.z0.to_bits(),
+            ],
+        );
+        if let Some(&v) = self.verdicts.borrow().get(&key) {
+            return v;
+        }
+        let Some(end) = self.ends[e].as_ref() else {
+            return false;
+        };
+        let mut pose = LocalPoses {
+            fps: end.fps,
+            frames: 0,
+            joints: end.joints,
+            root: Vec::new(),
+            local: Vec::new(),
+        };
+        append_placed(&mut pose, end, place);
+        let mut ok = false;
+        for &side in self.sides {
+            let reach = self.reach.iter().find(|r| r.0 == side).map_or(0.0, |r| r.1);
+            if root.distance(self.target) > reach {
+                continue;
+            }
+            let Ok(s) = ik::solve_reach(self.skeleton, &pose, 0, self.target, side, self.ik) else {
+                continue;
+            };
+            self.tried.set(self.tried.get() + 1);
+            ok |= s.status.is_success();
+            let cell = (
+                side == Side::Right,
+                (root.x / 0.02).floor() as i64,
+                (root.z / 0.02).floor() as i64,
+            );
+            let c = Candidate::of(None, root, &s);
+            let mut cands = self.candidates.borrow_mut();
+            let mut cells = self.cells.borrow_mut();
+            match cells.get(&cell) {
+                // A converged placement shows over a failed one in the same cell.
+                Some(&i) if s.status.is_success() && !cands[i].status.is_success() => cands[i] = c,
+                Some(_) => {}
+                None if cands.len() < MAX_CANDIDATES => {
+                    cells.insert(cell, cands.len());
+                    cands.push(c);
+                }
+                None => {}
+            }
+        }
+        self.verdicts.borrow_mut().insert(key, ok);
+        ok
+    }
 }
 
 /// How the reach ended.
@@ -145,6 +331,8 @@ pub struct ReachPlan {
     pub reach_m: Vec<(Side, f64)>,
     /// Time spent placing the hand (all FABRIK solves), ms.
     pub ik_ms: f64,
+    /// FABRIK solves tried at placements (`candidates` keeps one per 2 cm of floor and hand).
+    pub tried: usize,
     pub message: String,
     pub notes: Vec<String>,
 }
@@ -207,83 +395,112 @@ pub fn plan_reach(
         Some(p) => p.clone(),
         None => direct_approach(p.from, target, p.standoff_m)?,
     };
-    let walk = plan::plan(pg, &path, &p.plan, obs)?;
+    let goal = ReachGoal::new(skeleton, analysis, mg, pg, target, p)?;
+    let reach_m = goal.reach.clone();
+    let mut walk = plan::plan_to(pg, &path, &p.plan, Some(&goal), obs)?;
+    let mut notes = walk.notes.clone();
+    let mut candidates = goal.candidates.take();
+    let mut tried = goal.tried.get();
     let mut motion = plan::synthesize(analysis, mg, pg, &walk);
     let t_ik = obs.now_ms();
-    let mut candidates = Vec::new();
-    let mut reach_m = Vec::new();
+    // The placement: the searched walk's last frame, or (none found) the slowest frame of a
+    // plain walk along the path where FABRIK converges.
     let mut best: Option<(f64, usize, ReachSolution)> = None;
-    for &side in p.hand.sides() {
-        let reach = ArmChain::from_pose(skeleton, &motion, 0, side)?.reach();
-        reach_m.push((side, reach));
-        for k in 0..motion.frames {
-            let root = motion.root[k];
-            if root.distance(target) > reach {
-                continue;
+    if walk.reached_goal && motion.frames > 0 {
+        let at = motion.frames - 1;
+        for &side in p.hand.sides() {
+            let s = ik::solve_reach(skeleton, &motion, at, target, side, &p.ik)?;
+            tried += 1;
+            candidates.push(Candidate::of(Some(at), motion.root[at], &s));
+            if s.status.is_success() && best.as_ref().is_none_or(|b| s.error_m < b.2.error_m) {
+                best = Some((0.0, at, s));
             }
-            let s = ik::solve_reach(skeleton, &motion, k, target, side, &p.ik)?;
-            candidates.push(Candidate {
-                frame: k,
-                side,
-                root: root.to_array(),
-                status: s.status,
-                error_m: s.error_m,
-                iterations: s.iterations,
-            });
-            if !s.status.is_success() {
-                continue;
-            }
-            let prev = motion.root[k.saturating_sub(1)];
-            let speed = (root.x - prev.x).hypot(root.z - prev.z);
-            let better = match &best {
-                None => true,
-                Some((bs, bk, b)) => {
-                    (speed, k).partial_cmp(&(*bs, *bk)) == Some(std::cmp::Ordering::Less)
-                        || (k == *bk && s.error_m < b.error_m)
+        }
+    }
+    if best.is_none() {
+        // (The search's own notes are about the walk it gives up.)
+        notes = vec![if walk.reached_goal {
+            "FABRIK did not converge again on the synthesized walk's last frame: the hand \
+             reaches on the move"
+                .to_string()
+        } else if goal.stand > 0.0 {
+            format!(
+                "the search found no placement where the body stands and FABRIK converges \
+                 ({tried} tried): the walk follows the path and the hand reaches on the move"
+            )
+        } else {
+            format!(
+                "the search found no placement where FABRIK converges ({tried} tried): the \
+                 walk follows the path and every frame of it within reach is tried"
+            )
+        }];
+        walk = plan::plan(pg, &path, &p.plan, obs)?;
+        notes.extend(walk.notes.iter().cloned());
+        motion = plan::synthesize(analysis, mg, pg, &walk);
+        for &side in p.hand.sides() {
+            let reach = reach_m.iter().find(|r| r.0 == side).map_or(0.0, |r| r.1);
+            for k in 0..motion.frames {
+                let root = motion.root[k];
+                if root.distance(target) > reach {
+                    continue;
                 }
-            };
-            if better {
-                best = Some((speed, k, s));
+                let s = ik::solve_reach(skeleton, &motion, k, target, side, &p.ik)?;
+                tried += 1;
+                candidates.push(Candidate::of(Some(k), root, &s));
+                if !s.status.is_success() {
+                    continue;
+                }
+                let prev = motion.root[k.saturating_sub(1)];
+                let speed = (root.x - prev.x).hypot(root.z - prev.z);
+                let better = match &best {
+                    None => true,
+                    Some((bs, bk, b)) => {
+                        (speed, k).partial_cmp(&(*bs, *bk)) == Some(std::cmp::Ordering::Less)
+                            || (k == *bk && s.error_m < b.error_m)
+                    }
+                };
+                if better {
+                    best = Some((speed, k, s));
+                }
             }
         }
     }
     let ik_ms = obs.now_ms() - t_ik;
-    candidates.sort_by_key(|c| (c.frame, c.side == Side::Right));
-    let mut notes = walk.notes.clone();
     let Some((_, at, solution)) = best else {
-        let (result, message) =
-            if candidates.is_empty() {
-                let nearest = (0..motion.frames)
-                    .map(|k| motion.root[k].distance(target))
-                    .fold(f64::INFINITY, f64::min);
-                let longest = reach_m.iter().map(|r| r.1).fold(0.0, f64::max);
-                (
-                    ReachResult::OutOfReach,
-                    format!(
+        let (result, message) = if candidates.is_empty() {
+            let nearest = (0..motion.frames)
+                .map(|k| motion.root[k].distance(target))
+                .fold(f64::INFINITY, f64::min);
+            let longest = reach_m.iter().map(|r| r.1).fold(0.0, f64::max);
+            (
+                ReachResult::OutOfReach,
+                format!(
                     "out of reach: the walk comes no nearer than {nearest:.2} m (chain root to \
                      target) and the arm chain is {longest:.2} m long"
                 ),
-                )
-            } else {
-                let c = candidates
-                    .iter()
-                    .min_by(|a, b| a.error_m.total_cmp(&b.error_m))
-                    .unwrap();
-                let inside = target.distance(DVec3::from_array(c.root)) < 0.25;
-                (
-                    ReachResult::Failed,
-                    format!(
-                    "FABRIK failed at all {} placements within reach{}: best {:?} with the {:?} \
-                     hand at frame {}, {:.0} mm short",
-                    candidates.len(),
-                    if inside { " (the target is inside the body)" } else { "" },
+            )
+        } else {
+            let c = candidates
+                .iter()
+                .min_by(|a, b| a.error_m.total_cmp(&b.error_m))
+                .unwrap();
+            let inside = target.distance(DVec3::from_array(c.root)) < 0.25;
+            (
+                ReachResult::Failed,
+                format!(
+                    "FABRIK failed at all {tried} placements within reach{}: best {:?} with the \
+                     {:?} hand, {:.0} mm short",
+                    if inside {
+                        " (the target is inside the body)"
+                    } else {
+                        ""
+                    },
                     c.status,
                     c.side,
-                    c.frame,
                     c.error_m * 1000.0
                 ),
-                )
-            };
+            )
+        };
         notes.push(message.clone());
         let walk_frames = motion.frames;
         return Ok(ReachPlan {
@@ -299,6 +516,7 @@ pub fn plan_reach(
             hold_to: walk_frames,
             reach_m,
             ik_ms,
+            tried,
             message,
             notes,
         });
@@ -376,6 +594,7 @@ pub fn plan_reach(
         hold_to,
         reach_m,
         ik_ms,
+        tried,
         message,
         notes,
     })

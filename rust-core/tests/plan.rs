@@ -4,12 +4,47 @@
 mod common;
 use common::*;
 use proptest::prelude::*;
+use std::cell::RefCell;
 use walkreach::graph::distance::FloorTransform;
 use walkreach::graph::{analyse, GraphParams, Silent};
 use walkreach::plan::{
     self, FloorPath, Horizon, PlanEdge, PlanError, PlanGraph, PlanParams, Target,
 };
 use walkreach::{fk, parse_amc, parse_asf, Motion, Skeleton};
+
+/// A goal for tests: an edge that ends within `radius` of `at` completes the walk, unless it
+/// ends below `refuse_below_z` (a placement that "fails", counted in `refused`).
+#[derive(Debug)]
+struct NearPoint {
+    at: (f64, f64),
+    radius: f64,
+    refuse_below_z: f64,
+    refused: RefCell<usize>,
+}
+
+impl NearPoint {
+    fn end(g: &PlanGraph, e: usize, place: &FloorTransform) -> (f64, f64) {
+        let &(x, z) = g.edges[e].track.last().unwrap();
+        place.apply(x, z)
+    }
+}
+
+impl plan::Goal for NearPoint {
+    fn reached(&self, g: &PlanGraph, e: usize, place: &FloorTransform) -> bool {
+        let p = NearPoint::end(g, e, place);
+        if plan::dist(p, self.at) > self.radius {
+            return false;
+        }
+        if p.1 < self.refuse_below_z {
+            *self.refused.borrow_mut() += 1;
+            return false;
+        }
+        true
+    }
+    fn may_stop(&self, g: &PlanGraph, e: usize, place: &FloorTransform) -> bool {
+        plan::dist(NearPoint::end(g, e, place), self.at) <= self.radius
+    }
+}
 
 /// A hand-built graph: `n` nodes, edges with straight tracks of `len` frames turning by
 /// `turn` radians per edge, `step` metres a frame.
@@ -54,6 +89,21 @@ prop_compose! {
     }
 }
 
+/// Exhaustive search and branch and bound find walks of the same f over the first horizon.
+fn same_best_walk(g: &PlanGraph, t: &Target, limit: usize) -> Result<(), TestCaseError> {
+    let ex = plan::exhaustive_first_horizon(g, t, Horizon::frames(limit));
+    let bb = plan::branch_and_bound_first_horizon(g, t, Horizon::frames(limit));
+    match (ex, bb) {
+        (None, None) => {}
+        (Some((fe, _)), Some((fb, _))) => prop_assert!(
+            (fe - fb).abs() < 1e-9,
+            "exhaustive {fe} vs branch and bound {fb}"
+        ),
+        (a, b) => prop_assert!(false, "one found a walk, the other not: {a:?} / {b:?}"),
+    }
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(300))]
     /// On small graphs (some edges standing still), branch and bound finds a walk exactly as
@@ -61,14 +111,17 @@ proptest! {
     /// rule.
     #[test]
     fn branch_and_bound_matches_exhaustive_search(g in small_graph(), path in small_path(), limit in 2usize..12, pace in prop_oneof![Just(0.0), 0.0f64..0.1], stand in prop_oneof![Just(0.0), Just(0.01)]) {
-        let t = Target { path: &path, pace, stand };
-        let ex = plan::exhaustive_first_horizon(&g, &t, Horizon::frames(limit));
-        let bb = plan::branch_and_bound_first_horizon(&g, &t, Horizon::frames(limit));
-        match (ex, bb) {
-            (None, None) => {}
-            (Some((fe, _)), Some((fb, _))) => prop_assert!((fe - fb).abs() < 1e-9, "exhaustive {fe} vs branch and bound {fb}"),
-            (a, b) => prop_assert!(false, "one found a walk, the other not: {a:?} / {b:?}"),
-        }
+        let t = Target { path: &path, pace, stand, goal: None };
+        same_best_walk(&g, &t, limit)?;
+    }
+
+    /// With a goal (a walk is complete where an edge ends within `radius` of a point, and may
+    /// stop there), branch and bound still finds a walk exactly as good as exhaustive search.
+    #[test]
+    fn branch_and_bound_matches_exhaustive_search_toward_a_goal(g in small_graph(), path in small_path(), limit in 2usize..12, gx in -1.0f64..1.0, gz in 0.0f64..1.5, radius in 0.05f64..0.6) {
+        let goal = NearPoint { at: (gx, gz), radius, refuse_below_z: f64::NEG_INFINITY, refused: RefCell::new(0) };
+        let t = Target { path: &path, pace: 0.01, stand: 0.01, goal: Some(&goal) };
+        same_best_walk(&g, &t, limit)?;
     }
 
     /// The search's cursor lookup of path points gives `at`'s points to the bit, so what the
@@ -366,4 +419,46 @@ fn a_stand_near_the_end_ends_the_walk() {
     assert!(p.notes.is_empty(), "{:?}", p.notes);
     assert_eq!(p.edges, vec![0]);
     assert_eq!(p.frames, g.edges[0].track.len());
+}
+
+/// Toward a goal, a placement that fails does not end the walk: the search goes on to the
+/// next, past the path's end if it must, and the walk ends at the first that is reached.
+#[test]
+fn toward_a_goal_the_search_goes_on_past_failed_placements() {
+    // Edges of 5 frames, 4 cm a frame: each ends 20 cm further along +z.
+    let g = toy_graph(&[(0, 0, 5, 0.0, 0.04)]);
+    let path = FloorPath::new(&[(0.0, 0.0), (0.0, 2.0)]).unwrap();
+    let p = PlanParams::default();
+    // Placements within 1 m of (0, 2.2) succeed only from z = 2.0 on: those before fail.
+    let goal = NearPoint {
+        at: (0.0, 2.2),
+        radius: 1.0,
+        refuse_below_z: 2.0,
+        refused: RefCell::new(0),
+    };
+    let plan = plan::plan_to(&g, &path, &p, Some(&goal), &mut Silent).unwrap();
+    assert!(plan.reached_goal, "{:?}", plan.notes);
+    assert!(*goal.refused.borrow() > 0, "no placement failed");
+    // Edge ends come every 20 cm from 0.16 m: the first at or past z = 2.0 is at 2.16 m,
+    // past the path's end, where the walk stops.
+    let last = plan.frames as f64;
+    assert_eq!(plan.frames % 5, 0);
+    assert!(
+        (last * 0.04 - 0.04 - 2.16).abs() < 1e-9,
+        "ended at frame {last}"
+    );
+    // Without a goal the walk ends at the path's end.
+    let plain = plan::plan(&g, &path, &p, &mut Silent).unwrap();
+    assert!(!plain.reached_goal);
+    assert!(plain.frames < plan.frames);
+    // A goal nothing reaches: the walk gives up with a note instead of looping.
+    let never = NearPoint {
+        at: (0.0, 2.2),
+        radius: 1.0,
+        refuse_below_z: f64::INFINITY,
+        refused: RefCell::new(0),
+    };
+    let lost = plan::plan_to(&g, &path, &p, Some(&never), &mut Silent).unwrap();
+    assert!(!lost.reached_goal);
+    assert!(!lost.notes.is_empty(), "no note");
 }

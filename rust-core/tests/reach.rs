@@ -11,12 +11,24 @@ use walkreach::plan::PlanGraph;
 use walkreach::reach::{self, Hand, ReachError, ReachParams, ReachResult};
 use walkreach::{fk, parse_amc, write_amc, Motion, Skeleton};
 
-fn library() -> (Skeleton, Analysis, MotionGraph) {
-    let (s, ms) = default_library();
-    let clips: Vec<(&Skeleton, &Motion)> = ms.iter().map(|m| (&s, m)).collect();
+fn graph_of(s: &Skeleton, ms: &[Motion]) -> (Analysis, MotionGraph) {
+    let clips: Vec<(&Skeleton, &Motion)> = ms.iter().map(|m| (s, m)).collect();
     let an = analyse(&clips, &GraphParams::default(), &mut Silent).unwrap();
     let mg = an.graph(5.0, &mut Silent).unwrap();
+    (an, mg)
+}
+
+fn library() -> (Skeleton, Analysis, MotionGraph) {
+    let (s, ms) = default_library();
+    let (an, mg) = graph_of(&s, &ms);
     (s, an, mg)
+}
+
+/// A walk and reach of `target` by a direct approach with the default options.
+fn reach_direct(s: &Skeleton, an: &Analysis, mg: &MotionGraph, target: DVec3) -> reach::ReachPlan {
+    let pg = PlanGraph::new(an, mg);
+    let p = ReachParams::default();
+    reach::plan_reach(s, an, mg, &pg, target, None, &p, &mut Silent).unwrap()
 }
 
 fn hand_at(s: &Skeleton, lp: &fk::LocalPoses, frame: usize, joint: usize) -> DVec3 {
@@ -26,19 +38,8 @@ fn hand_at(s: &Skeleton, lp: &fk::LocalPoses, frame: usize, joint: usize) -> DVe
 #[test]
 fn walks_then_reaches_and_the_exported_amc_holds_the_hand_on_the_target() {
     let (s, an, mg) = library();
-    let pg = PlanGraph::new(&an, &mg);
     let target = DVec3::new(0.4, 1.0, 3.0);
-    let r = reach::plan_reach(
-        &s,
-        &an,
-        &mg,
-        &pg,
-        target,
-        None,
-        &ReachParams::default(),
-        &mut Silent,
-    )
-    .unwrap();
+    let r = reach_direct(&s, &an, &mg, target);
     assert_eq!(r.result, ReachResult::Reached, "{}", r.message);
     let sol = r.solution.as_ref().unwrap();
     assert_eq!(sol.status, ReachStatus::Converged);
@@ -51,6 +52,19 @@ fn walks_then_reaches_and_the_exported_amc_holds_the_hand_on_the_target() {
     let at = r.placement.unwrap();
     assert!(at > 30, "placement at walk frame {at}");
     assert!(r.motion.root[at].distance(target) <= r.reach_m[0].1.max(r.reach_m[1].1));
+    // The default library can stand, so the walk stopped there: it walks up, stops, reaches.
+    let fps = r.motion.fps;
+    let (a, b) = (r.motion.root[at - 1], r.motion.root[at]);
+    let speed = (b.x - a.x).hypot(b.z - a.z) * fps;
+    assert!(
+        speed < walkreach::plan::STANDING_SPEED,
+        "the root moves at {speed:.2} m/s at the placement"
+    );
+    // The placement was found by the search (it ends the searched walk), among others it tried.
+    assert!(r.walk.reached_goal, "{:?}", r.notes);
+    assert_eq!(at, r.walk_frames - 1);
+    assert!(r.tried >= r.candidates.len() && r.candidates.len() > 1);
+    assert!(r.candidates.iter().any(|c| c.frame.is_none()));
     // The body holds still while the arm eases in, from the walk's pose.
     for k in at..r.motion.frames {
         assert_eq!(r.motion.root[k], r.motion.root[at]);
@@ -132,4 +146,35 @@ fn bad_targets_get_a_status_or_words() {
     assert!(e.to_string().contains("below the floor"), "{e}");
     let e = go(DVec3::new(0.0, 1.0, 0.2)).unwrap_err();
     assert!(matches!(e, ReachError::TooClose { .. }), "{e}");
+}
+
+/// A library of walks only (CMU subject 16's), which cannot stand: the search's placement is
+/// the end of a branch in mid-stride, and the hand still ends on the target.
+#[test]
+fn with_walks_only_the_hand_reaches_from_the_stride() {
+    let Some(dir) = cmu_or_skip("with_walks_only_the_hand_reaches_from_the_stride") else {
+        return;
+    };
+    let s = walkreach::parse_asf("16.asf", &read(&dir, "16.asf")).unwrap();
+    let ms: Vec<Motion> = (11..=20)
+        .map(|n| {
+            let f = format!("16_{n}.amc");
+            parse_amc(&f, &read(&dir, &f), &s, 120.0).unwrap()
+        })
+        .collect();
+    let (an, mg) = graph_of(&s, &ms);
+    let target = DVec3::new(1.0, 1.0, 3.0);
+    let r = reach_direct(&s, &an, &mg, target);
+    assert_eq!(r.result, ReachResult::Reached, "{}", r.message);
+    assert!(r.walk.reached_goal, "{:?}", r.notes);
+    let at = r.placement.unwrap();
+    assert_eq!(at, r.walk_frames - 1);
+    let sol = r.solution.as_ref().unwrap();
+    let h = hand_at(
+        &s,
+        &r.motion,
+        r.motion.frames - 1,
+        sol.joints[sol.joints.len() - 1],
+    );
+    assert!(h.distance(target) < 1e-2, "hand {h} vs target {target}");
 }

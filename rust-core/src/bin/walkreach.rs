@@ -366,7 +366,7 @@ fn reach_cmd(a: ReachArgs) -> Result<ExitCode, Failure> {
                 "status": sol.map(|s| s.status), "iterations": sol.map(|s| s.iterations),
                 "error_mm": sol.map(|s| s.error_m * 1000.0),
                 "hand_position": sol.map(|s| s.hand().to_array()),
-                "candidates": r.candidates.len(), "reach_m": r.reach_m,
+                "candidates": r.candidates.len(), "tried": r.tried, "reach_m": r.reach_m,
                 "walk": {"frames": r.walk_frames, "mean_deviation_cm": r.walk.mean_deviation_cm,
                          "max_deviation_cm": r.walk.max_deviation_cm, "stats": r.walk.stats},
                 "frames": r.motion.frames, "hold_from": r.hold_from, "hold_to": r.hold_to, "fps": gp.fps,
@@ -377,13 +377,9 @@ fn reach_cmd(a: ReachArgs) -> Result<ExitCode, Failure> {
     } else {
         eprintln!("{}", r.message);
         eprintln!(
-            "walk: {} frames to the placement, mean deviation {:.1} cm; {} candidate placements \
-             tried; {} frames in all at {} fps",
-            r.walk_frames,
-            r.walk.mean_deviation_cm,
-            r.candidates.len(),
-            r.motion.frames,
-            gp.fps
+            "walk: {} frames to the placement, mean deviation {:.1} cm; {} FABRIK solves at \
+             candidate placements; {} frames in all at {} fps",
+            r.walk_frames, r.walk.mean_deviation_cm, r.tried, r.motion.frames, gp.fps
         );
         eprintln!(
             "ms: graph {:.1}, plan {:.1}, ik {:.2}",

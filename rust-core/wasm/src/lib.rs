@@ -199,7 +199,8 @@ fn reach_json(
             "iterations": sol.map(|s| s.iterations), "error_mm": sol.map(|s| s.error_m * 1000.0),
             "chain_joints": sol.map(|s| s.joints.to_vec()),
             "chain": sol.map(|s| s.positions.iter().map(|q| q.to_array()).collect::<Vec<_>>()),
-            "candidates": res.candidates, "reach_m": res.reach_m, "ik_ms": res.ik_ms,
+            "candidates": res.candidates, "tried": res.tried, "reach_m": res.reach_m,
+            "ik_ms": res.ik_ms,
             "trace": trace,
         },
     });

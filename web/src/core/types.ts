@@ -187,9 +187,10 @@ export interface ReachParamsIn {
   give_back?: boolean;
 }
 
-/** One placement FABRIK was tried at. */
+/** One placement FABRIK was tried at: the end of a branch of the locomotion search. */
 export interface ReachCandidate {
-  frame: number;
+  /** Frame of the planned walk, or null for a branch the search left. */
+  frame: number | null;
   side: 'Left' | 'Right';
   root: [number, number, number];
   status: 'Converged' | 'Unreachable' | 'Stalled' | 'Capped' | 'InvalidTarget';
@@ -216,7 +217,10 @@ export interface ReachPlan {
   /** Joint indices of the arm chain, root first, and their solved world positions. */
   chain_joints: number[] | null;
   chain: [number, number, number][] | null;
+  /** Placements tried (one per hand and 2 cm of floor; converged ones shown over failed). */
   candidates: ReachCandidate[];
+  /** FABRIK solves at placements, during the search and after. */
+  tried: number;
   /** Σd of each chain tried (m). */
   reach_m: ['Left' | 'Right', number][];
   ik_ms: number;

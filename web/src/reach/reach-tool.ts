@@ -159,8 +159,10 @@ export class ReachTool {
         className: 'explain',
         innerHTML:
           'Drag the orange target (or type it). The walk goes along your path, or straight toward the target. ' +
-          'Every walk frame whose chain root (the hips) is within the arm chain\'s length Σd of the target is a ' +
-          '<b>candidate placement</b>: FABRIK tries the hand there (green dots: converged, red: failed). ' +
+          'While the locomotion search runs, the end of every branch that brings the chain root (the hips) within ' +
+          'the arm chain\'s length Σd of the target is a <b>candidate placement</b>: FABRIK tries the hand there ' +
+          '(green dots: converged, red: failed). Where it converges the walk is complete; where it fails the search ' +
+          'goes on. When the library can stand, only places where the body stands count, so the character stops to reach. ' +
           'The yellow ring is the chosen placement; the dashed circle is the <b>reach range</b>, where the root must ' +
           'stand at the target\'s height; the blue line is the arm chain root → spine → clavicle → shoulder → elbow → ' +
           'wrist → hand.',
@@ -397,7 +399,7 @@ export class ReachTool {
       ['hand', r.hand ?? '–'],
       ['placement', r.placement === null ? '–' : `walk frame ${r.placement} (${(r.placement / fps).toFixed(2)} s)`],
       ['FABRIK', r.status ? `${r.status}, ${r.iterations} iterations, ${r.error_mm?.toFixed(2)} mm` : '–'],
-      ['candidates', `${r.candidates.length} tried (${r.candidates.filter((c) => c.status === 'Converged').length} converged), ${r.ik_ms.toFixed(1)} ms`],
+      ['candidates', `${r.tried} FABRIK solves at ${r.candidates.length} placements (${r.candidates.filter((c) => c.status === 'Converged').length} converged)`],
       ['reach Σd', r.reach_m.map(([s, m]) => `${s} ${m.toFixed(2)} m`).join(', ')],
     ];
     if (this.handFinal) {
