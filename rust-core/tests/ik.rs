@@ -834,7 +834,7 @@ fn bench_release() {
     let report = |name: &str, s: &Skeleton, lp: &LocalPoses| {
         for side in [Side::Left, Side::Right] {
             for n in [1000, 10_000] {
-                let r = bench_solves(s, lp, 0, side, n, 42).unwrap();
+                let r = bench_solves(s, lp, 0, side, n, 42, &IkOptions::default()).unwrap();
                 println!(
                     "{name} {side:?}, {n} targets: mean {:.2} µs, median {:.2} µs, p99 {:.1} µs, \
                      {:.2} % converged, median {} iterations",
@@ -848,6 +848,23 @@ fn bench_release() {
         }
     };
     report("walker", &s, &lp);
+    // FABRIK's passes alone: no least-squares finish (and so no handover to it).
+    let alone = IkOptions {
+        polish_steps: 0,
+        crawl_fraction: 0.0,
+        ..IkOptions::default()
+    };
+    for side in [Side::Left, Side::Right] {
+        let r = bench_solves(&s, &lp, 0, side, 10_000, 42, &alone).unwrap();
+        println!(
+            "walker {side:?}, FABRIK passes alone, 10000 targets: mean {:.2} µs, median {:.2} µs, \
+             {:.2} % converged, median {} iterations",
+            r.mean_us,
+            r.median_us,
+            100.0 * r.success_rate,
+            r.median_iterations
+        );
+    }
     // The whole call, setup and answer included.
     let t = targets(&s, &lp, Side::Left, 2000, 43);
     let start = std::time::Instant::now();

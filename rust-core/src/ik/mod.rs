@@ -501,8 +501,9 @@ pub fn bench_chain(
 }
 
 /// Solves `n` random reachable targets ([`random_targets`], seeded) from frame `frame` of
-/// `poses` with the default options and times each solve. Not available in WebAssembly
-/// (no clock there: use [`bench_chain`] with the page's).
+/// `poses` with `options` (the defaults, or e.g. `polish_steps: 0` for FABRIK's passes alone)
+/// and times each solve. Not available in WebAssembly (no clock there: use [`bench_chain`]
+/// with the page's).
 #[cfg(not(target_arch = "wasm32"))]
 pub fn bench_solves(
     skeleton: &Skeleton,
@@ -511,8 +512,9 @@ pub fn bench_solves(
     side: Side,
     n: usize,
     seed: u64,
+    options: &IkOptions,
 ) -> Result<BenchReport, IkError> {
-    let options = IkOptions::default();
+    let options = *options;
     let mut chain = ArmChain::from_pose(skeleton, poses, frame, side)?;
     let targets = random_targets(&chain, n, seed, &options);
     let clock = std::time::Instant::now();
