@@ -178,8 +178,9 @@ pub struct Target<'a> {
 /// The search asks at the end of every branch it plays whole; a walk is complete only where
 /// [`Goal::reached`] says so (not at the path's end, which it may pass: the compared point
 /// stays at the end, so passing it costs more with every frame), and it may stop wherever
-/// [`Goal::may_stop`] allows as well as near the path's end. (Methods take `&self`: a goal that
-/// keeps records does so in a cell.)
+/// [`Goal::may_stop`] allows (not near the path's end, as a plain walk does), and after such a
+/// stop it sets off again rather than stand on. (Methods take `&self`: a goal that keeps
+/// records does so in a cell.)
 pub trait Goal: std::fmt::Debug {
     /// Whether a walk that has just played all of edge `edge`, placed by `place`, is complete
     /// there (for the manipulation planner: FABRIK converged at that placement). Called with
@@ -211,10 +212,15 @@ impl<'a> Target<'a> {
     /// where the goal allows it).
     fn allows(&self, g: &PlanGraph, st: &State, e: usize) -> bool {
         let edge = &g.edges[e];
-        edge.end_step >= self.stand
-            || st.arc < SET_OFF
-            || self.path.length() - st.arc <= edge.length + STOP_NEAR_END
-            || self.goal.is_some_and(|goal| goal.may_stop(g, e, &st.place))
+        if edge.end_step >= self.stand || st.arc < SET_OFF {
+            return true;
+        }
+        match self.goal {
+            None => self.path.length() - st.arc <= edge.length + STOP_NEAR_END,
+            // Toward a goal, a walk stops only where the goal allows, and does not stand on
+            // where it stopped (a placement that failed): it sets off again.
+            Some(goal) => !st.standing && goal.may_stop(g, e, &st.place),
+        }
     }
 
     /// The compared arc length after a frame that brought the root's arc to `arc`, when the
@@ -578,6 +584,8 @@ struct State {
     ahead: f64,
     /// The path segment of `ahead` (a cursor for [`FloorPath::at_from`]).
     seg: usize,
+    /// The last edge ended standing.
+    standing: bool,
     frames: usize,
     f: f64,
     done: bool,
@@ -639,6 +647,7 @@ fn step_capped(g: &PlanGraph, t: &Target, st: &State, e: usize, h: Horizon, cap:
             break;
         }
     }
+    s.standing = edge.end_step < t.stand;
     if whole {
         match t.goal {
             Some(goal) => s.done = goal.reached(g, e, &st.place),
@@ -678,6 +687,7 @@ fn start_state(g: &PlanGraph, path: &FloorPath, e: usize) -> State {
         arc: 0.0,
         ahead: f64::NEG_INFINITY,
         seg: 1,
+        standing: false,
         frames: 0,
         f: 0.0,
         done: false,

@@ -54,6 +54,11 @@ impl Hand {
     }
 }
 
+/// The spine may bend this far (degrees per dof, from the walk's pose) when the hand reaches
+/// from a placement: a person leans into a reach. (FABRIK's own default, 5°, keeps a standing
+/// pose upright; with it a hand at table height is out of reach beyond about 0.45 m of the hips.)
+pub const REACH_SPINE_CAP_DEG: f64 = 15.0;
+
 /// Options of a walk-and-reach.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReachParams {
@@ -76,10 +81,13 @@ impl Default for ReachParams {
     fn default() -> Self {
         ReachParams {
             plan: PlanParams::default(),
-            ik: IkOptions::default(),
+            ik: IkOptions {
+                spine_cap_deg: REACH_SPINE_CAP_DEG,
+                ..IkOptions::default()
+            },
             hand: Hand::Auto,
             from: (0.0, 0.0),
-            standoff_m: 0.45,
+            standoff_m: 0.6,
             ease_s: 0.7,
             hold_s: 0.5,
             give_back: false,
@@ -133,6 +141,19 @@ impl Candidate {
     }
 }
 
+/// A target closer than this (m, on the floor) to the hips' vertical axis, and below the head,
+/// is inside the body: no placement that puts it there counts, however FABRIK would answer (the
+/// solver knows joints, not flesh).
+pub const BODY_RADIUS_M: f64 = 0.15;
+/// How far above the hips the head reaches (m), for [`inside_body`].
+pub const HEAD_ABOVE_ROOT_M: f64 = 0.8;
+
+/// Whether `target` is inside a body whose hips (the chain root) are at `root`.
+pub fn inside_body(root: DVec3, target: DVec3) -> bool {
+    (target.x - root.x).hypot(target.z - root.z) < BODY_RADIUS_M
+        && target.y < root.y + HEAD_ABOVE_ROOT_M
+}
+
 /// Candidates kept per hand and 2 cm floor cell, and at most this many.
 const MAX_CANDIDATES: usize = 4000;
 
@@ -159,6 +180,8 @@ struct ReachGoal<'a> {
     /// Floor cell (hand, 2 cm) → index in `candidates`.
     cells: RefCell<HashMap<(bool, i64, i64), usize>>,
     tried: std::cell::Cell<usize>,
+    /// Placements within reach refused because the target is inside the body there.
+    inside: std::cell::Cell<usize>,
 }
 
 impl<'a> ReachGoal<'a> {
@@ -213,6 +236,7 @@ impl<'a> ReachGoal<'a> {
             candidates: RefCell::new(Vec::new()),
             cells: RefCell::new(Default::default()),
             tried: std::cell::Cell::new(0),
+            inside: std::cell::Cell::new(0),
         })
     }
 
@@ -226,8 +250,9 @@ impl<'a> ReachGoal<'a> {
 
 impl plan::Goal for ReachGoal<'_> {
     fn may_stop(&self, _: &PlanGraph, e: usize, place: &FloorTransform) -> bool {
-        self.root_at(e, place)
-            .is_some_and(|r| r.distance(self.target) <= self.longest)
+        self.root_at(e, place).is_some_and(|r| {
+            r.distance(self.target) <= self.longest && !inside_body(r, self.target)
+        })
     }
 
     fn reached(&self, g: &PlanGraph, e: usize, place: &FloorTransform) -> bool {
@@ -238,6 +263,10 @@ impl plan::Goal for ReachGoal<'_> {
             return false;
         };
         if root.distance(self.target) > self.longest {
+            return false;
+        }
+        if inside_body(root, self.target) {
+            self.inside.set(self.inside.get() + 1);
             return false;
         }
         let key = (
@@ -304,8 +333,8 @@ pub enum ReachResult {
     Reached,
     /// No frame of the walk brings the chain root within reach of the target.
     OutOfReach,
-    /// Placements were within reach but FABRIK failed at all of them (limits, or a target
-    /// inside the body).
+    /// Placements were within reach but FABRIK failed at all of them (limits), or the target
+    /// was inside the body at each ([`inside_body`]).
     Failed,
 }
 
@@ -401,6 +430,7 @@ pub fn plan_reach(
     let mut notes = walk.notes.clone();
     let mut candidates = goal.candidates.take();
     let mut tried = goal.tried.get();
+    let mut inside = goal.inside.get();
     let mut motion = plan::synthesize(analysis, mg, pg, &walk);
     let t_ik = obs.now_ms();
     // The placement: the searched walk's last frame, or (none found) the slowest frame of a
@@ -444,6 +474,10 @@ pub fn plan_reach(
                 if root.distance(target) > reach {
                     continue;
                 }
+                if inside_body(root, target) {
+                    inside += 1;
+                    continue;
+                }
                 let s = ik::solve_reach(skeleton, &motion, k, target, side, &p.ik)?;
                 tried += 1;
                 candidates.push(Candidate::of(Some(k), root, &s));
@@ -467,7 +501,16 @@ pub fn plan_reach(
     }
     let ik_ms = obs.now_ms() - t_ik;
     let Some((_, at, solution)) = best else {
-        let (result, message) = if candidates.is_empty() {
+        let (result, message) = if candidates.is_empty() && inside > 0 {
+            (
+                ReachResult::Failed,
+                format!(
+                    "the target is inside the body wherever the walk brings it within reach \
+                     (within {BODY_RADIUS_M:.2} m of the hips' vertical axis, below the head): \
+                     move it off the path's end"
+                ),
+            )
+        } else if candidates.is_empty() {
             let nearest = (0..motion.frames)
                 .map(|k| motion.root[k].distance(target))
                 .fold(f64::INFINITY, f64::min);
@@ -484,16 +527,15 @@ pub fn plan_reach(
                 .iter()
                 .min_by(|a, b| a.error_m.total_cmp(&b.error_m))
                 .unwrap();
-            let inside = target.distance(DVec3::from_array(c.root)) < 0.25;
             (
                 ReachResult::Failed,
                 format!(
                     "FABRIK failed at all {tried} placements within reach{}: best {:?} with the \
                      {:?} hand, {:.0} mm short",
-                    if inside {
-                        " (the target is inside the body)"
+                    if inside > 0 {
+                        format!(" ({inside} more had the target inside the body)")
                     } else {
-                        ""
+                        String::new()
                     },
                     c.status,
                     c.side,

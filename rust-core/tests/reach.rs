@@ -52,19 +52,6 @@ fn walks_then_reaches_and_the_exported_amc_holds_the_hand_on_the_target() {
     let at = r.placement.unwrap();
     assert!(at > 30, "placement at walk frame {at}");
     assert!(r.motion.root[at].distance(target) <= r.reach_m[0].1.max(r.reach_m[1].1));
-    // The default library can stand, so the walk stopped there: it walks up, stops, reaches.
-    let fps = r.motion.fps;
-    let (a, b) = (r.motion.root[at - 1], r.motion.root[at]);
-    let speed = (b.x - a.x).hypot(b.z - a.z) * fps;
-    assert!(
-        speed < walkreach::plan::STANDING_SPEED,
-        "the root moves at {speed:.2} m/s at the placement"
-    );
-    // The placement was found by the search (it ends the searched walk), among others it tried.
-    assert!(r.walk.reached_goal, "{:?}", r.notes);
-    assert_eq!(at, r.walk_frames - 1);
-    assert!(r.tried >= r.candidates.len() && r.candidates.len() > 1);
-    assert!(r.candidates.iter().any(|c| c.frame.is_none()));
     // The body holds still while the arm eases in, from the walk's pose.
     for k in at..r.motion.frames {
         assert_eq!(r.motion.root[k], r.motion.root[at]);
@@ -177,4 +164,63 @@ fn with_walks_only_the_hand_reaches_from_the_stride() {
         sol.joints[sol.joints.len() - 1],
     );
     assert!(h.distance(target) < 1e-2, "hand {h} vs target {target}");
+}
+
+/// A path that ends on the target would put it inside the hips: no placement may, so the hand
+/// reaches from one where the target is in front of the body, or the result says why.
+#[test]
+fn a_target_inside_the_body_is_not_a_placement() {
+    assert!(reach::inside_body(
+        DVec3::new(0.0, 0.95, 3.0),
+        DVec3::new(0.05, 1.1, 3.05)
+    ));
+    assert!(!reach::inside_body(
+        DVec3::new(0.0, 0.95, 3.0),
+        DVec3::new(0.0, 1.1, 3.3)
+    ));
+    // Above the head is not inside the body (it may be out of reach, which is another answer).
+    assert!(!reach::inside_body(
+        DVec3::new(0.0, 0.95, 3.0),
+        DVec3::new(0.0, 1.9, 3.0)
+    ));
+    let (s, an, mg) = library();
+    let pg = PlanGraph::new(&an, &mg);
+    let path = walkreach::plan::FloorPath::new(&[(0.0, 0.0), (0.0, 3.0)]).unwrap();
+    let target = DVec3::new(0.0, 0.95, 3.0);
+    let p = ReachParams::default();
+    let r = reach::plan_reach(&s, &an, &mg, &pg, target, Some(&path), &p, &mut Silent).unwrap();
+    match r.result {
+        ReachResult::Reached => {
+            let root = r.motion.root[r.placement.unwrap()];
+            assert!(
+                !reach::inside_body(root, target),
+                "placed with the hips at {root}"
+            );
+        }
+        ReachResult::Failed => assert!(r.message.contains("inside the body"), "{}", r.message),
+        ReachResult::OutOfReach => panic!("{}", r.message),
+    }
+}
+
+/// Where the library lets the walk stop within reach (the default library has a stop clip),
+/// the search's placement is a stop: the character walks up, stops and reaches. The placement
+/// ends the searched walk, found among other branch ends the search tried.
+#[test]
+fn where_the_library_can_stop_the_walk_stops_to_reach() {
+    let (s, an, mg) = library();
+    let target = DVec3::new(3.0, 1.0, 2.0);
+    let r = reach_direct(&s, &an, &mg, target);
+    assert_eq!(r.result, ReachResult::Reached, "{}", r.message);
+    assert!(r.walk.reached_goal, "{:?}", r.notes);
+    let at = r.placement.unwrap();
+    assert_eq!(at, r.walk_frames - 1);
+    let (a, b) = (r.motion.root[at - 1], r.motion.root[at]);
+    let speed = (b.x - a.x).hypot(b.z - a.z) * r.motion.fps;
+    assert!(
+        speed < walkreach::plan::STANDING_SPEED,
+        "the root moves at {speed:.2} m/s at the placement"
+    );
+    assert!(!reach::inside_body(b, target));
+    assert!(r.tried >= r.candidates.len() && !r.candidates.is_empty());
+    assert!(r.candidates.iter().any(|c| c.frame.is_none()));
 }

@@ -339,7 +339,8 @@ export class ReachTool {
     }
     // The reach range at the target's height: where the root may stand (per chain tried).
     const [tx, ty, tz] = r.target;
-    const rootHeight = r.candidates[0]?.root[1] ?? 0.95;
+    // At the chosen placement's root height (the chain's first point), else a tried one's.
+    const rootHeight = r.chain?.[0]?.[1] ?? r.candidates[0]?.root[1] ?? 0.95;
     for (const [, sum] of r.reach_m) {
       const dy = ty - rootHeight;
       if (Math.abs(dy) >= sum) continue;
