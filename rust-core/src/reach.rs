@@ -25,7 +25,7 @@
 
 use crate::fk::LocalPoses;
 use crate::graph::distance::FloorTransform;
-use crate::graph::{append_placed, slice, Analysis, MotionGraph, Observer};
+use crate::graph::{append_placed, Analysis, MotionGraph, Observer};
 use crate::ik::{self, ArmChain, IkError, IkOptions, ReachSolution, ReachStatus, Side};
 use crate::plan::{self, FloorPath, Plan, PlanError, PlanGraph, PlanParams};
 use crate::skeleton::{compose, decompose, Skeleton};
@@ -202,7 +202,7 @@ impl<'a> ReachGoal<'a> {
                 for &s in rest {
                     place = mg.edge_transform(s).then(&place);
                 }
-                let f = mg.edge_frames(analysis, last);
+                let f = mg.edge_last_frame(analysis, last);
                 let mut out = LocalPoses {
                     fps: f.fps,
                     frames: 0,
@@ -210,7 +210,7 @@ impl<'a> ReachGoal<'a> {
                     root: Vec::new(),
                     local: Vec::new(),
                 };
-                append_placed(&mut out, &slice(&f, f.frames - 1, f.frames), &place);
+                append_placed(&mut out, &f, &place);
                 Some(out)
             })
             .collect();

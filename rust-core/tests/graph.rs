@@ -543,3 +543,31 @@ fn long_inputs_get_a_bounded_overview() {
     );
     assert!(an.overview.cells.iter().any(|v| v.is_finite()));
 }
+
+/// An edge's last frame is the last of its frames.
+#[test]
+fn an_edges_last_frame_is_the_last_of_its_frames() {
+    let (s, ms) = default_library();
+    let clips: Vec<(&walkreach::Skeleton, &walkreach::Motion)> =
+        ms.iter().map(|m| (&s, m)).collect();
+    let an = walkreach::graph::analyse(
+        &clips,
+        &walkreach::graph::GraphParams::default(),
+        &mut walkreach::graph::Silent,
+    )
+    .unwrap();
+    let mg = an.graph(5.0, &mut walkreach::graph::Silent).unwrap();
+    let mut kinds = [0usize; 2];
+    for e in mg.graph.edge_indices() {
+        let all = mg.edge_frames(&an, e);
+        let last = mg.edge_last_frame(&an, e);
+        assert_eq!(last.frames, 1);
+        assert_eq!(last.root[0], all.root[all.frames - 1]);
+        assert_eq!(last.local[..], all.local[(all.frames - 1) * all.joints..]);
+        kinds[usize::from(matches!(
+            mg.graph[e],
+            walkreach::graph::Edge::Transition { .. }
+        ))] += 1;
+    }
+    assert!(kinds[0] > 0 && kinds[1] > 0, "{kinds:?}");
+}

@@ -723,6 +723,18 @@ impl MotionGraph {
         }
     }
 
+    /// The last frame of an edge (one frame of [`MotionGraph::edge_frames`], without copying the
+    /// rest).
+    pub fn edge_last_frame(&self, analysis: &Analysis, e: EdgeIndex) -> LocalPoses {
+        match self.graph[e] {
+            Edge::Clip { clip, end, .. } => slice(&analysis.clips[clip].local, end - 1, end),
+            Edge::Transition { index } => {
+                let b = &self.transitions[index].blend;
+                slice(b, b.frames - 1, b.frames)
+            }
+        }
+    }
+
     /// The floor transform an edge applies to what follows it (identity for clip pieces).
     pub fn edge_transform(&self, e: EdgeIndex) -> FloorTransform {
         match self.graph[e] {
