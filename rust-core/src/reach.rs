@@ -358,7 +358,8 @@ pub struct ReachPlan {
     pub hold_to: usize,
     /// Σd of each chain tried, metres.
     pub reach_m: Vec<(Side, f64)>,
-    /// Time spent placing the hand (all FABRIK solves), ms.
+    /// Time of the FABRIK solves after the search (at the placement, and a fallback's), ms;
+    /// those during the search are part of the walk's `stats.ms`.
     pub ik_ms: f64,
     /// FABRIK solves tried at placements (`candidates` keeps one per 2 cm of floor and hand).
     pub tried: usize,

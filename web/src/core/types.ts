@@ -223,6 +223,8 @@ export interface ReachPlan {
   tried: number;
   /** Σd of each chain tried (m). */
   reach_m: ['Left' | 'Right', number][];
+  /** FABRIK after the search (at the placement, and a fallback's), ms; the search's own
+   *  solves are part of the walk's stats.ms. */
   ik_ms: number;
   /** FABRIK at the placement, pass by pass (the teaching view): the chain's nine points after
    *  the start, each forward and each backward pass, and any least-squares finishing step. */
