@@ -91,10 +91,8 @@ enum Command {
     },
     /// Builds the motion graph and reports its size before and after pruning, with timings.
     Graph {
-        #[arg(long)]
-        asf: PathBuf,
-        #[arg(long, num_args = 1.., required = true)]
-        amc: Vec<PathBuf>,
+        #[command(flatten)]
+        clips: ClipArgs,
         #[command(flatten)]
         graph: GraphArgs,
         #[arg(long)]
@@ -102,10 +100,8 @@ enum Command {
     },
     /// Plans a walk along a floor path (`{"points": [[x, z], …]}` in metres) through the motion graph.
     Plan {
-        #[arg(long)]
-        asf: PathBuf,
-        #[arg(long, num_args = 1.., required = true)]
-        amc: Vec<PathBuf>,
+        #[command(flatten)]
+        clips: ClipArgs,
         #[arg(long)]
         path: PathBuf,
         #[command(flatten)]
@@ -120,10 +116,8 @@ enum Command {
     },
     /// Walks to a target (along --path, else straight toward it) and reaches it with FABRIK.
     Reach {
-        #[arg(long)]
-        asf: PathBuf,
-        #[arg(long, num_args = 1.., required = true)]
-        amc: Vec<PathBuf>,
+        #[command(flatten)]
+        clips: ClipArgs,
         /// The target X,Y,Z in metres (Y up; the floor is Y = 0).
         #[arg(long, allow_hyphen_values = true)]
         target: String,
@@ -147,10 +141,8 @@ enum Command {
     },
     /// Times graph construction (fast and brute force) and prints a Markdown table row set.
     Bench {
-        #[arg(long)]
-        asf: PathBuf,
-        #[arg(long, num_args = 1.., required = true)]
-        amc: Vec<PathBuf>,
+        #[command(flatten)]
+        clips: ClipArgs,
         #[command(flatten)]
         graph: GraphArgs,
         /// Repetitions (the median is reported).
@@ -169,6 +161,15 @@ enum Command {
 }
 
 /// Options shared by every command that builds distances or graphs.
+/// A skeleton and the clips to build a motion graph from.
+#[derive(clap::Args, Debug)]
+struct ClipArgs {
+    #[arg(long)]
+    asf: PathBuf,
+    #[arg(long, num_args = 1.., required = true)]
+    amc: Vec<PathBuf>,
+}
+
 #[derive(clap::Args, Clone)]
 struct GraphArgs {
     /// Capture rate of the AMC files.
@@ -264,12 +265,11 @@ fn load_clips(asf: &Path, amcs: &[PathBuf], fps: f64) -> Result<(Skeleton, Vec<M
 
 /// Loads the clips and builds their motion graph with `g`'s options, timed by `clock`.
 fn load_graph(
-    asf: &Path,
-    amcs: &[PathBuf],
+    clips: &ClipArgs,
     g: &GraphArgs,
     clock: &mut Clock,
 ) -> Result<(Skeleton, graph::Analysis, graph::MotionGraph), Failure> {
-    let (s, ms) = load_clips(asf, amcs, g.source_fps)?;
+    let (s, ms) = load_clips(&clips.asf, &clips.amc, g.source_fps)?;
     let p = g.params();
     let clips: Vec<(&Skeleton, &Motion)> = ms.iter().map(|m| (&s, m)).collect();
     let an = graph::analyse(&clips, &p, clock)?;
@@ -285,8 +285,7 @@ enum HandArg {
 }
 
 struct ReachArgs<'a> {
-    asf: &'a Path,
-    amcs: &'a [PathBuf],
+    clips: &'a ClipArgs,
     target: &'a str,
     path: Option<&'a Path>,
     hand: HandArg,
@@ -318,7 +317,7 @@ fn reach_cmd(a: ReachArgs) -> Result<ExitCode, Failure> {
     let floor = a.path.map(read_floor_path).transpose()?;
     let gp = a.g.params();
     let mut clock = Clock(std::time::Instant::now());
-    let (s, an, mg) = load_graph(a.asf, a.amcs, a.g, &mut clock)?;
+    let (s, an, mg) = load_graph(a.clips, a.g, &mut clock)?;
     let t_graph = clock.now_ms();
     let params = reach::ReachParams {
         plan: a.search.params(gp.fps),
@@ -447,31 +446,23 @@ fn main() -> ExitCode {
             out,
             json,
         } => distance_cmd(&asf, &amc, &graph, &out, json),
-        Command::Graph {
-            asf,
-            amc,
-            graph,
-            json,
-        } => graph_cmd(&asf, &amc, &graph, json),
+        Command::Graph { clips, graph, json } => graph_cmd(&clips, &graph, json),
         Command::Plan {
-            asf,
-            amc,
+            clips,
             path,
             graph,
             search,
             out,
             json,
-        } => plan_cmd(&asf, &amc, &path, &graph, &search, out.as_deref(), json),
+        } => plan_cmd(&clips, &path, &graph, &search, out.as_deref(), json),
         Command::Bench {
-            asf,
-            amc,
+            clips,
             graph,
             runs,
             json,
-        } => bench_cmd(&asf, &amc, &graph, runs, json),
+        } => bench_cmd(&clips, &graph, runs, json),
         Command::Reach {
-            asf,
-            amc,
+            clips,
             target,
             path,
             hand,
@@ -481,8 +472,7 @@ fn main() -> ExitCode {
             out,
             json,
         } => reach_cmd(ReachArgs {
-            asf: &asf,
-            amcs: &amc,
+            clips: &clips,
             target: &target,
             path: path.as_deref(),
             hand,
@@ -777,10 +767,10 @@ fn distance_cmd(
     Ok(ExitCode::SUCCESS)
 }
 
-fn graph_cmd(asf: &Path, amcs: &[PathBuf], g: &GraphArgs, json: bool) -> Result<ExitCode, Failure> {
+fn graph_cmd(clips: &ClipArgs, g: &GraphArgs, json: bool) -> Result<ExitCode, Failure> {
     let p = g.params();
     let mut clock = Clock(std::time::Instant::now());
-    let (_, an, mg) = load_graph(asf, amcs, g, &mut clock)?;
+    let (_, an, mg) = load_graph(clips, g, &mut clock)?;
     let t = an.timings.with_graph(&mg.timings);
     let st = mg.stats;
     for n in &an.notes {
@@ -817,13 +807,12 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 fn bench_cmd(
-    asf: &Path,
-    amcs: &[PathBuf],
+    clips: &ClipArgs,
     g: &GraphArgs,
     runs: usize,
     json: bool,
 ) -> Result<ExitCode, Failure> {
-    let (s, ms) = load_clips(asf, amcs, g.source_fps)?;
+    let (s, ms) = load_clips(&clips.asf, &clips.amc, g.source_fps)?;
     let clips: Vec<(&Skeleton, &Motion)> = ms.iter().map(|m| (&s, m)).collect();
     let runs = runs.max(1);
     let time = |naive: bool, runs: usize| -> Result<(f64, graph::GraphStats), Failure> {
@@ -909,10 +898,8 @@ fn read_floor_path(p: &Path) -> Result<walkreach::plan::FloorPath, Failure> {
         .map_err(|e| Failure(format!("{}: {e}", p.display())))
 }
 
-#[allow(clippy::too_many_arguments)]
 fn plan_cmd(
-    asf: &Path,
-    amcs: &[PathBuf],
+    clips: &ClipArgs,
     path: &Path,
     g: &GraphArgs,
     search: &PlanArgs,
@@ -923,7 +910,7 @@ fn plan_cmd(
     let floor = read_floor_path(path)?;
     let p = g.params();
     let mut clock = Clock(std::time::Instant::now());
-    let (s, an, mg) = load_graph(asf, amcs, g, &mut clock)?;
+    let (s, an, mg) = load_graph(clips, g, &mut clock)?;
     let t_graph = clock.now_ms();
     let pg = search.graph(&an, &mg);
     let params = search.params(p.fps);
