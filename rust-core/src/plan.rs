@@ -627,18 +627,7 @@ fn step_capped(g: &PlanGraph, t: &Target, st: &State, e: usize, h: Horizon, cap:
             whole = false;
             break;
         }
-        let p = place.apply(x, z);
-        s.arc += if k == 0 {
-            dist(p, s.last)
-        } else {
-            edge.steps[k]
-        };
-        s.last = p;
-        s.frames += 1;
-        s.ahead = t.advance(s.ahead, s.arc);
-        let (q, seg) = t.path.at_from(s.ahead, s.seg);
-        s.seg = seg;
-        s.f += dist(p, q);
+        s.frame(t, edge, k, place.apply(x, z));
         if s.arc >= len && t.goal.is_none() {
             s.done = true;
         }
@@ -678,19 +667,45 @@ fn start_place(g: &PlanGraph, path: &FloorPath, e: usize) -> FloorTransform {
 }
 
 fn start_state(g: &PlanGraph, path: &FloorPath, e: usize) -> State {
-    let place = start_place(g, path, e);
-    let p0 = path.points[0];
-    State {
-        node: g.edges[e].from,
-        place,
-        last: p0,
-        arc: 0.0,
-        ahead: f64::NEG_INFINITY,
-        seg: 1,
-        standing: false,
-        frames: 0,
-        f: 0.0,
-        done: false,
+    State::at_start(g.edges[e].from, start_place(g, path, e), path)
+}
+
+impl State {
+    /// Before a walk's first frame: at `node`, its first edge placed by `place`, at the path's
+    /// start.
+    fn at_start(node: usize, place: FloorTransform, path: &FloorPath) -> State {
+        State {
+            node,
+            place,
+            last: path.points[0],
+            arc: 0.0,
+            ahead: f64::NEG_INFINITY,
+            seg: 1,
+            standing: false,
+            frames: 0,
+            f: 0.0,
+            done: false,
+        }
+    }
+
+    /// Plays frame `k` of `edge`, whose root is placed at `p`: the arc, the compared point and
+    /// f move on. Returns the frame's g, |p′ − p| (the one place both the search and
+    /// [`evaluate`] score a frame, so they agree to the bit).
+    #[inline]
+    fn frame(&mut self, t: &Target, edge: &PlanEdge, k: usize, p: (f64, f64)) -> f64 {
+        self.arc += if k == 0 {
+            dist(p, self.last)
+        } else {
+            edge.steps[k]
+        };
+        self.last = p;
+        self.frames += 1;
+        self.ahead = t.advance(self.ahead, self.arc);
+        let (q, seg) = t.path.at_from(self.ahead, self.seg);
+        self.seg = seg;
+        let d = dist(p, q);
+        self.f += d;
+        d
     }
 }
 
@@ -1040,36 +1055,23 @@ pub fn plan_to(
 /// Recomputes f, deviations, arc length and frames of a plan's walk from scratch.
 pub fn evaluate(g: &PlanGraph, t: &Target, plan: &mut Plan) {
     let path = t.path;
-    let (mut sum, mut max, mut n) = (0.0f64, 0.0f64, 0usize);
-    let mut place = plan.start;
-    let mut last = path.points[0];
-    let mut arc = 0.0;
-    let mut ahead = f64::NEG_INFINITY;
-    let mut seg = 1;
+    let mut max = 0.0f64;
+    let mut st = State::at_start(0, plan.start, path);
     'outer: for &e in &plan.edges {
         let edge = &g.edges[e];
-        let placer = place.applier();
+        let placer = st.place.applier();
         for (k, &(x, z)) in edge.track.iter().enumerate() {
-            // As `step` scores them, to the bit.
-            let p = placer.apply(x, z);
-            arc += if k == 0 { dist(p, last) } else { edge.steps[k] };
-            last = p;
-            n += 1;
-            ahead = t.advance(ahead, arc);
-            let q;
-            (q, seg) = path.at_from(ahead, seg);
-            let d = dist(p, q);
-            sum += d;
-            max = max.max(d);
-            if arc >= path.length() && t.goal.is_none() {
+            max = max.max(st.frame(t, edge, k, placer.apply(x, z)));
+            if st.arc >= path.length() && t.goal.is_none() {
                 break 'outer;
             }
         }
-        if t.goal.is_none() && t.stops_here(edge, arc) {
+        if t.goal.is_none() && t.stops_here(edge, st.arc) {
             break;
         }
-        place = edge.after.then(&place);
+        st.place = edge.after.then(&st.place);
     }
+    let (sum, n, arc) = (st.f, st.frames, st.arc);
     plan.f = sum;
     plan.mean_deviation_cm = if n > 0 { sum / n as f64 * 100.0 } else { 0.0 };
     plan.max_deviation_cm = max * 100.0;
