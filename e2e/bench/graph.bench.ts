@@ -5,14 +5,11 @@
 //   all: every 16_*.amc in ../shared/clips/cmu (49 clips), median of 3 (target ≤ 2 s).
 // Targets are reported, not enforced. Results: a Markdown table on stdout, bench-results/web.json.
 import fs from 'node:fs';
-import os from 'node:os';
 import path from 'node:path';
-import { fileURLToPath } from 'node:url';
 import type { Page } from '@playwright/test';
 import { NO_CMU, cmuDir, dropFiles, expect, hasCmu, openPage, test } from '../fixtures';
+import { median, writeResults } from './results';
 
-const here = path.dirname(fileURLToPath(import.meta.url));
-const resultsDir = path.resolve(here, '../../bench-results');
 const B8 = ['16_15', '16_16', '16_21', '16_22', '16_31', '16_32', '16_47', '16_58'];
 
 interface Row {
@@ -28,12 +25,6 @@ interface Row {
   stagesMs: Record<string, number>;
   targetMs: number;
 }
-
-const median = (values: number[]): number => {
-  const s = [...values].sort((a, b) => a - b);
-  const m = Math.floor(s.length / 2);
-  return s.length % 2 ? s[m]! : (s[m - 1]! + s[m]!) / 2;
-};
 
 const rows: Row[] = [];
 
@@ -100,18 +91,5 @@ test.afterAll(() => {
     ),
   ];
   process.stdout.write(`\n## Graph construction in Chromium (worker, wasm)\n\n${lines.join('\n')}\n\n`);
-  fs.mkdirSync(resultsDir, { recursive: true });
-  fs.writeFileSync(
-    path.join(resultsDir, 'web.json'),
-    `${JSON.stringify(
-      {
-        date: new Date().toISOString(),
-        machine: { cores: os.cpus().length, cpu: os.cpus()[0]?.model ?? '?' },
-        browser: 'chromium (headless, SwiftShader WebGL)',
-        rows,
-      },
-      null,
-      2,
-    )}\n`,
-  );
+  writeResults('web.json', { browser: 'chromium (headless, SwiftShader WebGL)', rows });
 });

@@ -5,14 +5,13 @@
 // Prints a Markdown table, writes bench-results/ik.json (git-ignored), and, as the issue's
 // acceptance check, asserts that walkreach beats CCDIKSolver at every budget on both counts.
 import fs from 'node:fs';
-import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { expect, test } from '../fixtures';
 import type { IkBenchResults } from '../../web/src/ik-bench/main';
+import { writeResults } from './results';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
-const resultsDir = path.resolve(here, '../../bench-results');
 const built = path.resolve(here, '../../dist/ik-bench/index.html');
 
 test('FABRIK vs CCDIKSolver: success and time per solve on 1,000 targets', async ({ page }) => {
@@ -44,20 +43,7 @@ test('FABRIK vs CCDIKSolver: success and time per solve on 1,000 targets', async
       `median ${w.median_iterations} iterations.\nRig: start pose reproduced to ${r.rig.startErrorM.toExponential(1)} m, ` +
       `angles to ${r.rig.angleErrorRad.toExponential(1)} rad; ${r.rig.ccdLinks} CCD links.\n\n`,
   );
-  fs.mkdirSync(resultsDir, { recursive: true });
-  fs.writeFileSync(
-    path.join(resultsDir, 'ik.json'),
-    `${JSON.stringify(
-      {
-        date: new Date().toISOString(),
-        machine: { cores: os.cpus().length, cpu: os.cpus()[0]?.model ?? '?' },
-        browser: `${r.userAgent} (headless)`,
-        ...r,
-      },
-      null,
-      2,
-    )}\n`,
-  );
+  writeResults('ik.json', { browser: `${r.userAgent} (headless)`, ...r });
 
   // The wasm API answers as documented, bad input included.
   for (const c of r.api) expect(c.ok, `${c.name}: ${c.detail}`).toBe(true);

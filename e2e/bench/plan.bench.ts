@@ -5,22 +5,15 @@
 // and × real time. Targets are reported, not enforced. Results: a Markdown table on stdout,
 // bench-results/web-plan.json.
 import fs from 'node:fs';
-import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { expect, openPage, test } from '../fixtures';
+import { median, writeResults } from './results';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
-const resultsDir = path.resolve(here, '../../bench-results');
 const pathsDir = path.resolve(here, '../../tools/paths');
 const PATHS = ['line', 'corner', 's', 'circle'];
 const RUNS = 3;
-
-const median = (values: number[]): number => {
-  const s = [...values].sort((a, b) => a - b);
-  const m = Math.floor(s.length / 2);
-  return s.length % 2 ? s[m]! : (s[m - 1]! + s[m]!) / 2;
-};
 
 interface Row {
   path: string;
@@ -71,13 +64,5 @@ test('the planner on the default library, four paths, median of 3', async ({ pag
     }),
   ];
   process.stdout.write(`\n## Locomotion planner in Chromium (worker, wasm), default library\n\n${lines.join('\n')}\n\n`);
-  fs.mkdirSync(resultsDir, { recursive: true });
-  fs.writeFileSync(
-    path.join(resultsDir, 'web-plan.json'),
-    `${JSON.stringify(
-      { date: new Date().toISOString(), machine: { cores: os.cpus().length, cpu: os.cpus()[0]?.model ?? '?' }, rows },
-      null,
-      2,
-    )}\n`,
-  );
+  writeResults('web-plan.json', { rows });
 });
