@@ -154,6 +154,11 @@ pub fn inside_body(root: DVec3, target: DVec3) -> bool {
         && target.y < root.y + HEAD_ABOVE_ROOT_M
 }
 
+/// Σd of `side`'s chain among those measured (0 if it was not).
+fn reach_of(reach: &[(Side, f64)], side: Side) -> f64 {
+    reach.iter().find(|r| r.0 == side).map_or(0.0, |r| r.1)
+}
+
 /// Candidates kept per hand and 2 cm floor cell, and at most this many.
 const MAX_CANDIDATES: usize = 4000;
 
@@ -293,7 +298,7 @@ impl plan::Goal for ReachGoal<'_> {
         append_placed(&mut pose, end, place);
         let mut ok = false;
         for &side in self.sides {
-            let reach = self.reach.iter().find(|r| r.0 == side).map_or(0.0, |r| r.1);
+            let reach = reach_of(&self.reach, side);
             if root.distance(self.target) > reach {
                 continue;
             }
@@ -469,7 +474,7 @@ pub fn plan_reach(
         notes.extend(walk.notes.iter().cloned());
         motion = plan::synthesize(analysis, mg, pg, &walk);
         for &side in p.hand.sides() {
-            let reach = reach_m.iter().find(|r| r.0 == side).map_or(0.0, |r| r.1);
+            let reach = reach_of(&reach_m, side);
             for k in 0..motion.frames {
                 let root = motion.root[k];
                 if root.distance(target) > reach {
