@@ -1,0 +1,94 @@
+//! What a walk is scored against: eq. 2 with a pace floor, the rules on standing, and the
+//! goal a walk may have instead of the path's end.
+
+use super::search::State;
+use super::{FloorPath, PlanEdge, PlanGraph};
+use crate::graph::distance::FloorTransform;
+
+/// What a walk is scored against: eq. 2 with a pace floor. Frame k of the walk is compared with
+/// the path's point at arc length s*_k = max(s_k, s*_{k−1} + pace) (s*_0 = −∞, so the first
+/// frame, at the path's start, is compared with it), where s_k is the arc length the root has
+/// travelled: the compared point moves along the path with the root, but never
+/// slower than `pace`. With `pace` 0, s* = s and this is the paper's g exactly.
+///
+/// Why: eq. 2 has no clock. A root that stands still on the path has deviation 0 for as long as
+/// it stands, so on a library with idle, start and stop clips the cheapest horizon is the one
+/// that does not move (a 6 m path gave a 10-minute walk), and a root that stands a little off
+/// the path (at a corner it cannot yet turn) pays less per horizon than any way of turning.
+/// With the floor, a root that stops falls behind its compared point at once; a root that
+/// walks faster than `pace` catches up and is scored by eq. 2 again. The floor carries no
+/// credit: walking fast earlier does not buy standing later.
+#[derive(Debug, Clone, Copy)]
+pub struct Target<'a> {
+    pub path: &'a FloorPath,
+    /// The slowest the compared point moves along the path (m per frame).
+    pub pace: f64,
+    /// Root steps below this (m per frame) are standing: a walk that has set off
+    /// ([`SET_OFF`]) takes an edge that ends standing only where the stand is within
+    /// [`STOP_NEAR_END`] of the path's end. 0 turns the rule off.
+    pub stand: f64,
+    /// A place to get to instead of the path's end ([`Goal`]); `None` for a plain walk.
+    pub goal: Option<&'a dyn Goal>,
+}
+
+/// Where a walk ends when it is not the path's end: the manipulation planner's placements.
+/// The search asks at the end of every branch it plays whole; a walk is complete only where
+/// [`Goal::reached`] says so (not at the path's end, which it may pass: the compared point
+/// stays at the end, so passing it costs more with every frame), and it may stop wherever
+/// [`Goal::may_stop`] allows (not near the path's end, as a plain walk does), and after such a
+/// stop it sets off again rather than stand on. (Methods take `&self`: a goal that keeps
+/// records does so in a cell.)
+pub trait Goal: std::fmt::Debug {
+    /// Whether a walk that has just played all of edge `edge`, placed by `place`, is complete
+    /// there (for the manipulation planner: FABRIK converged at that placement). Called with
+    /// the same arguments again when the walk is replayed.
+    fn reached(&self, g: &PlanGraph, edge: usize, place: &FloorTransform) -> bool;
+    /// Whether a walk may come to a stand at the end of edge `edge` placed by `place`.
+    fn may_stop(&self, g: &PlanGraph, edge: usize, place: &FloorTransform) -> bool;
+}
+
+impl<'a> Target<'a> {
+    /// Scoring by eq. 2 alone.
+    pub fn exact(path: &'a FloorPath) -> Target<'a> {
+        Target {
+            path,
+            pace: 0.0,
+            stand: 0.0,
+            goal: None,
+        }
+    }
+
+    /// Whether a walk whose arc is `arc` after all of `edge` has come to its end: it set off and
+    /// has come to a stand within [`STOP_NEAR_END`] of the path's end (it would not set off
+    /// again to cover the last few centimetres).
+    pub(super) fn stops_here(&self, edge: &PlanEdge, arc: f64) -> bool {
+        edge.end_step < self.stand && arc >= SET_OFF && self.path.length() - arc <= STOP_NEAR_END
+    }
+
+    /// Whether a walk in state `st` may go on with edge `e`: no stopping mid-path (except
+    /// where the goal allows it).
+    pub(super) fn allows(&self, g: &PlanGraph, st: &State, e: usize) -> bool {
+        let edge = &g.edges[e];
+        if edge.end_step >= self.stand || st.arc < SET_OFF {
+            return true;
+        }
+        match self.goal {
+            None => self.path.length() - st.arc <= edge.length + STOP_NEAR_END,
+            // Toward a goal, a walk stops only where the goal allows, and does not stand on
+            // where it stopped (a placement that failed): it sets off again.
+            Some(goal) => !st.standing && goal.may_stop(g, e, &st.place),
+        }
+    }
+
+    /// The compared arc length after a frame that brought the root's arc to `arc`, when the
+    /// previous frame's compared arc was `ahead`.
+    pub fn advance(&self, ahead: f64, arc: f64) -> f64 {
+        arc.max(ahead + self.pace)
+    }
+}
+/// Root floor speeds below this (m/s) count as standing.
+pub const STANDING_SPEED: f64 = 0.25;
+/// A walk counts as set off once its root has travelled this far (m).
+pub const SET_OFF: f64 = 0.3;
+/// A walk may come to a stand only where that leaves it within this of the path's end (m).
+pub const STOP_NEAR_END: f64 = 0.5;
