@@ -31,8 +31,9 @@ use crate::plan::{self, FloorPath, Plan, PlanError, PlanGraph, PlanParams};
 use crate::skeleton::{compose, decompose, Skeleton};
 use glam::DVec3;
 use serde::Serialize;
-use std::cell::RefCell;
 use std::collections::HashMap;
+use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
+use std::sync::Mutex;
 use thiserror::Error;
 
 /// Which hand reaches.
@@ -77,10 +78,19 @@ pub struct ReachParams {
     pub give_back: bool,
 }
 
+/// The search horizon of a walk-and-reach (s). Shorter than a plain walk's: toward a goal the
+/// bound knows only where a walk may end, not when, so a search costs more per second of
+/// horizon (on the default library, eight direct approaches took 5–6 ms each at 2 s and up to
+/// 6 s at 3 s, every one stopping to reach either way), and approaches are short.
+pub const REACH_HORIZON_S: f64 = 2.0;
+
 impl Default for ReachParams {
     fn default() -> Self {
         ReachParams {
-            plan: PlanParams::default(),
+            plan: PlanParams {
+                horizon_s: REACH_HORIZON_S,
+                ..PlanParams::default()
+            },
             ik: IkOptions {
                 spine_cap_deg: REACH_SPINE_CAP_DEG,
                 ..IkOptions::default()
@@ -159,6 +169,9 @@ fn reach_of(reach: &[(Side, f64)], side: Side) -> f64 {
     reach.iter().find(|r| r.0 == side).map_or(0.0, |r| r.1)
 }
 
+/// The candidates, and floor cell (hand, 2 cm) → index in them.
+type Candidates = (Vec<Candidate>, HashMap<(bool, i64, i64), usize>);
+
 /// Candidates kept per hand and 2 cm floor cell, and at most this many.
 const MAX_CANDIDATES: usize = 4000;
 
@@ -180,13 +193,12 @@ struct ReachGoal<'a> {
     /// Placements must stand (edge's last step below this, m per frame); 0: any.
     stand: f64,
     /// FABRIK's verdict per (edge, placement bits), so a replayed walk is not solved again.
-    verdicts: RefCell<HashMap<(usize, [u64; 3]), bool>>,
-    candidates: RefCell<Vec<Candidate>>,
-    /// Floor cell (hand, 2 cm) → index in `candidates`.
-    cells: RefCell<HashMap<(bool, i64, i64), usize>>,
-    tried: std::cell::Cell<usize>,
+    /// (Locks, not cells, so that a goal is `Sync`; the planner asks a goal from one thread.)
+    verdicts: Mutex<HashMap<(usize, [u64; 3]), bool>>,
+    candidates: Mutex<Candidates>,
+    tried: AtomicUsize,
     /// Placements within reach refused because the target is inside the body there.
-    inside: std::cell::Cell<usize>,
+    inside: AtomicUsize,
 }
 
 impl<'a> ReachGoal<'a> {
@@ -237,11 +249,10 @@ impl<'a> ReachGoal<'a> {
             longest,
             ends,
             stand: if can_stand { stand } else { 0.0 },
-            verdicts: RefCell::new(HashMap::new()),
-            candidates: RefCell::new(Vec::new()),
-            cells: RefCell::new(Default::default()),
-            tried: std::cell::Cell::new(0),
-            inside: std::cell::Cell::new(0),
+            verdicts: Mutex::new(HashMap::new()),
+            candidates: Mutex::new((Vec::new(), HashMap::new())),
+            tried: AtomicUsize::new(0),
+            inside: AtomicUsize::new(0),
         })
     }
 
@@ -254,6 +265,14 @@ impl<'a> ReachGoal<'a> {
 }
 
 impl plan::Goal for ReachGoal<'_> {
+    fn region(&self) -> plan::GoalRegion {
+        plan::GoalRegion {
+            centre: (self.target.x, self.target.z),
+            radius: self.longest,
+            standing: self.stand > 0.0,
+        }
+    }
+
     fn may_stop(&self, _: &PlanGraph, e: usize, place: &FloorTransform) -> bool {
         self.root_at(e, place).is_some_and(|r| {
             r.distance(self.target) <= self.longest && !inside_body(r, self.target)
@@ -271,7 +290,7 @@ impl plan::Goal for ReachGoal<'_> {
             return false;
         }
         if inside_body(root, self.target) {
-            self.inside.set(self.inside.get() + 1);
+            self.inside.fetch_add(1, Relaxed);
             return false;
         }
         let key = (
@@ -282,7 +301,7 @@ impl plan::Goal for ReachGoal<'_> {
                 place.z0.to_bits(),
             ],
         );
-        if let Some(&v) = self.verdicts.borrow().get(&key) {
+        if let Some(&v) = lock(&self.verdicts).get(&key) {
             return v;
         }
         let Some(end) = self.ends[e].as_ref() else {
@@ -305,7 +324,7 @@ impl plan::Goal for ReachGoal<'_> {
             let Ok(s) = ik::solve_reach(self.skeleton, &pose, 0, self.target, side, self.ik) else {
                 continue;
             };
-            self.tried.set(self.tried.get() + 1);
+            self.tried.fetch_add(1, Relaxed);
             ok |= s.status.is_success();
             let cell = (
                 side == Side::Right,
@@ -313,8 +332,8 @@ impl plan::Goal for ReachGoal<'_> {
                 (root.z / 0.02).floor() as i64,
             );
             let c = Candidate::of(None, root, &s);
-            let mut cands = self.candidates.borrow_mut();
-            let mut cells = self.cells.borrow_mut();
+            let mut guard = lock(&self.candidates);
+            let (cands, cells) = &mut *guard;
             match cells.get(&cell) {
                 // A converged placement shows over a failed one in the same cell.
                 Some(&i) if s.status.is_success() && !cands[i].status.is_success() => cands[i] = c,
@@ -326,9 +345,15 @@ impl plan::Goal for ReachGoal<'_> {
                 None => {}
             }
         }
-        self.verdicts.borrow_mut().insert(key, ok);
+        lock(&self.verdicts).insert(key, ok);
         ok
     }
+}
+
+/// A lock's contents (a poisoned lock is still the records so far: nothing panics holding it
+/// halfway through an update).
+fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
 }
 
 /// How the reach ended.
@@ -434,9 +459,9 @@ pub fn plan_reach(
     let reach_m = goal.reach.clone();
     let mut walk = plan::plan_to(pg, &path, &p.plan, Some(&goal), obs)?;
     let mut notes = walk.notes.clone();
-    let mut candidates = goal.candidates.take();
-    let mut tried = goal.tried.get();
-    let mut inside = goal.inside.get();
+    let mut candidates = std::mem::take(&mut lock(&goal.candidates).0);
+    let mut tried = goal.tried.load(Relaxed);
+    let mut inside = goal.inside.load(Relaxed);
     let mut motion = plan::synthesize(analysis, mg, pg, &walk);
     let t_ik = obs.now_ms();
     // The placement: the searched walk's last frame, or (none found) the slowest frame of a

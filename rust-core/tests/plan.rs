@@ -4,11 +4,11 @@
 mod common;
 use common::*;
 use proptest::prelude::*;
-use std::cell::RefCell;
+use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
 use walkreach::graph::distance::FloorTransform;
 use walkreach::graph::{analyse, GraphParams, Silent};
 use walkreach::plan::{
-    self, FloorPath, Horizon, PlanEdge, PlanError, PlanGraph, PlanParams, Target,
+    self, FloorPath, Horizon, PlanEdge, PlanError, PlanGraph, PlanParams, Target, Tolerance,
 };
 use walkreach::{fk, parse_amc, parse_asf, Motion, Skeleton};
 
@@ -19,7 +19,7 @@ struct NearPoint {
     at: (f64, f64),
     radius: f64,
     refuse_below_z: f64,
-    refused: RefCell<usize>,
+    refused: AtomicUsize,
 }
 
 impl NearPoint {
@@ -36,13 +36,20 @@ impl plan::Goal for NearPoint {
             return false;
         }
         if p.1 < self.refuse_below_z {
-            *self.refused.borrow_mut() += 1;
+            self.refused.fetch_add(1, Relaxed);
             return false;
         }
         true
     }
     fn may_stop(&self, g: &PlanGraph, e: usize, place: &FloorTransform) -> bool {
         plan::dist(NearPoint::end(g, e, place), self.at) <= self.radius
+    }
+    fn region(&self) -> plan::GoalRegion {
+        plan::GoalRegion {
+            centre: self.at,
+            radius: self.radius,
+            standing: false,
+        }
     }
 }
 
@@ -89,19 +96,34 @@ prop_compose! {
     }
 }
 
-/// Exhaustive search and branch and bound find walks of the same f over the first horizon.
-fn same_best_walk(g: &PlanGraph, t: &Target, limit: usize) -> Result<(), TestCaseError> {
-    let ex = plan::exhaustive_first_horizon(g, t, Horizon::frames(limit));
-    let bb = plan::branch_and_bound_first_horizon(g, t, Horizon::frames(limit));
+/// Over the first horizon, exact branch and bound finds a walk exactly as good as exhaustive
+/// search, and the default search one within its stated guarantee: at most tolerance × frames
+/// (or the share of the best) worse.
+fn within_guarantee(
+    g: &PlanGraph,
+    t: &Target,
+    limit: usize,
+    tol: Tolerance,
+) -> Result<(), TestCaseError> {
+    let h = Horizon::frames(limit);
+    let ex = exhaustive_first_horizon(g, t, h);
+    let bb = plan::first_horizon(g, t, h, tol);
     match (ex, bb) {
         (None, None) => {}
-        (Some((fe, _)), Some((fb, _))) => prop_assert!(
-            (fe - fb).abs() < 1e-9,
-            "exhaustive {fe} vs branch and bound {fb}"
-        ),
+        (Some((fe, _)), Some((fb, _))) => {
+            let allowed = (tol.per_frame * limit as f64).max(tol.relative * fe);
+            prop_assert!(
+                fb >= fe - 1e-9 && fb <= fe + allowed + 1e-9,
+                "exhaustive {fe}, search {fb}, allowed {allowed}"
+            )
+        }
         (a, b) => prop_assert!(false, "one found a walk, the other not: {a:?} / {b:?}"),
     }
     Ok(())
+}
+
+fn same_best_walk(g: &PlanGraph, t: &Target, limit: usize) -> Result<(), TestCaseError> {
+    within_guarantee(g, t, limit, Tolerance::EXACT)
 }
 
 proptest! {
@@ -115,11 +137,19 @@ proptest! {
         same_best_walk(&g, &t, limit)?;
     }
 
+    /// The default search (a tolerance per frame, or a share of f) is never better than the
+    /// best walk and never worse than its guarantee allows.
+    #[test]
+    fn the_default_search_is_within_its_guarantee(g in small_graph(), path in small_path(), limit in 2usize..12, pace in prop_oneof![Just(0.0), 0.0f64..0.1], per_frame in prop_oneof![Just(0.0), 0.0f64..0.05], relative in prop_oneof![Just(0.0), 0.0f64..0.3]) {
+        let t = Target { path: &path, pace, stand: 0.01, goal: None };
+        within_guarantee(&g, &t, limit, Tolerance { per_frame, relative })?;
+    }
+
     /// With a goal (a walk is complete where an edge ends within `radius` of a point, and may
     /// stop there), branch and bound still finds a walk exactly as good as exhaustive search.
     #[test]
     fn branch_and_bound_matches_exhaustive_search_toward_a_goal(g in small_graph(), path in small_path(), limit in 2usize..12, gx in -1.0f64..1.0, gz in 0.0f64..1.5, radius in 0.05f64..0.6) {
-        let goal = NearPoint { at: (gx, gz), radius, refuse_below_z: f64::NEG_INFINITY, refused: RefCell::new(0) };
+        let goal = NearPoint { at: (gx, gz), radius, refuse_below_z: f64::NEG_INFINITY, refused: AtomicUsize::new(0) };
         let t = Target { path: &path, pace: 0.01, stand: 0.01, goal: Some(&goal) };
         same_best_walk(&g, &t, limit)?;
     }
@@ -325,8 +355,8 @@ fn steps_between_one_frame_edges_bound_the_search() {
     ]);
     let path = FloorPath::new(&[(0.0, 0.0), (0.0, 0.2553881931836123)]).unwrap();
     let t = Target::exact(&path);
-    let ex = plan::exhaustive_first_horizon(&g, &t, Horizon::frames(7)).unwrap();
-    let bb = plan::branch_and_bound_first_horizon(&g, &t, Horizon::frames(7)).unwrap();
+    let ex = exhaustive_first_horizon(&g, &t, Horizon::frames(7)).unwrap();
+    let bb = plan::first_horizon(&g, &t, Horizon::frames(7), Tolerance::EXACT).unwrap();
     assert!(
         (ex.0 - bb.0).abs() < 1e-12,
         "exhaustive {} vs branch and bound {}",
@@ -434,11 +464,11 @@ fn toward_a_goal_the_search_goes_on_past_failed_placements() {
         at: (0.0, 2.2),
         radius: 1.0,
         refuse_below_z: 2.0,
-        refused: RefCell::new(0),
+        refused: AtomicUsize::new(0),
     };
     let plan = plan::plan_to(&g, &path, &p, Some(&goal), &mut Silent).unwrap();
     assert!(plan.reached_goal, "{:?}", plan.notes);
-    assert!(*goal.refused.borrow() > 0, "no placement failed");
+    assert!(goal.refused.load(Relaxed) > 0, "no placement failed");
     // Edge ends come every 20 cm from 0.16 m: the first at or past z = 2.0 is at 2.16 m,
     // past the path's end, where the walk stops.
     let last = plan.frames as f64;
@@ -456,7 +486,7 @@ fn toward_a_goal_the_search_goes_on_past_failed_placements() {
         at: (0.0, 2.2),
         radius: 1.0,
         refuse_below_z: f64::INFINITY,
-        refused: RefCell::new(0),
+        refused: AtomicUsize::new(0),
     };
     let lost = plan::plan_to(&g, &path, &p, Some(&never), &mut Silent).unwrap();
     assert!(!lost.reached_goal);

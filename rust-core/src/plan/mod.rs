@@ -4,13 +4,26 @@
 //! A walk w = [e1 … en] is scored f(w) = Σ g(w, e), where g sums over the frames of e the
 //! floor distance |p′(s) − p(s)| between the walk's root p′ and the target path's point p(s) at
 //! the same arc length s (the root's travelled floor distance by that frame). g ≥ 0, so f only
-//! grows along a walk: a partial walk whose f already reaches the best complete walk's f is
-//! cut. Children are tried in order of their own g (greedy), so a good bound comes early.
+//! grows along a walk: a partial walk whose f plus a lower bound on what must follow already
+//! reaches the best complete walk's f is cut.
 //!
 //! As Kovar et al. did, the search looks a horizon ahead (`horizon_s` of frames), commits the
 //! first `commit_s` of the best walk found, and searches again from there, until the walk's
 //! arc length reaches the path's length. Expansions and time are capped; at a cap the best
 //! walk so far is returned with a note.
+//!
+//! ```text
+//! path ─► Target (eq. 2, pace floor) ─┐
+//! PlanGraph ─► Reach (once per graph)  ├─► one horizon: tasks, branch and bound ─► commit ─┐
+//!                                      └──────────────── next horizon ◄─────────────────────┘
+//! ```
+//!
+//! What makes it fast: a lower bound on the deviation still to come, from where the
+//! graph can take the root in the frames left (its reachable sets, tabulated per node once per
+//! graph) and where the path can put the compared point. It is admissible, so exact search
+//! with it finds the same walks as without, with 10–40× fewer expansions. The default search
+//! adds a tolerance with a stated [`Guarantee`], and splits each horizon into
+//! tasks that any number of threads run with the same result.
 //!
 //! Two departures from the letter of eq. 2, both measured on the default library, where eq. 2
 //! alone planned a 6 m path as a ten-minute walk that stood, stopped and started again:
@@ -24,23 +37,30 @@
 //! needs (each edge's root track on the floor and the floor transform it applies), so tests can
 //! also build small graphs by hand.
 
+mod bound;
+mod exec;
 mod graph;
 mod path;
 mod search;
+pub mod suite;
 mod synthesis;
 mod target;
+mod walk;
 
 pub use graph::{heading_of, PlanEdge, PlanGraph};
 pub use path::{dist, FloorPath, MAX_PATH_M};
-pub use search::{branch_and_bound_first_horizon, exhaustive_first_horizon, Horizon};
 pub use synthesis::{evaluate, synthesize};
-pub use target::{Goal, Target, SET_OFF, STANDING_SPEED, STOP_NEAR_END};
+pub use target::{Goal, GoalRegion, Target, SET_OFF, STANDING_SPEED, STOP_NEAR_END};
 
 use crate::graph::distance::FloorTransform;
 use crate::graph::Observer;
-use search::{search_horizon, start_place, start_state, step, State};
+pub use bound::Reach;
+use search::{Budget, Search};
+pub use search::{Executor, Found, Serial, Tolerance, TASKS, WAVE};
 use serde::Serialize;
 use thiserror::Error;
+pub use walk::Horizon;
+use walk::{start_place, start_state, step, State};
 
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum PlanError {
@@ -73,18 +93,100 @@ pub struct PlanParams {
     /// The pace floor of [`Target`] (m/s): the compared path point moves at least this fast.
     /// 0 scores by eq. 2 alone.
     pub min_speed: f64,
+    /// How much worse than the best walk of each horizon the search may settle for: as mean
+    /// deviation over the horizon (cm) and as a share of the best walk's f; both 0: exact
+    /// branch and bound.
+    pub tolerance_cm: f64,
+    pub tolerance_share: f64,
+    /// Threads the search runs on (0: every core; 1: the calling thread). The walk is the same
+    /// whatever the number; a walk toward a goal always runs on one.
+    pub threads: usize,
+}
+
+impl PlanParams {
+    /// Frames of one horizon.
+    pub fn horizon_frames(&self) -> usize {
+        ((self.horizon_s * self.fps).round() as usize).max(1)
+    }
+
+    /// The search's tolerance.
+    pub fn tolerance(&self) -> Tolerance {
+        Tolerance {
+            per_frame: self.tolerance_cm / 100.0,
+            relative: self.tolerance_share,
+        }
+    }
+
+    /// Exact branch and bound (the test oracle, and a mode a student can switch on).
+    pub fn exact(self) -> PlanParams {
+        PlanParams {
+            tolerance_cm: 0.0,
+            tolerance_share: 0.0,
+            ..self
+        }
+    }
 }
 
 impl Default for PlanParams {
     fn default() -> Self {
         PlanParams {
             fps: 30.0,
-            horizon_s: 2.0,
+            horizon_s: DEFAULT_HORIZON_S,
             commit_s: 1.0,
             max_expansions: 2_000_000,
             max_ms: 10_000.0,
             min_speed: 0.5,
+            tolerance_cm: DEFAULT_TOLERANCE_CM,
+            tolerance_share: 0.0,
+            threads: 1,
         }
+    }
+}
+
+/// The default horizon (s): at 2 s, 19 of 50 random drawn paths on the default library and
+/// 26 of 50 on CMU 16_11 … 16_32 strayed (mean over 10 cm or max over 50 cm) where the walk
+/// committed to a turn it could not finish; at 3 s, 4 and 0 (see the README).
+pub const DEFAULT_HORIZON_S: f64 = 3.0;
+/// The default tolerance (cm of mean deviation per frame of a horizon): see [`Guarantee`].
+pub const DEFAULT_TOLERANCE_CM: f64 = 0.5;
+
+/// What the search promises about each horizon's walk: its f is at most `tolerance_cm` × the
+/// horizon's frames (in cm), or a share `tolerance_share` of the best, above the best walk of
+/// that horizon (the least f over every walk of the horizon from where the last one committed).
+/// Both 0: exact branch and bound, the best walk of each horizon. (The incremental horizon
+/// scheme as a whole is not a global optimum in either mode.)
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct Guarantee {
+    pub tolerance_cm: f64,
+    pub tolerance_share: f64,
+}
+
+impl Guarantee {
+    pub fn is_exact(&self) -> bool {
+        self.tolerance_cm == 0.0 && self.tolerance_share == 0.0
+    }
+}
+
+impl std::fmt::Display for Guarantee {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.is_exact() {
+            return write!(
+                f,
+                "exact: each horizon's walk is the best walk of that horizon"
+            );
+        }
+        write!(f, "each horizon's walk is within ")?;
+        match (self.tolerance_cm > 0.0, self.tolerance_share > 0.0) {
+            (true, true) => write!(
+                f,
+                "{} cm of mean deviation or {} % of f",
+                self.tolerance_cm,
+                self.tolerance_share * 100.0
+            )?,
+            (true, false) => write!(f, "{} cm of mean deviation", self.tolerance_cm)?,
+            _ => write!(f, "{} % of f", self.tolerance_share * 100.0)?,
+        }
+        write!(f, " of the best walk of that horizon")
     }
 }
 
@@ -93,11 +195,15 @@ impl Default for PlanParams {
 pub struct SearchStats {
     /// Walks extended by one edge (children evaluated).
     pub expanded: u64,
-    /// Walks abandoned because their f reached the best complete walk's.
+    /// Walks abandoned because their f, plus the bound on what must follow, reached the cut
+    /// line.
     pub cut: u64,
     /// Horizon searches whose prefix was committed.
     pub committed_steps: u64,
     pub ms: f64,
+    /// Threads the search ran on.
+    pub threads: usize,
+    pub guarantee: Guarantee,
 }
 
 /// The planned walk.
@@ -143,6 +249,21 @@ pub fn plan_to(
     goal: Option<&dyn Goal>,
     obs: &mut dyn Observer,
 ) -> Result<Plan, PlanError> {
+    let reach = Reach::new(g, p.horizon_frames());
+    plan_with(g, &reach, path, p, goal, obs)
+}
+
+/// [`plan_to`] with the graph's reachable sets already made ([`Reach::new`] for
+/// [`PlanParams::horizon_frames`], once per graph: tables for a shorter horizon give a weaker
+/// bound, never a wrong walk).
+pub fn plan_with(
+    g: &PlanGraph,
+    reach: &Reach,
+    path: &FloorPath,
+    p: &PlanParams,
+    goal: Option<&dyn Goal>,
+    obs: &mut dyn Observer,
+) -> Result<Plan, PlanError> {
     let bad = |what: String| Err(PlanError::BadParameter { what });
     if !(p.fps.is_finite() && p.fps > 0.0) {
         return bad(format!("the frame rate must be above 0, not {}", p.fps));
@@ -165,6 +286,18 @@ pub fn plan_to(
             p.min_speed
         ));
     }
+    if !(p.tolerance_cm.is_finite() && (0.0..=100.0).contains(&p.tolerance_cm)) {
+        return bad(format!(
+            "the tolerance must be between 0 and 100 cm, not {}",
+            p.tolerance_cm
+        ));
+    }
+    if !(p.tolerance_share.is_finite() && (0.0..=1.0).contains(&p.tolerance_share)) {
+        return bad(format!(
+            "the tolerance share must be between 0 and 1, not {}",
+            p.tolerance_share
+        ));
+    }
     if g.starts.is_empty() {
         return Err(PlanError::NoGraph);
     }
@@ -185,7 +318,14 @@ pub fn plan_to(
     let mut state: Option<State> = None;
     let mut seed: Vec<usize> = Vec::new();
     let mut start = FloorTransform::IDENTITY;
-    let max_step = g.max_step();
+    let search = Search::new(g, t, reach, p.tolerance());
+    let budget = Budget::new(p.max_expansions);
+    let threads = if goal.is_some() { 1 } else { p.threads };
+    let pool = exec::Threads::new(threads);
+    let exec: &dyn Executor = match &pool {
+        Some(pool) => pool,
+        None => &Serial,
+    };
     // Frames and arc of the whole walk grow as prefixes are committed.
     // A walk that has not finished after this many frames makes no progress worth waiting
     // for (the path at a tenth of a slow walk's speed).
@@ -197,7 +337,6 @@ pub fn plan_to(
             + 2.0 * p.fps)
             .ceil() as usize,
     };
-    let mut clock_check = 0u32;
     let mut reached_goal = false;
     loop {
         let counted = state.map_or(0, |s| s.frames);
@@ -229,35 +368,21 @@ pub fn plan_to(
         }
         let h = Horizon::frames(counted + horizon);
         let c = Horizon::frames(counted + commit);
-        let mut over = false;
-        let max_exp = p.max_expansions;
         let max_ms = p.max_ms;
-        let mut budget = |st: &SearchStats| {
-            if st.expanded >= max_exp {
-                over = true;
-                return false;
-            }
-            clock_check += 1;
-            if clock_check.is_multiple_of(256) && obs.now_ms() - t0 > max_ms {
-                over = true;
-                return false;
-            }
-            true
-        };
-        let found = search_horizon(
-            g,
-            t,
+        let mut in_time = || obs.now_ms() - t0 <= max_ms;
+        let found = search.horizon(
             state.map(|s| (s, seed.as_slice())),
             h,
-            max_step,
+            exec,
             &mut stats,
-            &mut budget,
+            &budget,
+            &mut in_time,
         );
         let Some((walk, end)) = found else {
             notes.push("the search found no walk within its budget".into());
             break;
         };
-        if over && !capped {
+        if budget.is_spent() && !capped {
             capped = true;
             notes.push(format!(
                 "search capped ({} expansions, {:.0} ms): the walk is the best found so far",
@@ -310,6 +435,11 @@ pub fn plan_to(
         state = Some(st);
     }
     stats.ms = obs.now_ms() - t0;
+    stats.threads = exec.width();
+    stats.guarantee = Guarantee {
+        tolerance_cm: p.tolerance_cm,
+        tolerance_share: p.tolerance_share,
+    };
     let mut plan = Plan {
         edges,
         start,
@@ -324,4 +454,84 @@ pub fn plan_to(
     };
     evaluate(g, t, &mut plan);
     Ok(plan)
+}
+
+/// Walks played edge by edge with the search's own scoring and rules: for tests that check the
+/// search against brute force, and for views that step through a search.
+pub struct Walks<'a> {
+    g: &'a PlanGraph,
+    t: &'a Target<'a>,
+}
+
+/// Where a walk played by [`Walks`] stands.
+#[derive(Debug, Clone, Copy)]
+pub struct WalkAt(State);
+
+impl WalkAt {
+    /// f so far (frames up to the horizon, or the path's end).
+    pub fn f(&self) -> f64 {
+        self.0.f
+    }
+    pub fn frames(&self) -> usize {
+        self.0.frames
+    }
+}
+
+impl<'a> Walks<'a> {
+    pub fn new(g: &'a PlanGraph, t: &'a Target<'a>) -> Walks<'a> {
+        Walks { g, t }
+    }
+
+    /// A walk that starts with edge `e` at the path's start, facing along it.
+    pub fn start(&self, e: usize, h: Horizon) -> WalkAt {
+        WalkAt(step(
+            self.g,
+            self.t,
+            &start_state(self.g, self.t.path, e),
+            e,
+            h,
+        ))
+    }
+
+    /// The edges the walk may take next.
+    pub fn next_edges(&self, at: &WalkAt) -> Vec<usize> {
+        self.g.out[at.0.node]
+            .iter()
+            .copied()
+            .filter(|&e| self.t.allows(self.g, &at.0, e))
+            .collect()
+    }
+
+    /// The walk after edge `e` (one of [`Walks::next_edges`]).
+    pub fn play(&self, at: &WalkAt, e: usize, h: Horizon) -> WalkAt {
+        WalkAt(step(self.g, self.t, &at.0, e, h))
+    }
+
+    /// Whether the walk has reached the horizon (or its end).
+    pub fn complete(&self, at: &WalkAt, h: Horizon) -> bool {
+        h.reached(&at.0)
+    }
+}
+
+/// The walk the search finds for the first horizon `h` from any start, to within `tolerance`:
+/// its f and edges (the first step of a plan).
+pub fn first_horizon(
+    g: &PlanGraph,
+    t: &Target,
+    h: Horizon,
+    tolerance: Tolerance,
+) -> Option<(f64, Vec<usize>)> {
+    let reach = Reach::new(g, h.frames);
+    let search = Search::new(g, t, &reach, tolerance);
+    let mut stats = SearchStats::default();
+    search
+        .horizon(
+            None,
+            h,
+            &Serial,
+            &mut stats,
+            &Budget::new(u64::MAX),
+            &mut || true,
+        )
+        .map(|(w, st)| (st.f, w))
 }

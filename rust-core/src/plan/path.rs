@@ -76,7 +76,7 @@ impl FloorPath {
     /// [`FloorPath::at`], searching forward from segment `seg` (which must not be past the
     /// segment of `s`: a cursor returned by an earlier call for a smaller `s`, or 1), and the
     /// cursor for the next call. The same point as `at`, to the bit.
-    #[inline]
+    #[inline(always)]
     pub fn at_from(&self, s: f64, seg: usize) -> ((f64, f64), usize) {
         let n = self.points.len();
         if s <= 0.0 {

@@ -1,341 +1,453 @@
-//! One horizon of the search: the state of a walk, playing an edge, and depth-first branch and
-//! bound over the walks of a horizon (with the exhaustive oracle the tests compare it with).
+//! One horizon of the search: depth-first branch and bound over the walks of a horizon, cut by
+//! the reachable-set bound ([`super::bound`]) and, in the default mode, by a tolerance with a
+//! stated guarantee; split into tasks that any number of threads can run with the same result.
+//!
+//! **Cutting.** A walk w whose f, plus a lower bound on what the rest of the horizon must add,
+//! reaches the cut line is abandoned. With the best complete walk so far at U, the cut line is
+//! U in exact mode, and min(U − τ·F, U / (1 + ρ)) with a [`Tolerance`] (F: the horizon's frames).
+//! Every walk abandoned could at best have come within τ·F (or a share ρ) under U, so the walk
+//! returned has f ≤ f* + max(τ·F, ρ·f*/(1 + ρ)) ≤ f* + τ·F + ρ·f*, where f* is the best walk
+//! of the horizon: that is the guarantee [`super::Plan`] reports.
+//!
+//! **Tasks and waves.** A horizon's walks are split at a frontier of at least [`TASKS`]
+//! partial walks (the root's children, the most promising expanded until there are enough;
+//! for the first horizon, every start), sorted by their lower bound. Tasks run in waves of
+//! [`WAVE`]: every task of a wave starts from the same U (the best after the waves before) and
+//! keeps its own improvements, and the wave's results are merged in task order. Nothing a task
+//! does depends on which thread runs it or when, so the walk is bit-identical for one thread
+//! and for many (the [`Executor`] decides only where tasks run).
 
-use super::{dist, FloorPath, PlanEdge, PlanGraph, SearchStats, Target};
-use crate::graph::distance::FloorTransform;
+use super::bound::{self, At, Ends, PathFrame, Reach};
+use super::walk::{start_state, step, step_capped, Horizon, State};
+use super::{dist, PlanGraph, SearchStats, Target};
 
-/// A lower bound on the g still to come for a walk at deviation `d` with up to
-/// `frames` counted frames left and `remaining` metres of path: each frame the root moves at
-/// most `step` and its compared point at most `shrink − step`, so the deviation shrinks by at
-/// most `shrink` a frame, and the walk cannot finish the path in fewer than remaining/step
-/// frames.
+/// A horizon is split into at least this many tasks where it can be.
+pub const TASKS: usize = 32;
+/// Tasks that start from the same bound.
+pub const WAVE: usize = 8;
+
+/// How much worse than the best walk of a horizon the default search may settle for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tolerance {
+    /// Per frame of the horizon (m of mean deviation).
+    pub per_frame: f64,
+    /// As a share of the best walk's f.
+    pub relative: f64,
+}
+
+impl Tolerance {
+    pub const EXACT: Tolerance = Tolerance {
+        per_frame: 0.0,
+        relative: 0.0,
+    };
+
+    /// The cut line for best-so-far `u` in a horizon of `frames` frames.
+    #[inline]
+    fn cut(&self, u: f64, frames: f64) -> f64 {
+        (u - self.per_frame * frames).min(u / (1.0 + self.relative))
+    }
+}
+
+/// Runs tasks (on any threads, in any order) and returns their results in task order.
+pub trait Executor {
+    /// How many tasks it runs at once (each further one under an older cut line: wasted work,
+    /// never a different walk).
+    fn width(&self) -> usize;
+    fn run(&self, tasks: usize, task: &(dyn Fn(usize) -> Found + Sync)) -> Vec<Found>;
+}
+
+/// Every task on the calling thread, one at a time.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Serial;
+
+impl Executor for Serial {
+    fn width(&self) -> usize {
+        1
+    }
+    fn run(&self, tasks: usize, task: &(dyn Fn(usize) -> Found + Sync)) -> Vec<Found> {
+        (0..tasks).map(task).collect()
+    }
+}
+
+/// A partial walk of the horizon: its edges from the horizon's root, where it stands, and a
+/// lower bound on the f of every complete walk through it.
+#[derive(Debug, Clone)]
+pub(super) struct Task {
+    walk: Vec<usize>,
+    state: State,
+    key: f64,
+}
+
+/// What one task found: its best complete walk under the wave's bound (f beyond the horizon's
+/// root, edges from the root, end state), and what it cost.
+#[derive(Debug, Clone, Default)]
+pub struct Found {
+    best: Option<(f64, Vec<usize>, State)>,
+    expanded: u64,
+    cut: u64,
+    /// The task stopped at the search's budget.
+    stopped: bool,
+}
+
+/// What every horizon of one plan shares: the graph, the target, the reachable sets, where
+/// walks end and the tolerance.
+pub(super) struct Search<'a> {
+    pub g: &'a PlanGraph,
+    pub t: &'a Target<'a>,
+    pub reach: &'a Reach,
+    frame: PathFrame,
+    ends: Ends,
+    /// The longest step of any walk (m), for the simple bound.
+    max_step: f64,
+    pub tolerance: Tolerance,
+}
+
+/// A lower bound on the g still to come for a walk at deviation `d` with up to `frames`
+/// counted frames left and `remaining` metres of path: each frame the root moves at most
+/// `step` and its compared point at most `shrink − step`, so the deviation shrinks by at most
+/// `shrink` a frame, and the walk cannot finish the path in fewer than remaining/step frames.
+/// Cheap, and a first test before the reachable-set bound.
 fn remaining_bound(d: f64, frames: usize, remaining: f64, step: f64, shrink: f64) -> f64 {
     let r = (frames as f64).min((remaining / step).floor()).max(0.0);
     let m = r.min((d / shrink).floor());
     m * d - shrink * m * (m + 1.0) / 2.0
 }
-/// Where a walk stands after its last edge.
-#[derive(Debug, Clone, Copy)]
-pub(super) struct State {
-    pub(super) node: usize,
-    pub(super) place: FloorTransform,
-    pub(super) last: (f64, f64),
-    pub(super) arc: f64,
-    /// The compared arc length s* of the last frame (see [`Target`]).
-    pub(super) ahead: f64,
-    /// The path segment of `ahead` (a cursor for [`FloorPath::at_from`]).
-    pub(super) seg: usize,
-    /// The last edge ended standing.
-    pub(super) standing: bool,
-    pub(super) frames: usize,
-    pub(super) f: f64,
-    pub(super) done: bool,
+
+/// The search's expansion budget, shared by every task of a plan (the clock is read between
+/// waves, on the planning thread: [`Search::horizon`]'s `in_time`).
+#[derive(Debug)]
+pub(super) struct Budget {
+    expanded: std::sync::atomic::AtomicU64,
+    max_expansions: u64,
+    over: std::sync::atomic::AtomicBool,
 }
 
-/// Where one search stops: a walk is complete when it has `frames` frames or reaches the
-/// path's end.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Horizon {
-    pub frames: usize,
-}
-
-impl Horizon {
-    pub fn frames(frames: usize) -> Horizon {
-        Horizon { frames }
-    }
-
-    pub(super) fn reached(&self, s: &State) -> bool {
-        s.done || s.frames >= self.frames
-    }
-}
-
-/// Plays edge `e` from `st`: adds g over its frames, counting frames only until the horizon
-/// `h` is reached (and so only until the arc length reaches the path's length).
-pub(super) fn step(g: &PlanGraph, t: &Target, st: &State, e: usize, h: Horizon) -> State {
-    step_capped(g, t, st, e, h, f64::INFINITY)
-}
-
-/// [`step`] that gives up once f reaches `cap`: such a walk is cut anyway, so the rest of
-/// its frames need not be scored (the returned f is then only known to be ≥ cap).
-pub(super) fn step_capped(
-    g: &PlanGraph,
-    t: &Target,
-    st: &State,
-    e: usize,
-    h: Horizon,
-    cap: f64,
-) -> State {
-    let edge = &g.edges[e];
-    let mut s = *st;
-    let len = t.path.length();
-    let mut whole = true;
-    let place = st.place.applier();
-    for (k, &(x, z)) in edge.track.iter().enumerate() {
-        if h.reached(&s) {
-            whole = false;
-            break;
-        }
-        s.frame(t, edge, k, place.apply(x, z));
-        if s.arc >= len && t.goal.is_none() {
-            s.done = true;
-        }
-        if s.f >= cap {
-            whole = false;
-            break;
-        }
-    }
-    s.standing = edge.end_step < t.stand;
-    if whole {
-        match t.goal {
-            Some(goal) => s.done = goal.reached(g, e, &st.place),
-            None => s.done |= t.stops_here(edge, s.arc),
-        }
-    }
-    s.place = edge.after.then_applied(&st.place, &place);
-    s.node = edge.to;
-    s
-}
-
-/// The placement that puts edge `e`'s first frame at the path's start, facing along it.
-pub(super) fn start_place(g: &PlanGraph, path: &FloorPath, e: usize) -> FloorTransform {
-    let edge = &g.edges[e];
-    let theta = path.start_heading() - edge.heading;
-    let r = FloorTransform {
-        theta,
-        x0: 0.0,
-        z0: 0.0,
-    };
-    let (x, z) = r.apply(edge.track[0].0, edge.track[0].1);
-    let p0 = path.points[0];
-    FloorTransform {
-        theta,
-        x0: p0.0 - x,
-        z0: p0.1 - z,
-    }
-}
-
-pub(super) fn start_state(g: &PlanGraph, path: &FloorPath, e: usize) -> State {
-    State::at_start(g.edges[e].from, start_place(g, path, e), path)
-}
-
-impl State {
-    /// Before a walk's first frame: at `node`, its first edge placed by `place`, at the path's
-    /// start.
-    pub(super) fn at_start(node: usize, place: FloorTransform, path: &FloorPath) -> State {
-        State {
-            node,
-            place,
-            last: path.points[0],
-            arc: 0.0,
-            ahead: f64::NEG_INFINITY,
-            seg: 1,
-            standing: false,
-            frames: 0,
-            f: 0.0,
-            done: false,
+impl Budget {
+    pub fn new(max_expansions: u64) -> Budget {
+        Budget {
+            expanded: Default::default(),
+            max_expansions,
+            over: Default::default(),
         }
     }
 
-    /// Plays frame `k` of `edge`, whose root is placed at `p`: the arc, the compared point and
-    /// f move on. Returns the frame's g, |p′ − p| (the one place both the search and
-    /// [`evaluate`] score a frame, so they agree to the bit).
-    #[inline]
-    pub(super) fn frame(&mut self, t: &Target, edge: &PlanEdge, k: usize, p: (f64, f64)) -> f64 {
-        self.arc += if k == 0 {
-            dist(p, self.last)
-        } else {
-            edge.steps[k]
+    /// Counts `n` expansions; false once the budget is spent.
+    fn spend(&self, n: u64) -> bool {
+        use std::sync::atomic::Ordering::Relaxed;
+        let before = self.expanded.fetch_add(n, Relaxed);
+        if before + n >= self.max_expansions {
+            self.over.store(true, Relaxed);
+        }
+        !self.over.load(Relaxed)
+    }
+
+    /// Marks the budget spent (time is up).
+    pub fn stop(&self) {
+        self.over.store(true, std::sync::atomic::Ordering::Relaxed);
+    }
+
+    pub fn is_spent(&self) -> bool {
+        self.over.load(std::sync::atomic::Ordering::Relaxed)
+    }
+}
+
+impl<'a> Search<'a> {
+    pub fn new(
+        g: &'a PlanGraph,
+        t: &'a Target<'a>,
+        reach: &'a Reach,
+        tolerance: Tolerance,
+    ) -> Search<'a> {
+        Search {
+            g,
+            t,
+            reach,
+            frame: PathFrame::new(t.path),
+            ends: Ends::new(g, t.path, t.stand, t.goal.map(|g| g.region())),
+            max_step: g.max_step(),
+            tolerance,
+        }
+    }
+
+    /// The best walk of one horizon, to within the tolerance: edges from `from` (a state and
+    /// the previous horizon's walk beyond it, a first bound) or from any start (`None`), until
+    /// the horizon `h` is reached.
+    pub fn horizon(
+        &self,
+        from: Option<(State, &[usize])>,
+        h: Horizon,
+        exec: &dyn Executor,
+        stats: &mut SearchStats,
+        budget: &Budget,
+        in_time: &mut dyn FnMut() -> bool,
+    ) -> Option<(Vec<usize>, State)> {
+        let base = from.map_or(0.0, |s| s.0.f);
+        let frames = (h.frames - from.map_or(0, |s| s.0.frames)) as f64;
+        let cut = |u: f64| self.tolerance.cut(u, frames);
+        let mut best: Option<(f64, Vec<usize>, State)> = from.and_then(|(st, seed)| {
+            self.seeded(st, seed, h)
+                .map(|(w, end)| (end.f - base, w, end))
+        });
+        let u = |b: &Option<(f64, Vec<usize>, State)>| b.as_ref().map_or(f64::INFINITY, |b| b.0);
+        // The frontier: the root's children, the most promising expanded until there are
+        // enough tasks.
+        let mut frontier: Vec<Task> = match from {
+            Some((st, _)) => self
+                .children(&st, h, f64::INFINITY)
+                .into_iter()
+                .map(|(key, e, state)| Task {
+                    walk: vec![e],
+                    state,
+                    key,
+                })
+                .collect(),
+            None => self
+                .g
+                .starts
+                .iter()
+                .map(|&e| {
+                    let state = step(self.g, self.t, &start_state(self.g, self.t.path, e), e, h);
+                    let lb = if h.reached(&state) {
+                        0.0
+                    } else {
+                        self.bound(&state, h, f64::INFINITY)
+                    };
+                    Task {
+                        walk: vec![e],
+                        state,
+                        key: state.f + lb,
+                    }
+                })
+                .collect(),
         };
-        self.last = p;
-        self.frames += 1;
-        self.ahead = t.advance(self.ahead, self.arc);
-        let (q, seg) = t.path.at_from(self.ahead, self.seg);
-        self.seg = seg;
-        let d = dist(p, q);
-        self.f += d;
-        d
+        stats.expanded += 1;
+        sort(&mut frontier);
+        loop {
+            // Complete walks on the frontier are candidates; cut ones go.
+            let line = cut(u(&best));
+            frontier.retain(|t| {
+                if h.reached(&t.state) {
+                    let v = t.state.f - base;
+                    if v < u(&best) {
+                        best = Some((v, t.walk.clone(), t.state));
+                    }
+                    false
+                } else {
+                    t.key - base < line
+                }
+            });
+            if frontier.len() >= TASKS || frontier.is_empty() {
+                break;
+            }
+            // Expand the most promising (the frontier is sorted).
+            let t = frontier.remove(0);
+            stats.expanded += 1;
+            let line = base + cut(u(&best));
+            for (key, e, state) in self.children(&t.state, h, line) {
+                let mut walk = t.walk.clone();
+                walk.push(e);
+                frontier.push(Task { walk, state, key });
+            }
+            sort(&mut frontier);
+        }
+        // The tasks in order, each under the cut line of the best walk of those before it. An
+        // executor may run the next few at once under an older (higher) line: a task's result
+        // under a lower line is its result under the higher one if that is below the lower line,
+        // and none otherwise, so the walk is the same.
+        let width = exec.width().max(1);
+        let mut next = 0;
+        'tasks: while next < frontier.len() {
+            if frontier[next].key - base >= cut(u(&best)) {
+                break; // sorted: every task left is cut
+            }
+            if !in_time() {
+                budget.stop();
+                break;
+            }
+            let wave = &frontier[next..(next + width).min(frontier.len())];
+            let line = cut(u(&best));
+            let found = exec.run(wave.len(), &|i| self.task(&wave[i], h, base, line, budget));
+            for (task, f) in wave.iter().zip(found) {
+                stats.expanded += f.expanded;
+                stats.cut += f.cut;
+                let line = cut(u(&best));
+                if task.key - base >= line {
+                    break 'tasks;
+                }
+                if let Some(b) = f.best {
+                    if b.0 < line {
+                        best = Some(b);
+                    }
+                }
+                next += 1;
+                if f.stopped || budget.is_spent() {
+                    break 'tasks;
+                }
+            }
+        }
+        best.map(|(_, w, st)| (w, st))
     }
-}
 
-/// The best walk of one horizon: edges from `from` (or from any start when `None`) until
-/// the horizon `h` is reached. Iterative depth-first branch and bound.
-pub(super) fn search_horizon(
-    g: &PlanGraph,
-    t: &Target,
-    from: Option<(State, &[usize])>,
-    h: Horizon,
-    max_step: f64,
-    stats: &mut SearchStats,
-    budget: &mut dyn FnMut(&SearchStats) -> bool,
-) -> Option<(Vec<usize>, State)> {
-    // The children of every walk on the stack, in one pool: each level is a range of it,
-    // sorted by g, with a cursor.
-    type Child = (f64, usize, State);
-    struct Level {
-        start: usize,
-        next: usize,
-    }
-    let by_g = |a: &Child, b: &Child| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
-    let expand = |pool: &mut Vec<Child>, st: &State, edges: &[usize], h: Horizon, cap: f64| {
-        let start = pool.len();
-        for &e in edges {
-            if t.allows(g, st, e) {
-                let n = step_capped(g, t, st, e, h, cap);
-                pool.push((n.f - st.f, e, n));
-            }
-        }
-        pool[start..].sort_by(by_g);
-        start
-    };
-    let mut pool: Vec<Child> = Vec::with_capacity(256);
-    match from {
-        Some((st, _)) => {
-            expand(&mut pool, &st, &g.out[st.node], h, f64::INFINITY);
-        }
-        None => {
-            for &e in &g.starts {
-                let s0 = start_state(g, t.path, e);
-                let n = step(g, t, &s0, e, h);
-                pool.push((n.f, e, n));
-            }
-            pool.sort_by(by_g);
-        }
-    }
-    stats.expanded += 1;
-    let mut stack = vec![Level { start: 0, next: 0 }];
-    let mut walk: Vec<usize> = Vec::new();
-    // A first bound: the previous search's walk beyond what it committed (`seed`), played
-    // on and finished greedily. Only a bound: the search below still looks at every walk.
-    let mut best: Option<(f64, Vec<usize>, State)> = None;
-    if let Some((st0, seed)) = from {
+    /// The previous horizon's walk beyond what it committed (`seed`), played on from `st` and
+    /// finished greedily: a first bound (the search still looks at every walk).
+    fn seeded(&self, st0: State, seed: &[usize], h: Horizon) -> Option<(Vec<usize>, State)> {
+        let (g, t) = (self.g, self.t);
         let mut st = st0;
         let mut w = Vec::new();
-        let mut ok = true;
-        for &e in seed {
+        // Not the seed's last edge: its tail ran past what the previous horizon scored.
+        for &e in &seed[..seed.len().saturating_sub(1)] {
             if h.reached(&st) {
                 break;
             }
             if g.edges[e].from != st.node || !t.allows(g, &st, e) {
-                ok = false;
-                break;
+                return None;
             }
             st = step(g, t, &st, e, h);
             w.push(e);
         }
-        while ok && !h.reached(&st) {
-            let next = g.out[st.node]
+        // Finishing: the child whose f plus the bound on the rest is least (by f alone, a
+        // one-frame edge always looks cheapest).
+        while !h.reached(&st) {
+            let (_, n, e) = g.out[st.node]
                 .iter()
                 .filter(|&&e| t.allows(g, &st, e))
-                .map(|&e| (step(g, t, &st, e, h), e))
-                .min_by(|a, b| a.0.f.total_cmp(&b.0.f).then(a.1.cmp(&b.1)));
-            match next {
-                Some((n, e)) => {
-                    st = n;
-                    w.push(e);
-                }
-                None => ok = false,
-            }
+                .map(|&e| {
+                    let n = step(g, t, &st, e, h);
+                    let key = if h.reached(&n) {
+                        n.f
+                    } else {
+                        n.f + self.bound(&n, h, f64::INFINITY)
+                    };
+                    (key, n, e)
+                })
+                .min_by(|a, b| a.0.total_cmp(&b.0).then(a.2.cmp(&b.2)))?;
+            st = n;
+            w.push(e);
         }
-        if ok && !w.is_empty() {
-            best = Some((st.f - st0.f, w, st));
-        }
+        (!w.is_empty()).then_some((w, st))
     }
-    let base = from.map_or(0.0, |s| s.0.f);
-    let path = t.path;
-    let shrink = max_step + max_step.max(t.pace);
-    while let Some(top) = stack.last_mut() {
-        if top.next >= pool.len() {
-            pool.truncate(top.start);
-            stack.pop();
-            walk.pop();
-            continue;
+
+    /// The children of a walk at `st` that may go on (with each's f as its key), sorted; each
+    /// scored until its f reaches `cap`.
+    fn children(&self, st: &State, h: Horizon, cap: f64) -> Vec<(f64, usize, State)> {
+        let (g, t) = (self.g, self.t);
+        let mut out: Vec<(f64, usize, State)> = g.out[st.node]
+            .iter()
+            .filter(|&&e| t.allows(g, st, e))
+            .map(|&e| {
+                let n = step_capped(g, t, st, e, h, cap);
+                (n.f, e, n)
+            })
+            .collect();
+        out.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        out
+    }
+
+    /// Exact branch and bound under one task: its best walk with f (beyond `base`) under
+    /// `line`, if any (the first found of the least f, in a fixed order).
+    fn task(&self, task: &Task, h: Horizon, base: f64, line: f64, budget: &Budget) -> Found {
+        let t = self.t;
+        // The children of every walk on the stack, in one pool: each level is a range of it,
+        // sorted by f, with a cursor.
+        struct Level {
+            start: usize,
+            next: usize,
         }
-        let (_, e, child) = pool[top.next];
-        top.next += 1;
-        let bound = best.as_ref().map_or(f64::INFINITY, |b| b.0);
-        if child.f - base >= bound {
-            // Children are sorted by g: the rest of this level is no better.
-            stats.cut += (pool.len() - top.next + 1) as u64;
-            top.next = pool.len();
-            continue;
-        }
-        let complete = h.reached(&child);
-        if !complete && bound.is_finite() {
-            let q = path.at_from(child.ahead, child.seg).0;
-            let d = dist(child.last, q);
-            let lb = remaining_bound(
-                d,
-                h.frames - child.frames,
-                path.length() - child.arc,
-                max_step,
-                shrink,
-            );
-            if child.f - base + lb >= bound {
-                stats.cut += 1;
+        let mut found = Found::default();
+        let mut u = line;
+        let path = t.path;
+        let shrink = self.max_step + self.max_step.max(t.pace);
+        let mut pool: Vec<(f64, usize, State)> = Vec::with_capacity(256);
+        let mut stack: Vec<Level> = Vec::new();
+        let mut walk = task.walk.clone();
+        let mut expanded = 0u64;
+        // The task's own root is the first child examined, at depth 0.
+        let root_e = *walk.last().expect("tasks have an edge");
+        walk.pop();
+        pool.push((task.state.f, root_e, task.state));
+        stack.push(Level { start: 0, next: 0 });
+        while let Some(top) = stack.last_mut() {
+            if top.next >= pool.len() {
+                pool.truncate(top.start);
+                stack.pop();
+                walk.pop();
                 continue;
             }
-        }
-        if complete {
-            let mut w = walk.clone();
-            w.push(e);
-            best = Some((child.f - base, w, child));
-            continue;
-        }
-        if !budget(stats) {
-            break;
-        }
-        let start = expand(&mut pool, &child, &g.out[child.node], h, base + bound);
-        stats.expanded += 1;
-        if pool.len() == start {
-            continue;
-        }
-        walk.push(e);
-        stack.push(Level { start, next: start });
-    }
-    best.map(|(_, w, st)| (w, st))
-}
-/// Exhaustive search of one horizon from the path's start (the test oracle for
-/// branch and bound): the lowest f over every walk that completes horizon `h`.
-pub fn exhaustive_first_horizon(
-    g: &PlanGraph,
-    t: &Target,
-    h: Horizon,
-) -> Option<(f64, Vec<usize>)> {
-    let path = t.path;
-    let mut best: Option<(f64, Vec<usize>)> = None;
-    let mut stack: Vec<(State, Vec<usize>)> = g
-        .starts
-        .iter()
-        .map(|&e| {
-            let s0 = start_state(g, path, e);
-            (step(g, t, &s0, e, h), vec![e])
-        })
-        .collect();
-    while let Some((st, w)) = stack.pop() {
-        if h.reached(&st) {
-            if best
-                .as_ref()
-                .is_none_or(|b| st.f < b.0 || (st.f == b.0 && w < b.1))
-            {
-                best = Some((st.f, w));
+            let (key, e, child) = pool[top.next];
+            top.next += 1;
+            let line = u;
+            if key - base >= line {
+                // Children are sorted by f: the rest of the level is no better.
+                found.cut += (pool.len() - top.next + 1) as u64;
+                top.next = pool.len();
+                continue;
             }
-            continue;
+            if h.reached(&child) {
+                let mut w = walk.clone();
+                w.push(e);
+                u = child.f - base;
+                found.best = Some((u, w, child));
+                continue;
+            }
+            if line.is_finite() {
+                let q = path.at_from(child.ahead, child.seg).0;
+                let d = dist(child.last, q);
+                // (Toward a goal a walk may end at its next edge's end: the simple bound, which
+                // counts frames to the horizon, does not hold; the table bound knows.)
+                let lb = if t.goal.is_some() {
+                    0.0
+                } else {
+                    let left = h.frames - child.frames;
+                    remaining_bound(d, left, path.length() - child.arc, self.max_step, shrink)
+                };
+                let enough = line - (child.f - base);
+                if lb >= enough || self.bound(&child, h, enough) >= enough {
+                    found.cut += 1;
+                    continue;
+                }
+            }
+            expanded += 1;
+            if expanded.is_multiple_of(64) && !budget.spend(64) {
+                found.stopped = true;
+                break;
+            }
+            let start = pool.len();
+            pool.extend(self.children(&child, h, base + line));
+            if pool.len() == start {
+                continue;
+            }
+            walk.push(e);
+            stack.push(Level { start, next: start });
         }
-        for &e in g.out[st.node].iter().filter(|&&e| t.allows(g, &st, e)) {
-            let mut w2 = w.clone();
-            w2.push(e);
-            stack.push((step(g, t, &st, e, h), w2));
-        }
+        budget.spend(expanded % 64);
+        found.expanded = expanded;
+        found
     }
-    best
+
+    /// The reachable-set bound on what the rest of horizon `h` adds to a walk at `st`, or a
+    /// number at least `enough` once it reaches that.
+    fn bound(&self, st: &State, h: Horizon, enough: f64) -> f64 {
+        bound::bound(
+            self.reach,
+            self.t.path,
+            &self.frame,
+            At {
+                node: st.node,
+                place: &st.place,
+                last: st.last,
+                arc: st.arc,
+                ahead: st.ahead,
+                seg: st.seg,
+                frames: h.frames - st.frames,
+            },
+            self.t.pace,
+            &self.ends,
+            enough,
+        )
+    }
 }
 
-/// The first horizon's best walk by branch and bound (for the property test).
-pub fn branch_and_bound_first_horizon(
-    g: &PlanGraph,
-    t: &Target,
-    h: Horizon,
-) -> Option<(f64, Vec<usize>)> {
-    let mut stats = SearchStats::default();
-    search_horizon(g, t, None, h, g.max_step(), &mut stats, &mut |_| true).map(|(w, st)| (st.f, w))
+/// Frontier order: by lower bound, then by the edges (so that ties fall the same way always).
+fn sort(tasks: &mut [Task]) {
+    tasks.sort_by(|a, b| a.key.total_cmp(&b.key).then_with(|| a.walk.cmp(&b.walk)));
 }

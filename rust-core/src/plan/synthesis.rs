@@ -1,6 +1,6 @@
 //! From a planned walk to its score and its motion.
 
-use super::search::State;
+use super::walk::State;
 use super::{Plan, PlanGraph, Target};
 use crate::graph::{Analysis, MotionGraph};
 use crate::LocalPoses;

@@ -1,7 +1,7 @@
 //! What a walk is scored against: eq. 2 with a pace floor, the rules on standing, and the
 //! goal a walk may have instead of the path's end.
 
-use super::search::State;
+use super::walk::State;
 use super::{FloorPath, PlanEdge, PlanGraph};
 use crate::graph::distance::FloorTransform;
 
@@ -38,13 +38,31 @@ pub struct Target<'a> {
 /// [`Goal::may_stop`] allows (not near the path's end, as a plain walk does), and after such a
 /// stop it sets off again rather than stand on. (Methods take `&self`: a goal that keeps
 /// records does so in a cell.)
-pub trait Goal: std::fmt::Debug {
+pub trait Goal: std::fmt::Debug + Sync {
     /// Whether a walk that has just played all of edge `edge`, placed by `place`, is complete
     /// there (for the manipulation planner: FABRIK converged at that placement). Called with
     /// the same arguments again when the walk is replayed.
     fn reached(&self, g: &PlanGraph, edge: usize, place: &FloorTransform) -> bool;
     /// Whether a walk may come to a stand at the end of edge `edge` placed by `place`.
     fn may_stop(&self, g: &PlanGraph, edge: usize, place: &FloorTransform) -> bool;
+    /// Where on the floor a walk can be complete: within `radius` (m) of `centre`, and only at
+    /// the end of an edge that ends standing if `standing` (so the search's bound knows how soon
+    /// a walk could end). The default: anywhere.
+    fn region(&self) -> GoalRegion {
+        GoalRegion {
+            centre: (0.0, 0.0),
+            radius: f64::INFINITY,
+            standing: false,
+        }
+    }
+}
+
+/// Where a [`Goal`] can be reached (see [`Goal::region`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GoalRegion {
+    pub centre: (f64, f64),
+    pub radius: f64,
+    pub standing: bool,
 }
 
 impl<'a> Target<'a> {

@@ -132,3 +132,36 @@ spine 1.5e-014
 root 1 20 0 0 90 0
 thigh -90 0 0
 ";
+
+/// The test oracle for the planner: every walk of horizon `h` from every start, played with
+/// the search's own scoring; the least f and its walk (ties: the lexicographically least walk).
+pub fn exhaustive_first_horizon(
+    g: &walkreach::plan::PlanGraph,
+    t: &walkreach::plan::Target,
+    h: walkreach::plan::Horizon,
+) -> Option<(f64, Vec<usize>)> {
+    let walks = walkreach::plan::Walks::new(g, t);
+    let mut best: Option<(f64, Vec<usize>)> = None;
+    let mut stack: Vec<(walkreach::plan::WalkAt, Vec<usize>)> = g
+        .starts
+        .iter()
+        .map(|&e| (walks.start(e, h), vec![e]))
+        .collect();
+    while let Some((at, w)) = stack.pop() {
+        if walks.complete(&at, h) {
+            if best
+                .as_ref()
+                .is_none_or(|b| at.f() < b.0 || (at.f() == b.0 && w < b.1))
+            {
+                best = Some((at.f(), w));
+            }
+            continue;
+        }
+        for e in walks.next_edges(&at) {
+            let mut w2 = w.clone();
+            w2.push(e);
+            stack.push((walks.play(&at, e, h), w2));
+        }
+    }
+    best
+}
