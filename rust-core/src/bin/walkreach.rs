@@ -192,9 +192,9 @@ struct GraphArgs {
 /// Options of the locomotion search.
 #[derive(clap::Args, Debug, Clone)]
 struct PlanArgs {
-    /// How far each search looks ahead (s).
-    #[arg(long, default_value_t = 2.0)]
-    horizon_s: f64,
+    /// How far each search looks ahead (s) [default: 3 for plan and bench, 2 for reach].
+    #[arg(long)]
+    horizon_s: Option<f64>,
     /// How much of each search's best walk is kept (s).
     #[arg(long, default_value_t = 1.0)]
     commit_s: f64,
@@ -212,16 +212,31 @@ struct PlanArgs {
     /// After a transition, play at least this many frames of the target clip (0: none).
     #[arg(long, default_value_t = 0)]
     dwell: usize,
+    /// Exact branch and bound: each horizon's best walk (the default settles for one within
+    /// the tolerance, much faster).
+    #[arg(long, conflicts_with = "tolerance_cm")]
+    exact: bool,
+    /// How much worse than each horizon's best walk the search may settle for (cm of mean
+    /// deviation over the horizon).
+    #[arg(long, default_value_t = walkreach::plan::DEFAULT_TOLERANCE_CM)]
+    tolerance_cm: f64,
+    /// Threads the search runs on (0: every core). The walk is the same for any number.
+    #[arg(long, default_value_t = 1)]
+    threads: usize,
 }
 
 impl PlanArgs {
-    fn params(&self, fps: f64) -> walkreach::plan::PlanParams {
+    /// The search's options; `horizon_s`: the command's own default horizon.
+    fn params(&self, fps: f64, horizon_s: f64) -> walkreach::plan::PlanParams {
         walkreach::plan::PlanParams {
             fps,
-            horizon_s: self.horizon_s,
+            horizon_s: self.horizon_s.unwrap_or(horizon_s),
             commit_s: self.commit_s,
             max_expansions: self.max_expansions,
             min_speed: self.min_speed,
+            tolerance_cm: if self.exact { 0.0 } else { self.tolerance_cm },
+            tolerance_share: 0.0,
+            threads: self.threads,
             ..walkreach::plan::PlanParams::default()
         }
     }
@@ -320,7 +335,7 @@ fn reach_cmd(a: ReachArgs) -> Result<ExitCode, Failure> {
     let (s, an, mg) = load_graph(a.clips, a.g, &mut clock)?;
     let t_graph = clock.now_ms();
     let params = reach::ReachParams {
-        plan: a.search.params(gp.fps),
+        plan: a.search.params(gp.fps, reach::REACH_HORIZON_S),
         hand: match a.hand {
             HandArg::Left => reach::Hand::Left,
             HandArg::Right => reach::Hand::Right,
@@ -913,8 +928,11 @@ fn plan_cmd(
     let (s, an, mg) = load_graph(clips, g, &mut clock)?;
     let t_graph = clock.now_ms();
     let pg = search.graph(&an, &mg);
-    let params = search.params(p.fps);
-    let result = plan::plan(&pg, &floor, &params, &mut clock)?;
+    let params = search.params(p.fps, walkreach::plan::DEFAULT_HORIZON_S);
+    // The search's tables, once per graph and horizon (the page keeps them with the graph).
+    let reach = plan::Reach::new(&pg, params.horizon_frames());
+    let t_tables = clock.now_ms() - t_graph;
+    let result = plan::plan_with(&pg, &reach, &floor, &params, None, &mut clock)?;
     let motion = plan::synthesize(&an, &mg, &pg, &result);
     if let Some(out) = out {
         let m = fk::to_motion(
@@ -948,7 +966,8 @@ fn plan_cmd(
             serde_json::to_string_pretty(&json!({
                 "edges": edges, "f": result.f, "mean_deviation_cm": result.mean_deviation_cm, "max_deviation_cm": result.max_deviation_cm,
                 "arc_length_m": result.arc_length, "path_length_m": floor.length(), "frames": result.frames, "fps": p.fps,
-                "timings_ms": {"graph": t_graph, "plan": result.stats.ms}, "stats": result.stats, "notes": result.notes,
+                "timings_ms": {"graph": t_graph, "tables": t_tables, "plan": result.stats.ms}, "stats": result.stats,
+                "guarantee": result.stats.guarantee.to_string(), "notes": result.notes,
             }))?
         );
     } else {
@@ -966,13 +985,17 @@ fn plan_cmd(
             result.mean_deviation_cm, result.max_deviation_cm, result.f
         );
         eprintln!(
-            "search: {} expanded, {} cut, {} commits, {:.1} ms (graph {:.1} ms)",
+            "search: {} expanded, {} cut, {} commits, {:.1} ms on {} thread(s) (graph {:.1} ms, \
+             tables {:.1} ms)",
             result.stats.expanded,
             result.stats.cut,
             result.stats.committed_steps,
             result.stats.ms,
-            t_graph
+            result.stats.threads,
+            t_graph,
+            t_tables
         );
+        eprintln!("guarantee: {}", result.stats.guarantee);
         if let Some(out) = out {
             eprintln!(
                 "wrote {} ({} frames at {} fps)",
