@@ -393,6 +393,27 @@ fn cell_of(frame: usize, scale: f64, size: usize) -> usize {
     ((frame as f64 / scale) as usize).min(size - 1)
 }
 
+/// The nodes of `g`'s largest strongly connected component that holds a cycle (more than one
+/// node, or one with an edge to itself), as a mask; ties go to the component with the lowest
+/// node. `None` if `g` has no cycle. Kosaraju's algorithm: iterative, so a deep graph does not
+/// overflow the (small, in wasm) stack.
+pub fn largest_cycle_component<N, E>(g: &DiGraph<N, E>) -> Option<Vec<bool>> {
+    let cyclic = |c: &Vec<NodeIndex>| c.len() > 1 || g.contains_edge(c[0], c[0]);
+    let best = petgraph::algo::kosaraju_scc(g)
+        .into_iter()
+        .filter(cyclic)
+        .max_by(|a, b| {
+            a.len()
+                .cmp(&b.len())
+                .then_with(|| b.iter().min().cmp(&a.iter().min()))
+        })?;
+    let mut mask = vec![false; g.node_count()];
+    for n in best {
+        mask[n.index()] = true;
+    }
+    Some(mask)
+}
+
 /// A minimum in its 3×3 neighbourhood within a strip (`r` is the row inside it); ties go to
 /// the first in row-major order, so a flat valley yields one candidate, not many.
 fn is_local_min(strip: &[f32], nb: usize, v: f32, r: usize, j: usize) -> bool {
@@ -656,21 +677,9 @@ impl Analysis {
             );
         }
 
-        // Prune to the largest strongly connected component (ties: the one with the lowest node).
-        let sccs = petgraph::algo::kosaraju_scc(&graph);
-        let best = sccs
-            .iter()
-            .filter(|s| s.len() > 1)
-            .max_by(|a, b| {
-                a.len()
-                    .cmp(&b.len())
-                    .then_with(|| b.iter().min().cmp(&a.iter().min()))
-            })
-            .ok_or(GraphError::NoCycle { threshold_cm })?;
-        let mut kept_nodes = vec![false; graph.node_count()];
-        for n in best {
-            kept_nodes[n.index()] = true;
-        }
+        // Prune to the largest strongly connected component.
+        let kept_nodes =
+            largest_cycle_component(&graph).ok_or(GraphError::NoCycle { threshold_cm })?;
         let kept_edges: Vec<bool> = graph
             .edge_indices()
             .map(|e| {

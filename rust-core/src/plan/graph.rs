@@ -204,7 +204,8 @@ impl PlanGraph {
         PlanGraph { edges, out, starts }.merged().pruned()
     }
 
-    /// The largest strongly connected part: every walk in it can go on for ever.
+    /// The largest strongly connected part (as [`crate::graph::largest_cycle_component`] picks
+    /// it for the motion graph): every walk in it can go on for ever.
     pub fn pruned(&self) -> PlanGraph {
         let mut dg = petgraph::graph::DiGraph::<(), ()>::new();
         for _ in 0..self.out.len() {
@@ -213,13 +214,8 @@ impl PlanGraph {
         for e in &self.edges {
             dg.add_edge((e.from as u32).into(), (e.to as u32).into(), ());
         }
-        let sccs = petgraph::algo::kosaraju_scc(&dg);
-        let mut inside = vec![false; self.out.len()];
-        if let Some(big) = sccs.iter().max_by_key(|c| c.len()) {
-            for n in big {
-                inside[n.index()] = true;
-            }
-        }
+        let inside = crate::graph::largest_cycle_component(&dg)
+            .unwrap_or_else(|| vec![false; self.out.len()]);
         let mut id_of = vec![usize::MAX; self.edges.len()];
         let mut edges = Vec::new();
         let mut out = vec![Vec::new(); self.out.len()];
