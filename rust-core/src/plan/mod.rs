@@ -101,6 +101,9 @@ pub struct PlanParams {
     /// Threads the search runs on (0: every core; 1: the calling thread). The walk is the same
     /// whatever the number; a walk toward a goal always runs on one.
     pub threads: usize,
+    /// Cut with the reachable-set bound (false: only the simple one, to see what the bound
+    /// saves; the walks are the same in exact mode, the search many times longer).
+    pub reach_bound: bool,
 }
 
 impl PlanParams {
@@ -139,6 +142,7 @@ impl Default for PlanParams {
             tolerance_cm: DEFAULT_TOLERANCE_CM,
             tolerance_share: 0.0,
             threads: 1,
+            reach_bound: true,
         }
     }
 }
@@ -318,7 +322,8 @@ pub fn plan_with(
     let mut state: Option<State> = None;
     let mut seed: Vec<usize> = Vec::new();
     let mut start = FloorTransform::IDENTITY;
-    let search = Search::new(g, t, reach, p.tolerance());
+    let mut search = Search::new(g, t, reach, p.tolerance());
+    search.reach_bound = p.reach_bound;
     let budget = Budget::new(p.max_expansions);
     let threads = if goal.is_some() { 1 } else { p.threads };
     let pool = exec::Threads::new(threads);

@@ -100,6 +100,8 @@ pub(super) struct Search<'a> {
     /// The longest step of any walk (m), for the simple bound.
     max_step: f64,
     pub tolerance: Tolerance,
+    /// Cut with the reachable-set bound (see [`super::PlanParams::reach_bound`]).
+    pub reach_bound: bool,
 }
 
 /// A lower bound on the g still to come for a walk at deviation `d` with up to `frames`
@@ -166,6 +168,7 @@ impl<'a> Search<'a> {
             ends: Ends::new(g, t.path, t.stand, t.goal.map(|g| g.region())),
             max_step: g.max_step(),
             tolerance,
+            reach_bound: true,
         }
     }
 
@@ -427,6 +430,9 @@ impl<'a> Search<'a> {
     /// The reachable-set bound on what the rest of horizon `h` adds to a walk at `st`, or a
     /// number at least `enough` once it reaches that.
     fn bound(&self, st: &State, h: Horizon, enough: f64) -> f64 {
+        if !self.reach_bound {
+            return 0.0;
+        }
         bound::bound(
             self.reach,
             self.t.path,

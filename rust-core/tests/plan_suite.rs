@@ -1,0 +1,188 @@
+//! The planner on paths nobody tuned it for (`plan::suite`, a few of its seeded paths; the
+//! benchmark runs fifty), the same walk on any number of threads, and the reachable-set bound
+//! changing the expansions, never the walk.
+
+mod common;
+use common::*;
+use walkreach::graph::{analyse, Analysis, GraphParams, MotionGraph, Silent};
+use walkreach::plan::{self, suite, FloorPath, Plan, PlanGraph, PlanParams, Reach};
+use walkreach::{Motion, Skeleton};
+
+/// Targets of issue 10: mean deviation and max deviation over the walk (cm).
+const MEAN_CM: f64 = 10.0;
+const MAX_CM: f64 = 50.0;
+
+fn graph(s: &Skeleton, ms: &[Motion]) -> (Analysis, MotionGraph, PlanGraph) {
+    let clips: Vec<(&Skeleton, &Motion)> = ms.iter().map(|m| (s, m)).collect();
+    let an = analyse(&clips, &GraphParams::default(), &mut Silent).unwrap();
+    let mg = an.graph(5.0, &mut Silent).unwrap();
+    let pg = PlanGraph::new(&an, &mg);
+    (an, mg, pg)
+}
+
+fn plan_on(g: &PlanGraph, reach: &Reach, points: &[(f64, f64)], p: &PlanParams) -> Plan {
+    let path = FloorPath::new(points).unwrap();
+    plan::plan_with(g, reach, &path, p, None, &mut Silent).unwrap()
+}
+
+fn fits(p: &Plan) -> bool {
+    p.mean_deviation_cm <= MEAN_CM && p.max_deviation_cm <= MAX_CM && p.notes.is_empty()
+}
+
+/// One path of each kind (seed 1): on CMU 16_11 … 16_32, every one within the targets.
+#[test]
+fn random_drawn_paths_on_cmu_walks_stay_within_the_targets() {
+    let Some(dir) = cmu_or_skip("random_drawn_paths_on_cmu_walks_stay_within_the_targets") else {
+        return;
+    };
+    let s = walkreach::parse_asf("16.asf", &read(&dir, "16.asf")).unwrap();
+    let ms: Vec<Motion> = (11..=32)
+        .map(|n| {
+            let f = format!("16_{n}.amc");
+            walkreach::parse_amc(&f, &read(&dir, &f), &s, 120.0).unwrap()
+        })
+        .collect();
+    let (_, _, g) = graph(&s, &ms);
+    let p = PlanParams::default();
+    let reach = Reach::new(&g, p.horizon_frames());
+    for sp in suite::suite(suite::Kind::ALL.len(), 1) {
+        let r = plan_on(&g, &reach, &sp.points, &p);
+        assert!(
+            fits(&r),
+            "{}: mean {:.1} cm, max {:.1} cm, {:?}",
+            sp.name,
+            r.mean_deviation_cm,
+            r.max_deviation_cm,
+            r.notes
+        );
+    }
+}
+
+/// One path of each kind (seed 1) on the default library: within the targets, or beyond the
+/// library, where exact branch and bound misses them too (its corners: the library turns
+/// 90° in two steps or veers 60° over 3 s, and nothing between).
+#[test]
+fn random_drawn_paths_on_the_default_library_stay_within_the_targets_or_beyond_the_library() {
+    let (s, ms) = default_library();
+    let (_, _, g) = graph(&s, &ms);
+    let p = PlanParams::default();
+    let reach = Reach::new(&g, p.horizon_frames());
+    let mut beyond = 0;
+    for sp in suite::suite(suite::Kind::ALL.len(), 1) {
+        let r = plan_on(&g, &reach, &sp.points, &p);
+        if fits(&r) {
+            continue;
+        }
+        let exact = plan_on(&g, &reach, &sp.points, &p.clone().exact());
+        assert!(
+            !fits(&exact),
+            "{}: the default search missed the targets (mean {:.1}, max {:.1} cm) where exact \
+             met them (mean {:.1}, max {:.1} cm)",
+            sp.name,
+            r.mean_deviation_cm,
+            r.max_deviation_cm,
+            exact.mean_deviation_cm,
+            exact.max_deviation_cm
+        );
+        beyond += 1;
+    }
+    // Most paths a person draws are within the library.
+    assert!(beyond <= 1, "{beyond} of 5 paths beyond the library");
+}
+
+/// The walk is bit-identical whether the search runs on one thread or several, exact and
+/// with the default tolerance.
+#[test]
+fn the_walk_is_the_same_on_one_thread_and_on_several() {
+    let (s, ms) = default_library();
+    let (_, _, g) = graph(&s, &ms);
+    let corner = [(0.0, 0.0), (0.0, 4.0), (4.0, 4.0)];
+    let curve = suite::path(suite::Kind::Curve, 2).points;
+    for p in [PlanParams::default(), PlanParams::default().exact()] {
+        let reach = Reach::new(&g, p.horizon_frames());
+        for points in [&corner[..], &curve[..]] {
+            let one = plan_on(
+                &g,
+                &reach,
+                points,
+                &PlanParams {
+                    threads: 1,
+                    ..p.clone()
+                },
+            );
+            for threads in [2, 3] {
+                let many = plan_on(
+                    &g,
+                    &reach,
+                    points,
+                    &PlanParams {
+                        threads,
+                        ..p.clone()
+                    },
+                );
+                assert_eq!(one.edges, many.edges, "{threads} threads");
+                assert_eq!(one.f.to_bits(), many.f.to_bits(), "{threads} threads");
+                assert_eq!(many.stats.threads, threads);
+            }
+        }
+    }
+}
+
+/// Exact search with the reachable-set bound finds the walks it finds without it, with far
+/// fewer expansions (a 2 s horizon: without the bound a 3 s one takes minutes).
+#[test]
+fn the_reach_bound_changes_expansions_not_walks() {
+    let (s, ms) = default_library();
+    let (_, _, g) = graph(&s, &ms);
+    let p = PlanParams {
+        horizon_s: 2.0,
+        ..PlanParams::default().exact()
+    };
+    let reach = Reach::new(&g, p.horizon_frames());
+    for sp in [
+        suite::path(suite::Kind::S, 3),
+        suite::path(suite::Kind::Spiral, 2),
+    ] {
+        let with = plan_on(&g, &reach, &sp.points, &p);
+        let without = plan_on(
+            &g,
+            &reach,
+            &sp.points,
+            &PlanParams {
+                reach_bound: false,
+                ..p.clone()
+            },
+        );
+        assert!(without.notes.is_empty(), "{}: {:?}", sp.name, without.notes);
+        assert_eq!(with.edges, without.edges, "{}", sp.name);
+        assert_eq!(with.f.to_bits(), without.f.to_bits());
+        assert!(
+            with.stats.expanded * 4 < without.stats.expanded,
+            "{}: {} vs {} expansions",
+            sp.name,
+            with.stats.expanded,
+            without.stats.expanded
+        );
+    }
+}
+
+/// The suite is what its seeds make, path for path (so a benchmark's numbers can be rerun).
+#[test]
+fn the_suite_is_deterministic_and_drawn_like() {
+    let a = suite::suite(50, 1);
+    assert_eq!(a, suite::suite(50, 1));
+    assert_eq!(a.len(), 50);
+    for sp in &a {
+        let path = FloorPath::new(&sp.points).unwrap();
+        assert!(
+            (4.0..=30.0).contains(&path.length()),
+            "{}: {:.1} m",
+            sp.name,
+            path.length()
+        );
+        assert_eq!(sp.points[0], (0.0, 0.0));
+    }
+    for kind in suite::Kind::ALL {
+        assert_eq!(a.iter().filter(|p| p.kind == kind).count(), 10);
+    }
+}
