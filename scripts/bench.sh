@@ -30,13 +30,19 @@ mkdir -p bench-results
   else
     echo "skipped the CMU benchmarks: $cmu not found"
   fi
-  echo; echo "## locomotion planner (issue 4): four paths, full pruned graph at 5 cm, 30 fps"; echo
-  python3 tools/plan_bench.py "$bin" "default library (10 clips)" "${lib[@]}"
+  echo; echo "## locomotion planner (issue 10): the README's four paths and 50 random ones, full pruned graph at 5 cm, 30 fps"; echo
+  paths=()
+  for p in tools/paths/*.json; do paths+=(--path "$p"); done
+  reports=("default=bench-results/plan-default.json")
+  "$bin" plan-bench "${lib[@]}" "${paths[@]}" --threads 0 --out bench-results/plan-default.json
   if [ -d "$cmu" ]; then
     walks=(--asf "$cmu/16.asf")
     for n in $(seq 11 32); do walks+=(--amc "$cmu/16_$n.amc"); done
-    python3 tools/plan_bench.py "$bin" "CMU subject 16, walks 16_11 … 16_32" "${walks[@]}"
+    "$bin" plan-bench "${walks[@]}" "${paths[@]}" --threads 0 --out bench-results/plan-cmu22.json
+    "$bin" plan-bench "${all[@]}" "${paths[@]}" --threads 0 --out bench-results/plan-cmu49.json
+    reports+=("cmu22=bench-results/plan-cmu22.json" "cmu49=bench-results/plan-cmu49.json" --scale cmu22 cmu49)
   fi
+  python3 tools/plan_bench.py "${reports[@]}"
 } | tee bench-results/native.md
 if npm run | grep -q 'bench:web'; then
   bash scripts/build-wasm.sh >/dev/null

@@ -1,50 +1,116 @@
 #!/usr/bin/env python3
-"""Planner benchmark (issue 4): plans the four test paths on a clip set with the CLI and prints
-a Markdown table of deviation, walk length and planning time (median of --runs runs).
+"""Planner benchmark tables (issue 10) from `walkreach plan-bench` JSON reports.
 
-usage: plan_bench.py BIN NAME --asf S --amc A... [-- extra plan options]
+usage: plan_bench.py NAME=report.json [NAME=report.json ...] [--scale SMALL BIG]
+
+Prints Markdown: per library, the named paths (default search beside exact branch and bound,
+one thread and several), then the random suite (how many paths meet mean <= 10 cm and
+max <= 50 cm, the misses with exact's numbers beside, the speed spread); with --scale, the
+larger library against the smaller on the same paths.
 """
-import json, statistics, subprocess, sys
-from pathlib import Path
+import json
+import statistics
+import sys
 
-PATHS = ["line", "corner", "s", "circle"]
-DESCRIBED = {
-    "line": "straight line, 8 m",
-    "corner": "90° corner, 4 m + 4 m",
-    "s": "S curve, two arcs of radius 3 m (9.4 m)",
-    "circle": "circle of radius 3 m (18.8 m)",
-}
+MEAN_CM, MAX_CM = 10.0, 50.0
+
+
+def fits(run):
+    return run["mean_cm"] <= MEAN_CM and run["max_cm"] <= MAX_CM and not run["notes"]
+
+
+def x(run):
+    return run["walk_s"] * 1000.0 / max(run["ms"], 1e-3)
+
+
+def named_table(name, rep):
+    g = rep["graph"]
+    print(f"#### {name}: {g['clips']} clips, {g['nodes']} nodes, {g['edges']} edges, "
+          f"{g['starts']} starts; tables {g['tables_ms']:.0f} ms, {g['tables_mb']:.1f} MB\n")
+    print("| path | default mean / max cm | last 2 m mean / max | walk s | ms (1 thread) | × real time "
+          "| expanded | exact mean / max cm | exact ms | f default / exact | threads ms |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for p in rep["paths"]:
+        if p["kind"] != "named":
+            continue
+        d, e, t = p["default"], p["exact"], p["threads"]
+        ratio = d["f"] / e["f"] if e["f"] > 0 else float("nan")
+        th = f"{t['ms']:.0f} ({t['threads']})" if t else "–"
+        print(f"| {p['name']} | {d['mean_cm']:.1f} / {d['max_cm']:.1f} | {d['end_mean_cm']:.1f} / "
+              f"{d['end_max_cm']:.1f} | {d['walk_s']:.1f} | {d['ms']:.0f} | {x(d):.0f}× | {d['expanded']} | "
+              f"{e['mean_cm']:.1f} / {e['max_cm']:.1f} | {e['ms']:.0f} | {ratio:.3f} | {th} |")
+    print()
+
+
+def suite_summary(name, rep):
+    runs = [p for p in rep["paths"] if p["kind"] != "named"]
+    if not runs:
+        return
+    ok = [p for p in runs if fits(p["default"])]
+    misses = [p for p in runs if not fits(p["default"])]
+    xs = sorted(x(p["default"]) for p in runs)
+    ms = sorted(p["default"]["ms"] for p in runs)
+    end_max = max(p["default"]["end_max_cm"] for p in runs)
+    print(f"{name}: {len(ok)} of {len(runs)} random paths within mean ≤ {MEAN_CM:.0f} cm and max ≤ "
+          f"{MAX_CM:.0f} cm (exact: {sum(1 for p in runs if fits(p['exact']))}); real-time factor "
+          f"median {statistics.median(xs):.0f}×, worst {xs[0]:.1f}×; plan ms median "
+          f"{statistics.median(ms):.0f}, worst {ms[-1]:.0f}; the last 2 m: max {end_max:.1f} cm at worst; "
+          f"mean of the means {statistics.mean(p['default']['mean_cm'] for p in runs):.1f} cm.\n")
+    if misses:
+        print("| path | default mean / max cm | exact mean / max cm | beyond the library (exact misses too) |")
+        print("|---|---|---|---|")
+        for p in misses:
+            d, e = p["default"], p["exact"]
+            print(f"| {p['name']} | {d['mean_cm']:.1f} / {d['max_cm']:.1f} | {e['mean_cm']:.1f} / "
+                  f"{e['max_cm']:.1f} | {'yes' if not fits(e) else 'no'} |")
+        print()
+    t = [p["threads"] for p in runs if p["threads"]]
+    if t:
+        same = all(p["threads"]["edges"] == p["default"]["edges"] for p in runs if p["threads"])
+        tot1 = sum(p["default"]["ms"] for p in runs)
+        totn = sum(p["threads"]["ms"] for p in runs)
+        print(f"On {t[0]['threads']} threads: the suite took {totn:.0f} ms against {tot1:.0f} ms on one "
+              f"({tot1 / max(totn, 1e-3):.2f}×); the walks {'are' if same else 'are NOT'} identical.\n")
+
+
+def scale(small, big):
+    a = {p["name"]: p for p in small["paths"]}
+    rows = [(p, a[p["name"]]) for p in big["paths"] if p["name"] in a]
+    slow = [b["default"]["ms"] / max(s["default"]["ms"], 1e-3) for b, s in rows]
+    worse = [b["name"] for b, s in rows if fits(s["default"]) and not fits(b["default"])]
+    print(f"Scale ({big['graph']['clips']} clips against {small['graph']['clips']}): plan time ratio median "
+          f"{statistics.median(slow):.2f}, worst {max(slow):.2f} over {len(rows)} paths; "
+          f"paths within the targets on the smaller set and not on the larger: {worse or 'none'}.\n")
+    print("| path | small mean / max cm, ms | large mean / max cm, ms |")
+    print("|---|---|---|")
+    for b, s in rows:
+        if b["kind"] == "named":
+            print(f"| {b['name']} | {s['default']['mean_cm']:.1f} / {s['default']['max_cm']:.1f}, "
+                  f"{s['default']['ms']:.0f} | {b['default']['mean_cm']:.1f} / {b['default']['max_cm']:.1f}, "
+                  f"{b['default']['ms']:.0f} |")
+    print()
 
 
 def main():
-    binary, name, *rest = sys.argv[1:]
-    runs = 3
-    if "--runs" in rest:
-        i = rest.index("--runs")
-        runs = int(rest[i + 1])
-        del rest[i : i + 2]
-    here = Path(__file__).parent / "paths"
-    print(f"### {name}\n")
-    print("| path | mean cm | max cm | walk s | plan ms (median of %d) | × real time | expanded | notes |" % runs)
-    print("|---|---|---|---|---|---|---|---|")
-    for p in PATHS:
-        out = []
-        for _ in range(runs):
-            r = subprocess.run([binary, "plan", *rest, "--path", str(here / f"{p}.json"), "--json"],
-                               capture_output=True, text=True)
-            if r.returncode != 0:
-                print(f"| {DESCRIBED[p]} | failed: {r.stderr.strip()} |||||||")
-                break
-            out.append(json.loads(r.stdout))
-        if not out:
-            continue
-        j = out[0]
-        ms = statistics.median(o["stats"]["ms"] for o in out)
-        walk_s = j["frames"] / j["fps"]
-        notes = "; ".join(j["notes"]) or ""
-        print(f"| {DESCRIBED[p]} | {j['mean_deviation_cm']:.1f} | {j['max_deviation_cm']:.1f} | {walk_s:.1f} | "
-              f"{ms:.0f} | {walk_s * 1000 / ms:.0f}× | {j['stats']['expanded']} | {notes} |")
-    print()
+    args = sys.argv[1:]
+    scale_pair = None
+    if "--scale" in args:
+        i = args.index("--scale")
+        scale_pair = args[i + 1: i + 3]
+        del args[i: i + 3]
+    reports = {}
+    for a in args:
+        name, path = a.split("=", 1)
+        reports[name] = json.load(open(path))
+    first = next(iter(reports.values()))
+    m = first["machine"]
+    print(f"Measured on {m['cores']} cores of {m['cpu']}; horizon {first['params']['horizon_s']} s, "
+          f"commit {first['params']['commit_s']} s, tolerance {first['params']['tolerance_cm']} cm.\n")
+    for name, rep in reports.items():
+        named_table(name, rep)
+        suite_summary(name, rep)
+    if scale_pair:
+        scale(reports[scale_pair[0]], reports[scale_pair[1]])
 
 
 if __name__ == "__main__":

@@ -49,7 +49,7 @@ mod walk;
 
 pub use graph::{heading_of, PlanEdge, PlanGraph};
 pub use path::{dist, FloorPath, MAX_PATH_M};
-pub use synthesis::{evaluate, synthesize};
+pub use synthesis::{evaluate, frame_fits, synthesize, FrameFit, END_M};
 pub use target::{Goal, GoalRegion, Target, SET_OFF, STANDING_SPEED, STOP_NEAR_END};
 
 use crate::graph::distance::FloorTransform;
@@ -220,6 +220,9 @@ pub struct Plan {
     pub f: f64,
     pub mean_deviation_cm: f64,
     pub max_deviation_cm: f64,
+    /// Mean and max deviation over the frames compared with the path's last [`END_M`].
+    pub end_mean_deviation_cm: f64,
+    pub end_max_deviation_cm: f64,
     /// Arc length the root travels over the frames kept.
     pub arc_length: f64,
     /// Frames of the walk up to where it reaches the path's end.
@@ -305,12 +308,7 @@ pub fn plan_with(
     if g.starts.is_empty() {
         return Err(PlanError::NoGraph);
     }
-    let target = Target {
-        path,
-        pace: p.min_speed / p.fps,
-        stand: STANDING_SPEED / p.fps,
-        goal,
-    };
+    let target = Target::of(path, p, goal);
     let t = &target;
     let t0 = obs.now_ms();
     let horizon = ((p.horizon_s * p.fps).round() as usize).max(1);
@@ -451,6 +449,8 @@ pub fn plan_with(
         f: 0.0,
         mean_deviation_cm: 0.0,
         max_deviation_cm: 0.0,
+        end_mean_deviation_cm: 0.0,
+        end_max_deviation_cm: 0.0,
         arc_length: 0.0,
         frames: 0,
         stats,

@@ -66,6 +66,20 @@ pub struct GoalRegion {
 }
 
 impl<'a> Target<'a> {
+    /// What a plan with options `p` scores against.
+    pub fn of(
+        path: &'a FloorPath,
+        p: &super::PlanParams,
+        goal: Option<&'a dyn Goal>,
+    ) -> Target<'a> {
+        Target {
+            path,
+            pace: p.min_speed / p.fps,
+            stand: STANDING_SPEED / p.fps,
+            goal,
+        }
+    }
+
     /// Scoring by eq. 2 alone.
     pub fn exact(path: &'a FloorPath) -> Target<'a> {
         Target {

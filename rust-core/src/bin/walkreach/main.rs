@@ -1,5 +1,7 @@
 //! `walkreach`: the shell's view of the core. People read stderr; machines read `--json` on stdout.
 
+mod plan_bench;
+
 use clap::{Parser, Subcommand};
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
@@ -150,6 +152,18 @@ enum Command {
         runs: usize,
         #[arg(long)]
         json: bool,
+    },
+    /// The planner benchmark: named paths and the random suite, the default search (timed)
+    /// beside exact branch and bound and several threads; a JSON report (tools/plan_bench.py).
+    PlanBench {
+        #[command(flatten)]
+        clips: ClipArgs,
+        #[command(flatten)]
+        graph: GraphArgs,
+        #[command(flatten)]
+        search: PlanArgs,
+        #[command(flatten)]
+        bench: plan_bench::PlanBenchArgs,
     },
     /// Writes the default clip library (skeleton, AMC clips, manifest.json, README.md). Deterministic.
     Synth {
@@ -476,6 +490,12 @@ fn main() -> ExitCode {
             runs,
             json,
         } => bench_cmd(&clips, &graph, runs, json),
+        Command::PlanBench {
+            clips,
+            graph,
+            search,
+            bench,
+        } => plan_bench::run(&clips, &graph, &search, &bench),
         Command::Reach {
             clips,
             target,
@@ -965,6 +985,7 @@ fn plan_cmd(
             "{}",
             serde_json::to_string_pretty(&json!({
                 "edges": edges, "f": result.f, "mean_deviation_cm": result.mean_deviation_cm, "max_deviation_cm": result.max_deviation_cm,
+                "end_mean_deviation_cm": result.end_mean_deviation_cm, "end_max_deviation_cm": result.end_max_deviation_cm,
                 "arc_length_m": result.arc_length, "path_length_m": floor.length(), "frames": result.frames, "fps": p.fps,
                 "timings_ms": {"graph": t_graph, "tables": t_tables, "plan": result.stats.ms}, "stats": result.stats,
                 "guarantee": result.stats.guarantee.to_string(), "notes": result.notes,
@@ -981,8 +1002,13 @@ fn plan_cmd(
             floor.length()
         );
         eprintln!(
-            "deviation: mean {:.1} cm, max {:.1} cm; f(w) = {:.2}",
-            result.mean_deviation_cm, result.max_deviation_cm, result.f
+            "deviation: mean {:.1} cm, max {:.1} cm (the last {} m: {:.1}, {:.1}); f(w) = {:.2}",
+            result.mean_deviation_cm,
+            result.max_deviation_cm,
+            plan::END_M,
+            result.end_mean_deviation_cm,
+            result.end_max_deviation_cm,
+            result.f
         );
         eprintln!(
             "search: {} expanded, {} cut, {} commits, {:.1} ms on {} thread(s) (graph {:.1} ms, \
