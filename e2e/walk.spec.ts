@@ -160,7 +160,9 @@ test('a clicked polyline plans; dragging a corner re-plans; Clear removes path a
   await page.mouse.move((from!.x + to!.x) / 2, (from!.y + to!.y) / 2);
   await page.mouse.move(to!.x, to!.y);
   await page.mouse.up();
-  await plansReach(page, 2);
+  // (A walk may also be shown during the drag: at least one more plan, then settled.)
+  await expect.poll(async () => (await walk(page))?.plans ?? 0, { timeout: 30_000 }).toBeGreaterThanOrEqual(2);
+  await expect.poll(async () => { const w = (await walk(page))!; return !w.planning && !w.stale; }, { timeout: 30_000 }).toBe(true);
   const edited = (await walk(page))!;
   expect(edited.path.some((p) => near(p, [0.5, 3.2]) < 0.08)).toBe(true);
   expect(edited.path.some((p) => near(p, corners[1]!) < 0.05)).toBe(false);
@@ -176,6 +178,59 @@ test('a clicked polyline plans; dragging a corner re-plans; Clear removes path a
   await expect(page.getByTestId('walk-stats')).toBeHidden();
   await expect(page.getByTestId('walk-download')).toBeDisabled();
   await expect(page.getByTestId('walk-status')).toContainText('No path yet');
+});
+
+test('dragging the path re-plans while the drag goes on; the walk let go is the plan of the final path', async ({ page }) => {
+  await openWithGraph(page);
+  await page.getByTestId('walk-toggle').click();
+  await page.getByRole('button', { name: 'Points', exact: true }).click();
+  const corners: P[] = [[0, 0], [0, 3.5], [2, 5.5]];
+  const [a, b, c] = await toScreen(page, corners);
+  await page.mouse.click(a!.x, a!.y);
+  await page.mouse.click(b!.x, b!.y);
+  await page.mouse.dblclick(c!.x, c!.y);
+  await plansReach(page, 1);
+  // Drag the middle corner slowly, a step at a time, and hold the button down.
+  const steps = await toScreen(page, Array.from({ length: 12 }, (_, k): P => [0.08 * (k + 1), 3.5 - 0.05 * (k + 1)]));
+  await page.mouse.move(b!.x, b!.y);
+  await page.mouse.down();
+  for (const s of steps) {
+    await page.mouse.move(s.x, s.y);
+    await page.waitForTimeout(250);
+  }
+  // Walks came back and were shown while the button was still down.
+  await expect.poll(async () => (await walk(page))!.livePlans, { timeout: 20_000 }).toBeGreaterThan(0);
+  expect((await walk(page))!.drawing).toBe(true);
+  await page.mouse.up();
+  await expect.poll(async () => { const w = (await walk(page))!; return !w.planning && !w.stale; }, { timeout: 30_000 }).toBe(true);
+  const dragged = (await walk(page))!;
+  expect(dragged.path.some((p) => near(p, [0.96, 2.9]) < 0.1)).toBe(true);
+  // Planning the path on the floor afresh gives the walk shown, edge for edge.
+  await page.evaluate(() => window.__walkreach!.planWalk());
+  const fresh = (await walk(page))!;
+  expect(fresh.stale).toBe(false);
+  expect(fresh.result!.edges).toEqual(dragged.result!.edges);
+  expect(fresh.result!.f).toBe(dragged.result!.f);
+  expect(fresh.result!.guarantee).toContain('within 0.5 cm');
+});
+
+test('the search settings switch to exact branch and bound; both show f, expansions, cuts and the guarantee', async ({ page }) => {
+  await openWithGraph(page);
+  await page.evaluate(() => window.__walkreach!.drawPath([[0, 0], [0, 3], [2, 4.5]]));
+  const tolerant = (await walk(page))!.result!;
+  await expect(page.getByTestId('walk-guarantee')).toContainText('within 0.5 cm of mean deviation');
+  await expect(page.getByTestId('walk-search')).toContainText('expanded');
+  await expect(page.getByTestId('walk-search')).toContainText('cut');
+  await page.locator('.walk-settings summary').click();
+  await page.getByTestId('walk-exact').check();
+  await expect(page.getByTestId('walk-tolerance')).toBeDisabled();
+  await expect.poll(async () => (await walk(page))!.result!.stats.guarantee.tolerance_cm, { timeout: 30_000 }).toBe(0);
+  await expect.poll(async () => (await walk(page))!.planning).toBe(false);
+  const exact = (await walk(page))!.result!;
+  await expect(page.getByTestId('walk-guarantee')).toContainText("Exact: each horizon's walk is the best walk of that horizon");
+  // Exact finds each horizon's best walk: it is never worse there, and it looks at more walks.
+  expect(exact.stats.expanded).toBeGreaterThan(tolerant.stats.expanded);
+  expect(exact.stats.guarantee.tolerance_share).toBe(0);
 });
 
 test('one click, an empty path, a path kilometres long: a message, and the page keeps its walk', async ({ page }) => {

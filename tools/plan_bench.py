@@ -66,11 +66,16 @@ def suite_summary(name, rep):
         print()
     t = [p["threads"] for p in runs if p["threads"]]
     if t:
-        same = all(p["threads"]["edges"] == p["default"]["edges"] for p in runs if p["threads"])
+        # A plan that hits the search's cap stops where the budget ran out, which depends on
+        # the threads: only uncapped plans must be identical.
+        uncapped = [p for p in runs if p["threads"] and not p["default"]["notes"] and not p["threads"]["notes"]]
+        same = all(p["threads"]["edges"] == p["default"]["edges"] for p in uncapped)
+        capped = len([p for p in runs if p["threads"]]) - len(uncapped)
         tot1 = sum(p["default"]["ms"] for p in runs)
         totn = sum(p["threads"]["ms"] for p in runs)
         print(f"On {t[0]['threads']} threads: the suite took {totn:.0f} ms against {tot1:.0f} ms on one "
-              f"({tot1 / max(totn, 1e-3):.2f}×); the walks {'are' if same else 'are NOT'} identical.\n")
+              f"({tot1 / max(totn, 1e-3):.2f}×); the {len(uncapped)} uncapped walks "
+              f"{'are' if same else 'are NOT'} identical ({capped} capped).\n")
 
 
 def scale(small, big):

@@ -419,13 +419,15 @@ fn smoothstep(x: f64) -> f64 {
 }
 
 /// Plans a walk along `path` (or a direct approach) and a reach of the target at the end of it.
-/// `pg` is the search's view of `mg` ([`PlanGraph::new`], or a thinned one).
+/// `pg` is the search's view of `mg` ([`PlanGraph::new`], or a thinned one), `reach` its
+/// tables ([`plan::Reach::new`]).
 #[allow(clippy::too_many_arguments)]
 pub fn plan_reach(
     skeleton: &Skeleton,
     analysis: &Analysis,
     mg: &MotionGraph,
     pg: &PlanGraph,
+    reach: &plan::Reach,
     target: DVec3,
     path: Option<&FloorPath>,
     p: &ReachParams,
@@ -457,7 +459,7 @@ pub fn plan_reach(
     };
     let goal = ReachGoal::new(skeleton, analysis, mg, pg, target, p)?;
     let reach_m = goal.reach.clone();
-    let mut walk = plan::plan_to(pg, &path, &p.plan, Some(&goal), obs)?;
+    let mut walk = plan::plan_with(pg, reach, &path, &p.plan, Some(&goal), obs)?;
     let mut notes = walk.notes.clone();
     let mut candidates = std::mem::take(&mut lock(&goal.candidates).0);
     let mut tried = goal.tried.load(Relaxed);
@@ -495,7 +497,7 @@ pub fn plan_reach(
                  walk follows the path and every frame of it within reach is tried"
             )
         }];
-        walk = plan::plan(pg, &path, &p.plan, obs)?;
+        walk = plan::plan_with(pg, reach, &path, &p.plan, None, obs)?;
         notes.extend(walk.notes.iter().cloned());
         motion = plan::synthesize(analysis, mg, pg, &walk);
         for &side in p.hand.sides() {

@@ -28,7 +28,7 @@ fn library() -> (Skeleton, Analysis, MotionGraph) {
 fn reach_direct(s: &Skeleton, an: &Analysis, mg: &MotionGraph, target: DVec3) -> reach::ReachPlan {
     let pg = PlanGraph::new(an, mg);
     let p = ReachParams::default();
-    reach::plan_reach(s, an, mg, &pg, target, None, &p, &mut Silent).unwrap()
+    reach::plan_reach(s, an, mg, &pg, &tables(&pg), target, None, &p, &mut Silent).unwrap()
 }
 
 fn hand_at(s: &Skeleton, lp: &fk::LocalPoses, frame: usize, joint: usize) -> DVec3 {
@@ -97,8 +97,30 @@ fn a_hand_can_be_chosen_and_planning_is_deterministic() {
         give_back: true,
         ..ReachParams::default()
     };
-    let a = reach::plan_reach(&s, &an, &mg, &pg, target, None, &p, &mut Silent).unwrap();
-    let b = reach::plan_reach(&s, &an, &mg, &pg, target, None, &p, &mut Silent).unwrap();
+    let a = reach::plan_reach(
+        &s,
+        &an,
+        &mg,
+        &pg,
+        &tables(&pg),
+        target,
+        None,
+        &p,
+        &mut Silent,
+    )
+    .unwrap();
+    let b = reach::plan_reach(
+        &s,
+        &an,
+        &mg,
+        &pg,
+        &tables(&pg),
+        target,
+        None,
+        &p,
+        &mut Silent,
+    )
+    .unwrap();
     assert_eq!(a.result, ReachResult::Reached, "{}", a.message);
     assert_eq!(a.solution.as_ref().unwrap().side, Side::Right);
     assert!(a.candidates.iter().all(|c| c.side == Side::Right));
@@ -119,7 +141,8 @@ fn bad_targets_get_a_status_or_words() {
     let (s, an, mg) = library();
     let pg = PlanGraph::new(&an, &mg);
     let p = ReachParams::default();
-    let go = |t: DVec3| reach::plan_reach(&s, &an, &mg, &pg, t, None, &p, &mut Silent);
+    let go =
+        |t: DVec3| reach::plan_reach(&s, &an, &mg, &pg, &tables(&pg), t, None, &p, &mut Silent);
     // Far above the head: no frame brings the chain root within reach.
     let r = go(DVec3::new(0.0, 4.0, 3.0)).unwrap();
     assert_eq!(r.result, ReachResult::OutOfReach);
@@ -188,7 +211,18 @@ fn a_target_inside_the_body_is_not_a_placement() {
     let path = walkreach::plan::FloorPath::new(&[(0.0, 0.0), (0.0, 3.0)]).unwrap();
     let target = DVec3::new(0.0, 0.95, 3.0);
     let p = ReachParams::default();
-    let r = reach::plan_reach(&s, &an, &mg, &pg, target, Some(&path), &p, &mut Silent).unwrap();
+    let r = reach::plan_reach(
+        &s,
+        &an,
+        &mg,
+        &pg,
+        &tables(&pg),
+        target,
+        Some(&path),
+        &p,
+        &mut Silent,
+    )
+    .unwrap();
     match r.result {
         ReachResult::Reached => {
             let root = r.motion.root[r.placement.unwrap()];
@@ -223,4 +257,9 @@ fn where_the_library_can_stop_the_walk_stops_to_reach() {
     assert!(!reach::inside_body(b, target));
     assert!(r.tried >= r.candidates.len() && !r.candidates.is_empty());
     assert!(r.candidates.iter().any(|c| c.frame.is_none()));
+}
+
+/// The search's tables for a walk-and-reach's horizon.
+fn tables(pg: &PlanGraph) -> walkreach::plan::Reach {
+    walkreach::plan::Reach::new(pg, ReachParams::default().plan.horizon_frames())
 }

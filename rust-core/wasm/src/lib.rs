@@ -102,6 +102,51 @@ struct Built {
     graph_error: Option<String>,
     /// The last planned walk on this graph, as a motion at the working rate.
     walk: Option<walkreach::LocalPoses>,
+    /// The search's view of the graph and its tables, made at the first plan on this graph.
+    search: Option<SearchGraph>,
+}
+
+/// What every plan on one graph shares: the search graph and its reachable-set tables
+/// (tens of milliseconds to make, once per graph rather than once per plan).
+struct SearchGraph {
+    graph: walkreach::plan::PlanGraph,
+    reach: walkreach::plan::Reach,
+}
+
+/// The options `plan_walk` reads (every one optional).
+#[derive(serde::Deserialize, Default)]
+#[serde(default)]
+struct WalkOptions {
+    horizon_s: Option<f64>,
+    commit_s: Option<f64>,
+    max_expansions: Option<u64>,
+    max_ms: Option<f64>,
+    min_speed: Option<f64>,
+    /// Exact branch and bound (the default search settles within its tolerance).
+    exact: bool,
+    tolerance_cm: Option<f64>,
+    reach: Option<serde_json::Value>,
+}
+
+/// A plain walk as `plan_walk` returns it (see docs/wasm-api.md).
+#[derive(serde::Serialize)]
+struct WalkReport<'a> {
+    edges: Vec<serde_json::Value>,
+    f: f64,
+    mean_deviation_cm: f64,
+    max_deviation_cm: f64,
+    end_mean_deviation_cm: f64,
+    end_max_deviation_cm: f64,
+    arc_length_m: f64,
+    path_length_m: f64,
+    frames: usize,
+    fps: f64,
+    stats: &'a walkreach::plan::SearchStats,
+    /// The guarantee in words.
+    guarantee: String,
+    /// Time to make the search's tables, if this plan made them (ms).
+    tables_ms: Option<f64>,
+    notes: &'a [String],
 }
 
 /// The walk's motion-graph edges as the page lists them.
@@ -132,6 +177,7 @@ fn reach_json(
     an: &Analysis,
     mg: &MotionGraph,
     pg: &walkreach::plan::PlanGraph,
+    tables: &walkreach::plan::Reach,
     floor: Option<&walkreach::plan::FloorPath>,
     reach: &serde_json::Value,
     plan: walkreach::plan::PlanParams,
@@ -162,7 +208,8 @@ fn reach_json(
         ..ReachParams::default()
     };
     let target = glam::DVec3::new(t[0], t[1], t[2]);
-    let res = r::plan_reach(skeleton, an, mg, pg, target, floor, &p, obs).map_err(js_err)?;
+    let res =
+        r::plan_reach(skeleton, an, mg, pg, tables, target, floor, &p, obs).map_err(js_err)?;
     let w = &res.walk;
     let sol = res.solution.as_ref();
     // FABRIK pass by pass at the placement, for the page's teaching view: the same solve
@@ -187,9 +234,10 @@ fn reach_json(
     };
     let out = serde_json::json!({
         "edges": walk_edges(mg, pg, w), "f": w.f, "mean_deviation_cm": w.mean_deviation_cm,
-        "max_deviation_cm": w.max_deviation_cm, "arc_length_m": w.arc_length,
+        "max_deviation_cm": w.max_deviation_cm, "end_mean_deviation_cm": w.end_mean_deviation_cm,
+        "end_max_deviation_cm": w.end_max_deviation_cm, "arc_length_m": w.arc_length,
         "path_length_m": res.path.length(), "frames": res.motion.frames, "fps": an.params.fps,
-        "stats": w.stats, "notes": res.notes,
+        "stats": w.stats, "guarantee": w.stats.guarantee.to_string(), "notes": res.notes,
         "reach": {
             "result": res.result, "message": res.message, "target": t,
             "path": res.path.points.iter().map(|q| [q.0, q.1]).collect::<Vec<_>>(),
@@ -378,6 +426,7 @@ impl Library {
             graph,
             graph_error,
             walk: None,
+            search: None,
         });
         self.graph_json()
     }
@@ -387,6 +436,7 @@ impl Library {
         let b = self.built.as_mut().ok_or_else(no_graph)?;
         let mut obs = JsObserver::new(None);
         b.walk = None;
+        b.search = None;
         match b.analysis.graph(threshold_cm, &mut obs) {
             Ok(g) => {
                 b.graph = Some(g);
@@ -482,15 +532,14 @@ impl Library {
         progress: Option<js_sys::Function>,
     ) -> Result<String, JsError> {
         use walkreach::plan;
-        let v: serde_json::Value = serde_json::from_str(params_json)
+        let o: WalkOptions = serde_json::from_str(params_json)
             .map_err(|e| JsError::new(&format!("walk options: {e}")))?;
         if !points.len().is_multiple_of(2) {
             return Err(JsError::new("path points come as x, z pairs"));
         }
         let pts: Vec<(f64, f64)> = points.chunks(2).map(|c| (c[0], c[1])).collect();
-        let reach = &v["reach"];
         // A walk-and-reach may come without a path (a direct approach).
-        let floor = if reach.is_object() && pts.is_empty() {
+        let floor = if o.reach.is_some() && pts.is_empty() {
             None
         } else {
             Some(plan::FloorPath::new(&pts).map_err(js_err)?)
@@ -510,27 +559,50 @@ impl Library {
             fps: an.params.fps,
             ..plan::PlanParams::default()
         };
-        if let Some(x) = v["horizon_s"].as_f64() {
-            p.horizon_s = x;
+        if o.reach.is_some() {
+            p.horizon_s = walkreach::reach::REACH_HORIZON_S;
         }
-        if let Some(x) = v["commit_s"].as_f64() {
-            p.commit_s = x;
-        }
-        if let Some(x) = v["max_expansions"].as_u64() {
-            p.max_expansions = x;
-        }
-        if let Some(x) = v["max_ms"].as_f64() {
-            p.max_ms = x;
-        }
-        if let Some(x) = v["min_speed"].as_f64() {
-            p.min_speed = x;
+        p.horizon_s = o.horizon_s.unwrap_or(p.horizon_s);
+        p.commit_s = o.commit_s.unwrap_or(p.commit_s);
+        p.max_expansions = o.max_expansions.unwrap_or(p.max_expansions);
+        p.max_ms = o.max_ms.unwrap_or(p.max_ms);
+        p.min_speed = o.min_speed.unwrap_or(p.min_speed);
+        p.tolerance_cm = o.tolerance_cm.unwrap_or(p.tolerance_cm);
+        if o.exact {
+            p = p.exact();
         }
         let mut obs = JsObserver::new(progress.as_ref());
-        let pg = plan::PlanGraph::new(an, mg);
-        if reach.is_object() {
+        // The search graph and its tables, made once per graph (for the default horizon:
+        // a longer one gets a weaker bound, never a wrong walk).
+        let mut tables_ms = None;
+        if b.search.is_none() {
+            let t0 = obs.now_ms();
+            let graph = plan::PlanGraph::new(an, mg);
+            let frames = plan::PlanParams {
+                fps: an.params.fps,
+                ..plan::PlanParams::default()
+            }
+            .horizon_frames();
+            let reach = plan::Reach::new(&graph, frames);
+            tables_ms = Some(obs.now_ms() - t0);
+            b.search = Some(SearchGraph { graph, reach });
+        }
+        let sg = b.search.as_ref().expect("made above");
+        let pg = &sg.graph;
+        if let Some(reach) = &o.reach {
             let skeleton = &self.skeletons[b.skeleton];
-            let (out, motion) =
-                reach_json(skeleton, an, mg, &pg, floor.as_ref(), reach, p, &mut obs)?;
+            let (mut out, motion) = reach_json(
+                skeleton,
+                an,
+                mg,
+                pg,
+                &sg.reach,
+                floor.as_ref(),
+                reach,
+                p,
+                &mut obs,
+            )?;
+            out["tables_ms"] = serde_json::json!(tables_ms);
             b.walk = Some(motion);
             return Ok(out.to_string());
         }
@@ -539,17 +611,27 @@ impl Library {
                 "the path is empty: draw a path on the floor (at least two points)",
             ));
         };
-        let result = plan::plan(&pg, &floor, &p, &mut obs).map_err(js_err)?;
-        let motion = plan::synthesize(an, mg, &pg, &result);
-        let edges = walk_edges(mg, &pg, &result);
-        let out = serde_json::json!({
-            "edges": edges, "f": result.f, "mean_deviation_cm": result.mean_deviation_cm,
-            "max_deviation_cm": result.max_deviation_cm, "arc_length_m": result.arc_length,
-            "path_length_m": floor.length(), "frames": result.frames, "fps": an.params.fps,
-            "stats": result.stats, "notes": result.notes,
-        });
+        let result = plan::plan_with(pg, &sg.reach, &floor, &p, None, &mut obs).map_err(js_err)?;
+        let motion = plan::synthesize(an, mg, pg, &result);
+        let report = WalkReport {
+            edges: walk_edges(mg, pg, &result),
+            f: result.f,
+            mean_deviation_cm: result.mean_deviation_cm,
+            max_deviation_cm: result.max_deviation_cm,
+            end_mean_deviation_cm: result.end_mean_deviation_cm,
+            end_max_deviation_cm: result.end_max_deviation_cm,
+            arc_length_m: result.arc_length,
+            path_length_m: floor.length(),
+            frames: result.frames,
+            fps: an.params.fps,
+            stats: &result.stats,
+            guarantee: result.stats.guarantee.to_string(),
+            tables_ms,
+            notes: &result.notes,
+        };
+        let text = serde_json::to_string(&report).map_err(js_err)?;
         b.walk = Some(motion);
-        Ok(out.to_string())
+        Ok(text)
     }
 
     /// The last planned walk as a pose buffer (frames × joints × 7, world coordinates).

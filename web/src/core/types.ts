@@ -176,6 +176,11 @@ export interface WalkParamsIn {
   max_ms?: number;
   /** Pace floor (m/s): the compared path point moves at least this fast (default 0.5). */
   min_speed?: number;
+  /** Exact branch and bound: the best walk of every horizon (default: within the tolerance). */
+  exact?: boolean;
+  /** How much worse than each horizon's best walk the search may settle for (cm of mean
+   *  deviation over the horizon; default 0.5). */
+  tolerance_cm?: number;
   /** Walk, then reach this target (the path may then be empty: a direct approach). */
   reach?: ReachParamsIn;
 }
@@ -255,6 +260,9 @@ export interface WalkPlan {
   f: number;
   mean_deviation_cm: number;
   max_deviation_cm: number;
+  /** The same over the frames compared with the path's last 2 m. */
+  end_mean_deviation_cm: number;
+  end_max_deviation_cm: number;
   /** Floor distance the walk's root travels (m). */
   arc_length_m: number;
   /** Length of the target path (m). */
@@ -271,7 +279,15 @@ export interface WalkPlan {
     committed_steps: number;
     /** Time of the search, measured by the core in the worker. */
     ms: number;
+    /** Threads (workers) the search ran on. */
+    threads: number;
+    /** The search's tolerance; both 0: exact. */
+    guarantee: { tolerance_cm: number; tolerance_share: number };
   };
+  /** The guarantee in words, e.g. "exact: each horizon's walk is the best walk of that horizon". */
+  guarantee: string;
+  /** Time to make the search's tables (ms), on the first plan after a graph build; else null. */
+  tables_ms: number | null;
   /** E.g. "search capped (…): the walk is the best found so far". */
   notes: string[];
 }

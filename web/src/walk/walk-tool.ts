@@ -12,7 +12,8 @@
  *   belongs to the tool; the camera still pans with the right button and zooms with the wheel.
  * In both drawing tools, pressing on the path (a white handle or any point of its ribbon) drags
  * it instead: a polyline's corner moves alone, a freehand path bends smoothly around the point.
- * An edit re-plans 300 ms after the drag ends.
+ * Dragging the path re-plans while the drag goes on (the newest path wins: a plan for an older
+ * one is shown while dragging, dropped after), and once more when it is let go.
  *
  * Bad input keeps the page: a stroke or polyline with fewer than two distinct points leaves the
  * previous path and walk in place and shows the core's words; a refused plan (no graph, a path
@@ -98,6 +99,9 @@ export interface WalkStateView {
   /** The walk's mean floor speed is under 0.6 m/s and the graph has clips that stand: the
    *  names of those clips (the panel offers to plan without them); null otherwise. */
   dawdling: string[] | null;
+  /** Walks shown while a drag of the path went on (planned for the path as it was a moment
+   *  before; the plan of the path let go is shown after). */
+  livePlans: number;
 }
 
 /** The path as the user made it. */
@@ -174,6 +178,8 @@ export class WalkTool {
     adviceText: byId<HTMLParagraphElement>('walk-advice-text'),
     adviceButton: byId<HTMLButtonElement>('walk-advice-button'),
     commit: byId<HTMLInputElement>('walk-commit'),
+    tolerance: byId<HTMLInputElement>('walk-tolerance'),
+    exact: byId<HTMLInputElement>('walk-exact'),
   };
   private readonly layer = new PathLayer();
   private open = false;
@@ -186,8 +192,9 @@ export class WalkTool {
   private hover: FloorPoint | null = null;
 
   private planning = false;
-  /** A newer path came while a plan ran: plan again when it returns. */
+  /** A newer path came while a plan ran: plan again when it returns (the newest path wins). */
   private dirty = false;
+  private livePlans = 0;
   private timer: number | null = null;
   private plans = 0;
   private error: string | null = null;
@@ -220,8 +227,9 @@ export class WalkTool {
     ui.plan.addEventListener('click', () => this.requestPlan(true));
     ui.download.addEventListener('click', () => void this.download());
     ui.adviceButton.addEventListener('click', () => void this.planWithoutStanding());
-    for (const input of [ui.horizon, ui.commit]) {
+    for (const input of [ui.horizon, ui.commit, ui.tolerance, ui.exact]) {
       input.addEventListener('change', () => {
+        ui.tolerance.disabled = ui.exact.checked;
         if (this.model) this.requestPlan(false);
       });
     }
@@ -290,6 +298,7 @@ export class WalkTool {
       result: this.result ? (JSON.parse(JSON.stringify(this.result)) as WalkPlan) : null,
       path: this.sentPath().map((p) => [p[0], p[1]] as FloorPoint),
       stale: this.isStale(),
+      livePlans: this.livePlans,
       playing: shown.shown && shown.playing,
       frame: shown.shown ? shown.frame : 0,
       frames: this.walk?.playable.info.frames ?? 0,
@@ -519,8 +528,9 @@ export class WalkTool {
           ? { kind: 'points', control: g.original.control.map((p, i) => (i === g.index ? [p[0] + dx, p[1] + dz] : p)) }
           : { kind: 'draw', control: softMove(g.original.control, g.index, dx, dz, EDIT_SIGMA) };
       this.host.viewer.canvas.style.cursor = 'grabbing';
-      this.clearTimer();
       this.drawLayer();
+      // Re-plan while dragging: the newest path is planned as soon as the worker is free.
+      this.requestPlan(true);
     } else if (this.clicking) {
       this.setHover(at);
     }
@@ -536,8 +546,11 @@ export class WalkTool {
       this.submit({ kind: 'draw', control: strokeToPath(g.raw) });
     } else if (g.kind === 'edit') {
       if (g.moved && this.model) {
-        if (this.model.kind === 'draw') this.model = { kind: 'draw', control: resample(this.model.control) };
-        this.requestPlan(false);
+        if (this.model.kind === 'draw') {
+          this.model = { kind: 'draw', control: resample(this.model.control) };
+          this.version += 1;
+        }
+        this.requestPlan(true);
       }
       this.drawLayer();
     } else if (g.kind === 'click') {
@@ -618,11 +631,13 @@ export class WalkTool {
   }
 
   private params(): WalkParamsIn {
-    const horizon = Number(this.ui.horizon.value);
     const commit = Number(this.ui.commit.value);
-    // Sent as typed: the core checks them and says what is wrong.
+    const search = { exact: this.ui.exact.checked, tolerance_cm: Number(this.ui.tolerance.value) };
+    // Sent as typed: the core checks them and says what is wrong. A walk to a target keeps the
+    // core's own (shorter) horizon.
     const reach = this.reachHook?.request() ?? null;
-    return { horizon_s: horizon, commit_s: commit, ...(reach ? { reach } : {}) };
+    if (reach) return { commit_s: commit, ...search, reach };
+    return { horizon_s: Number(this.ui.horizon.value), commit_s: commit, ...search };
   }
 
   /** Lets the reach tool add its target to every plan and see every result. */
@@ -700,7 +715,12 @@ export class WalkTool {
           return;
         }
         // The path changed meanwhile (edited, redrawn, cleared): this walk is for an old one.
-        if (this.dirty || version !== this.version) return;
+        // While a drag goes on it is shown all the same (the walk follows the hand); the plan
+        // of the newest path follows.
+        if (this.dirty || version !== this.version) {
+          if (this.gesture?.kind !== 'edit') return;
+          this.livePlans += 1;
+        }
         this.plans += 1;
         this.error = null;
         this.result = result.plan;
@@ -880,10 +900,17 @@ export class WalkTool {
     const rows: [string, string, string?, string?][] = [
       ['Deviation', `mean ${r.mean_deviation_cm.toFixed(1)} cm · max ${r.max_deviation_cm.toFixed(1)} cm`, 'walk-deviation',
         'Floor distance between the root and the path point at the same arc length, over the frames'],
+      ['Last 2 m', `mean ${r.end_mean_deviation_cm.toFixed(1)} cm · max ${r.end_max_deviation_cm.toFixed(1)} cm`, 'walk-end-deviation',
+        "The same over the frames compared with the path's last 2 m: the end of the path is part of the path"],
       ['Distance', `path ${r.path_length_m.toFixed(2)} m · root ${r.arc_length_m.toFixed(2)} m`],
       ['Walk', `${r.frames} frames = ${seconds.toFixed(2)} s at ${r.fps} fps; ${pieces} clip piece${pieces === 1 ? '' : 's'}, ${transitions} transition${transitions === 1 ? '' : 's'}`],
       ['Search', `${number.format(r.stats.expanded)} expanded · ${number.format(r.stats.cut)} cut · ${r.stats.committed_steps} commits · ${r.stats.ms.toFixed(0)} ms`, 'walk-search',
-        'Expanded: walks extended by one edge. Cut: walks abandoned because their f reached the best complete walk. Commits: horizon searches whose first part was kept. Time measured by the core in the worker.'],
+        'Expanded: walks extended by one edge. Cut: walks abandoned because their f, plus a lower bound on what the rest must cost, reached the best complete walk (less the tolerance). Commits: horizon searches whose first part was kept. Time measured by the core in the worker' +
+          (r.tables_ms !== null ? `; the search's tables for this graph took ${r.tables_ms.toFixed(0)} ms, once` : '') + '.'],
+      ['Guarantee', capitalize(r.guarantee), 'walk-guarantee',
+        r.stats.guarantee.tolerance_cm === 0 && r.stats.guarantee.tolerance_share === 0
+          ? 'Exact branch and bound: no walk of any horizon is better than the one kept'
+          : "The default search: no walk of a horizon is better than the one kept by more than this (the horizon scheme itself, exact or not, is not a global optimum)"],
       ['Speed', `${Number.isFinite(faster) ? faster.toFixed(faster < 10 ? 1 : 0) : '∞'}× faster than real time`, 'walk-speed',
         `${seconds.toFixed(2)} s of walk planned in ${r.stats.ms.toFixed(0)} ms${this.roundTripMs !== null ? `; page round trip ${this.roundTripMs.toFixed(0)} ms` : ''}`],
       ['f(w)', `${r.f.toFixed(2)} m`, '', 'Σ g(w, e): the deviations of all frames added up (m)'],

@@ -359,11 +359,13 @@ fn reach_cmd(a: ReachArgs) -> Result<ExitCode, Failure> {
         ..reach::ReachParams::default()
     };
     let pg = a.search.graph(&an, &mg);
+    let tables = walkreach::plan::Reach::new(&pg, params.plan.horizon_frames());
     let r = reach::plan_reach(
         &s,
         &an,
         &mg,
         &pg,
+        &tables,
         target,
         floor.as_ref(),
         &params,
