@@ -140,7 +140,7 @@ impl Default for PlanParams {
             max_ms: 10_000.0,
             min_speed: 0.5,
             tolerance_cm: DEFAULT_TOLERANCE_CM,
-            tolerance_share: 0.0,
+            tolerance_share: DEFAULT_TOLERANCE_SHARE,
             threads: 1,
             reach_bound: true,
         }
@@ -153,6 +153,8 @@ impl Default for PlanParams {
 pub const DEFAULT_HORIZON_S: f64 = 3.0;
 /// The default tolerance (cm of mean deviation per frame of a horizon): see [`Guarantee`].
 pub const DEFAULT_TOLERANCE_CM: f64 = 0.5;
+/// The default relative tolerance (a share of a horizon's best f): see [`Guarantee`].
+pub const DEFAULT_TOLERANCE_SHARE: f64 = 0.0;
 
 /// What the search promises about each horizon's walk: its f is at most `tolerance_cm` × the
 /// horizon's frames (in cm), or a share `tolerance_share` of the best, above the best walk of

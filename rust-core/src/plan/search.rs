@@ -18,7 +18,7 @@
 //! and for many (the [`Executor`] decides only where tasks run).
 
 use super::bound::{self, At, Ends, PathFrame, Reach};
-use super::walk::{start_state, step, step_capped, Horizon, State};
+use super::walk::{start_state, step, step_placed, Horizon, State};
 use super::{dist, PlanGraph, SearchStats, Target};
 
 /// A horizon is split into at least this many tasks where it can be.
@@ -334,11 +334,12 @@ impl<'a> Search<'a> {
     /// scored until its f reaches `cap`.
     fn children(&self, st: &State, h: Horizon, cap: f64) -> Vec<(f64, usize, State)> {
         let (g, t) = (self.g, self.t);
+        let place = st.place.applier();
         let mut out: Vec<(f64, usize, State)> = g.out[st.node]
             .iter()
             .filter(|&&e| t.allows(g, st, e))
             .map(|&e| {
-                let n = step_capped(g, t, st, e, h, cap);
+                let n = step_placed(g, t, st, &place, e, h, cap);
                 (n.f, e, n)
             })
             .collect();

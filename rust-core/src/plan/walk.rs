@@ -1,7 +1,7 @@
 //! A walk's state and the playing of edges: the one place a frame is scored.
 
 use super::{dist, FloorPath, PlanEdge, PlanGraph, Target};
-use crate::graph::distance::FloorTransform;
+use crate::graph::distance::{FloorApplier, FloorTransform};
 
 /// Where a walk stands after its last edge.
 #[derive(Debug, Clone, Copy)]
@@ -54,11 +54,24 @@ pub(super) fn step_capped(
     h: Horizon,
     cap: f64,
 ) -> State {
+    step_placed(g, t, st, &st.place.applier(), e, h, cap)
+}
+
+/// [`step_capped`] with `st`'s placement's sine and cosine already taken (`place`: one per
+/// parent, shared by its children).
+pub(super) fn step_placed(
+    g: &PlanGraph,
+    t: &Target,
+    st: &State,
+    place: &FloorApplier,
+    e: usize,
+    h: Horizon,
+    cap: f64,
+) -> State {
     let edge = &g.edges[e];
     let mut s = *st;
     let len = t.path.length();
     let mut whole = true;
-    let place = st.place.applier();
     for (k, &(x, z)) in edge.track.iter().enumerate() {
         if h.reached(&s) {
             whole = false;
@@ -80,7 +93,7 @@ pub(super) fn step_capped(
             None => s.done |= t.stops_here(edge, s.arc),
         }
     }
-    s.place = edge.after.then_applied(&st.place, &place);
+    s.place = edge.after.then_applied(&st.place, place);
     s.node = edge.to;
     s
 }

@@ -228,12 +228,15 @@ struct PlanArgs {
     dwell: usize,
     /// Exact branch and bound: each horizon's best walk (the default settles for one within
     /// the tolerance, much faster).
-    #[arg(long, conflicts_with = "tolerance_cm")]
+    #[arg(long, conflicts_with_all = ["tolerance_cm", "tolerance_share"])]
     exact: bool,
     /// How much worse than each horizon's best walk the search may settle for (cm of mean
     /// deviation over the horizon).
     #[arg(long, default_value_t = walkreach::plan::DEFAULT_TOLERANCE_CM)]
     tolerance_cm: f64,
+    /// … or this share of the horizon's best f, whichever is larger (0.05: 5 %).
+    #[arg(long, default_value_t = walkreach::plan::DEFAULT_TOLERANCE_SHARE)]
+    tolerance_share: f64,
     /// Threads the search runs on (0: every core). The walk is the same for any number.
     #[arg(long, default_value_t = 1)]
     threads: usize,
@@ -249,7 +252,11 @@ impl PlanArgs {
             max_expansions: self.max_expansions,
             min_speed: self.min_speed,
             tolerance_cm: if self.exact { 0.0 } else { self.tolerance_cm },
-            tolerance_share: 0.0,
+            tolerance_share: if self.exact {
+                0.0
+            } else {
+                self.tolerance_share
+            },
             threads: self.threads,
             ..walkreach::plan::PlanParams::default()
         }
