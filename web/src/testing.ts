@@ -24,7 +24,8 @@ export interface WalkHooks extends WalkStateView {
   //   frames: the walk's playback (it plays once and stops on its last frame);  rootNow: the
   //   character's root [x, z] now (interpolated);  progress: 0…1 of the path covered while
   //   planning, else null;  roundTripMs: the last plan's page-observed round trip;  drawing: a
-  //   stroke, an edit or a polyline is in progress.
+  //   stroke, an edit or a polyline is in progress;  livePlans: walks shown while a drag of the
+  //   path went on (planned for its shape of a moment before).
 }
 
 /** The motion graph as the inspector shows it (see inspector/inspector.ts). */
