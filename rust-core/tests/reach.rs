@@ -97,30 +97,10 @@ fn a_hand_can_be_chosen_and_planning_is_deterministic() {
         give_back: true,
         ..ReachParams::default()
     };
-    let a = reach::plan_reach(
-        &s,
-        &an,
-        &mg,
-        &pg,
-        &tables(&pg),
-        target,
-        None,
-        &p,
-        &mut Silent,
-    )
-    .unwrap();
-    let b = reach::plan_reach(
-        &s,
-        &an,
-        &mg,
-        &pg,
-        &tables(&pg),
-        target,
-        None,
-        &p,
-        &mut Silent,
-    )
-    .unwrap();
+    let tables = tables(&pg);
+    let plan =
+        || reach::plan_reach(&s, &an, &mg, &pg, &tables, target, None, &p, &mut Silent).unwrap();
+    let (a, b) = (plan(), plan());
     assert_eq!(a.result, ReachResult::Reached, "{}", a.message);
     assert_eq!(a.solution.as_ref().unwrap().side, Side::Right);
     assert!(a.candidates.iter().all(|c| c.side == Side::Right));
