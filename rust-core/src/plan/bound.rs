@@ -56,8 +56,8 @@ pub struct Reach {
     arcs: Vec<(f32, f32)>,
     /// The longest step from a walk's last frame into the first frame of the next edge.
     first_step: f64,
-    /// The shortest out-edge of each node (frames): the soonest a walk can end at an edge's end.
-    min_len: Vec<usize>,
+    /// Nodes with no way out: no walk from them completes a horizon.
+    dead_end: Vec<bool>,
     /// How far the first frames of a node's out-edges lie from its origin (m).
     spread: Vec<f64>,
     weights: Vec<(f64, f64)>,
@@ -121,11 +121,7 @@ impl Reach {
             .iter()
             .map(|o| o.first().map_or((0.0, 0.0), |&e| g.edges[e].track[0]))
             .collect();
-        let min_len = g
-            .out
-            .iter()
-            .map(|o| o.iter().map(|&e| g.edges[e].track.len()).min().unwrap_or(0))
-            .collect();
+        let dead_end = g.out.iter().map(|o| o.is_empty()).collect();
         // Per edge: how its successor's directions map into its own, and where the successor's
         // origin lands, seen from the edge's own node's origin.
         let turns: Vec<Turn> = g.edges.iter().map(|e| Turn::of(-e.after.theta)).collect();
@@ -214,13 +210,8 @@ impl Reach {
             origin,
             arcs,
             first_step,
-            min_len,
+            dead_end,
         }
-    }
-
-    /// Frames of walk the tables cover.
-    pub fn frames(&self) -> usize {
-        self.frames
     }
 
     /// Bytes the tables take.
@@ -407,7 +398,7 @@ pub(super) fn bound(
     ends: &Ends,
     enough: f64,
 ) -> f64 {
-    if r.min_len[at.node] == 0 {
+    if r.dead_end[at.node] {
         // A dead end: no walk from here completes the horizon.
         return f64::INFINITY;
     }

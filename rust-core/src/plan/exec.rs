@@ -1,4 +1,4 @@
-//! Where the tasks of a wave run: on a pool of threads where the build has them (the `threads`
+//! Where a horizon's tasks run: on a pool of threads where the build has them (the `threads`
 //! feature; not WebAssembly, where the page runs more than one worker instead).
 
 #[cfg(feature = "threads")]

@@ -56,7 +56,7 @@ use crate::graph::distance::FloorTransform;
 use crate::graph::Observer;
 pub use bound::Reach;
 use search::{Budget, Search};
-pub use search::{Executor, Found, Serial, Tolerance, TASKS, WAVE};
+pub use search::{Executor, Found, Serial, Tolerance, TASKS};
 use serde::Serialize;
 use thiserror::Error;
 pub use walk::Horizon;

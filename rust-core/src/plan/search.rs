@@ -2,20 +2,25 @@
 //! the reachable-set bound ([`super::bound`]) and, in the default mode, by a tolerance with a
 //! stated guarantee; split into tasks that any number of threads can run with the same result.
 //!
-//! **Cutting.** A walk w whose f, plus a lower bound on what the rest of the horizon must add,
-//! reaches the cut line is abandoned. With the best complete walk so far at U, the cut line is
-//! U in exact mode, and min(U − τ·F, U / (1 + ρ)) with a [`Tolerance`] (F: the horizon's frames).
-//! Every walk abandoned could at best have come within τ·F (or a share ρ) under U, so the walk
-//! returned has f ≤ f* + max(τ·F, ρ·f*/(1 + ρ)) ≤ f* + τ·F + ρ·f*, where f* is the best walk
-//! of the horizon: that is the guarantee [`super::Plan`] reports.
+//! **Tasks.** A horizon's walks are split at a frontier of at least [`TASKS`] partial walks
+//! (the root's children, the most promising expanded until there are enough; for the first
+//! horizon, every start), sorted by a lower bound on the f of every walk through each.
 //!
-//! **Tasks and waves.** A horizon's walks are split at a frontier of at least [`TASKS`]
-//! partial walks (the root's children, the most promising expanded until there are enough;
-//! for the first horizon, every start), sorted by their lower bound. Tasks run in waves of
-//! [`WAVE`]: every task of a wave starts from the same U (the best after the waves before) and
-//! keeps its own improvements, and the wave's results are merged in task order. Nothing a task
-//! does depends on which thread runs it or when, so the walk is bit-identical for one thread
-//! and for many (the [`Executor`] decides only where tasks run).
+//! **Cutting.** The tasks are searched in that order. With the best complete walk of the tasks
+//! before at U, a task is searched under the cut line min(U − τ·F, U / (1 + ρ)) of a
+//! [`Tolerance`] (F: the horizon's frames; U itself in exact mode), and inside the task by exact
+//! branch and bound: a walk whose f, plus a lower bound on what the rest of the horizon must
+//! add, reaches the line (or the task's own best walk) is abandoned. A walk abandoned could at
+//! best have come τ·F (or a share ρ) under U, so the walk returned has
+//! f ≤ f* + max(τ·F, ρ·f*/(1 + ρ)), where f* is the best walk of the horizon: that is the
+//! guarantee [`super::Plan`] reports.
+//!
+//! **Threads.** A task's result under a line is its best walk under that line, so its result
+//! under a lower line is its result under a higher one if that lies below the lower line, and
+//! none otherwise. An [`Executor`] may therefore run the next [`Executor::width`] tasks at once
+//! under the line as it stands, and their results are committed in task order against the line
+//! each would have had: the walk is bit-identical for one thread and for many (the executor
+//! decides only where tasks run, and how much work is done in vain).
 
 use super::bound::{self, At, Ends, PathFrame, Reach};
 use super::walk::{start_state, step, step_placed, Horizon, State};
@@ -23,8 +28,6 @@ use super::{dist, PlanGraph, SearchStats, Target};
 
 /// A horizon is split into at least this many tasks where it can be.
 pub const TASKS: usize = 32;
-/// Tasks that start from the same bound.
-pub const WAVE: usize = 8;
 
 /// How much worse than the best walk of a horizon the default search may settle for.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -78,8 +81,8 @@ pub(super) struct Task {
     key: f64,
 }
 
-/// What one task found: its best complete walk under the wave's bound (f beyond the horizon's
-/// root, edges from the root, end state), and what it cost.
+/// What one task found: its best complete walk under the line it was searched under (f beyond
+/// the horizon's root, edges from the root, end state), and what it cost.
 #[derive(Debug, Clone, Default)]
 pub struct Found {
     best: Option<(f64, Vec<usize>, State)>,
@@ -394,13 +397,12 @@ impl<'a> Search<'a> {
                 continue;
             }
             if line.is_finite() {
-                let q = path.at_from(child.ahead, child.seg).0;
-                let d = dist(child.last, q);
                 // (Toward a goal a walk may end at its next edge's end: the simple bound, which
                 // counts frames to the horizon, does not hold; the table bound knows.)
                 let lb = if t.goal.is_some() {
                     0.0
                 } else {
+                    let d = dist(child.last, path.at_from(child.ahead, child.seg).0);
                     let left = h.frames - child.frames;
                     remaining_bound(d, left, path.length() - child.arc, self.max_step, shrink)
                 };

@@ -41,24 +41,12 @@ impl Horizon {
 /// Plays edge `e` from `st`: adds g over its frames, counting frames only until the horizon
 /// `h` is reached (and so only until the arc length reaches the path's length).
 pub(super) fn step(g: &PlanGraph, t: &Target, st: &State, e: usize, h: Horizon) -> State {
-    step_capped(g, t, st, e, h, f64::INFINITY)
+    step_placed(g, t, st, &st.place.applier(), e, h, f64::INFINITY)
 }
 
-/// [`step`] that gives up once f reaches `cap`: such a walk is cut anyway, so the rest of
-/// its frames need not be scored (the returned f is then only known to be ≥ cap).
-pub(super) fn step_capped(
-    g: &PlanGraph,
-    t: &Target,
-    st: &State,
-    e: usize,
-    h: Horizon,
-    cap: f64,
-) -> State {
-    step_placed(g, t, st, &st.place.applier(), e, h, cap)
-}
-
-/// [`step_capped`] with `st`'s placement's sine and cosine already taken (`place`: one per
-/// parent, shared by its children).
+/// [`step`] with `st`'s placement's sine and cosine already taken (`place`: one per parent,
+/// shared by its children), giving up once f reaches `cap`: such a walk is cut anyway, so the
+/// rest of its frames need not be scored (the returned f is then only known to be ≥ cap).
 pub(super) fn step_placed(
     g: &PlanGraph,
     t: &Target,
