@@ -6,11 +6,11 @@ use common::*;
 use proptest::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
 use walkreach::graph::distance::FloorTransform;
-use walkreach::graph::{analyse, GraphParams, Silent};
+use walkreach::graph::Silent;
 use walkreach::plan::{
     self, FloorPath, Horizon, PlanEdge, PlanError, PlanGraph, PlanParams, Target, Tolerance,
 };
-use walkreach::{fk, parse_amc, parse_asf, Motion, Skeleton};
+use walkreach::{fk, parse_amc};
 
 /// A goal for tests: an edge that ends within `radius` of `at` completes the walk, unless it
 /// ends below `refuse_below_z` (a placement that "fails", counted in `refused`).
@@ -272,26 +272,13 @@ fn caps_return_the_best_walk_with_a_note() {
     assert!(!p.edges.is_empty());
 }
 
-fn cmu_walks(dir: &std::path::Path) -> (Skeleton, Vec<Motion>) {
-    let s = parse_asf("16.asf", &read(dir, "16.asf")).unwrap();
-    let ms = (11..=32)
-        .map(|n| {
-            let f = format!("16_{n}.amc");
-            parse_amc(&f, &read(dir, &f), &s, 120.0).unwrap()
-        })
-        .collect();
-    (s, ms)
-}
-
 #[test]
 fn a_planned_walk_scores_f_as_the_sum_of_g_is_continuous_and_exports() {
     let Some(dir) = cmu_or_skip("a_planned_walk_scores_f") else {
         return;
     };
-    let (s, ms) = cmu_walks(&dir);
-    let clips: Vec<(&Skeleton, &Motion)> = ms.iter().map(|m| (&s, m)).collect();
-    let an = analyse(&clips, &GraphParams::default(), &mut Silent).unwrap();
-    let mg = an.graph(5.0, &mut Silent).unwrap();
+    let (s, ms) = cmu_walks(&dir, 11..=32);
+    let (an, mg) = graph_of(&s, &ms);
     let g = PlanGraph::new(&an, &mg);
     let path = FloorPath::new(&[(0.0, 0.0), (0.0, 4.0), (4.0, 4.0)]).unwrap();
     let p = plan::plan(&g, &path, &PlanParams::default(), &mut Silent).unwrap();
@@ -393,9 +380,7 @@ fn eq_2_alone_would_stand_still_the_pace_floor_walks() {
 #[test]
 fn the_default_library_walks_a_line_without_dawdling() {
     let (s, ms) = default_library();
-    let clips: Vec<(&Skeleton, &Motion)> = ms.iter().map(|m| (&s, m)).collect();
-    let an = analyse(&clips, &GraphParams::default(), &mut Silent).unwrap();
-    let mg = an.graph(5.0, &mut Silent).unwrap();
+    let (an, mg) = graph_of(&s, &ms);
     let g = PlanGraph::new(&an, &mg);
     let path = FloorPath::new(&[(0.0, 0.0), (0.0, 6.0)]).unwrap();
     let p = plan::plan(&g, &path, &PlanParams::default(), &mut Silent).unwrap();

@@ -4,7 +4,7 @@
 
 mod common;
 use common::*;
-use walkreach::graph::{analyse, Analysis, GraphParams, MotionGraph, Silent};
+use walkreach::graph::Silent;
 use walkreach::plan::{self, suite, FloorPath, Plan, PlanGraph, PlanParams, Reach};
 use walkreach::{Motion, Skeleton};
 
@@ -12,12 +12,10 @@ use walkreach::{Motion, Skeleton};
 const MEAN_CM: f64 = 10.0;
 const MAX_CM: f64 = 50.0;
 
-fn graph(s: &Skeleton, ms: &[Motion]) -> (Analysis, MotionGraph, PlanGraph) {
-    let clips: Vec<(&Skeleton, &Motion)> = ms.iter().map(|m| (s, m)).collect();
-    let an = analyse(&clips, &GraphParams::default(), &mut Silent).unwrap();
-    let mg = an.graph(5.0, &mut Silent).unwrap();
-    let pg = PlanGraph::new(&an, &mg);
-    (an, mg, pg)
+/// The search graph of clips `ms` on `s` (the motion graph at 5 cm).
+fn graph(s: &Skeleton, ms: &[Motion]) -> PlanGraph {
+    let (an, mg) = graph_of(s, ms);
+    PlanGraph::new(&an, &mg)
 }
 
 fn plan_on(g: &PlanGraph, reach: &Reach, points: &[(f64, f64)], p: &PlanParams) -> Plan {
@@ -35,14 +33,8 @@ fn random_drawn_paths_on_cmu_walks_stay_within_the_targets() {
     let Some(dir) = cmu_or_skip("random_drawn_paths_on_cmu_walks_stay_within_the_targets") else {
         return;
     };
-    let s = walkreach::parse_asf("16.asf", &read(&dir, "16.asf")).unwrap();
-    let ms: Vec<Motion> = (11..=32)
-        .map(|n| {
-            let f = format!("16_{n}.amc");
-            walkreach::parse_amc(&f, &read(&dir, &f), &s, 120.0).unwrap()
-        })
-        .collect();
-    let (_, _, g) = graph(&s, &ms);
+    let (s, ms) = cmu_walks(&dir, 11..=32);
+    let g = graph(&s, &ms);
     let p = PlanParams::default();
     let reach = Reach::new(&g, p.horizon_frames());
     for sp in suite::suite(suite::Kind::ALL.len(), 1) {
@@ -64,7 +56,7 @@ fn random_drawn_paths_on_cmu_walks_stay_within_the_targets() {
 #[test]
 fn random_drawn_paths_on_the_default_library_stay_within_the_targets_or_beyond_the_library() {
     let (s, ms) = default_library();
-    let (_, _, g) = graph(&s, &ms);
+    let g = graph(&s, &ms);
     let p = PlanParams::default();
     let reach = Reach::new(&g, p.horizon_frames());
     let mut beyond = 0;
@@ -95,7 +87,7 @@ fn random_drawn_paths_on_the_default_library_stay_within_the_targets_or_beyond_t
 #[test]
 fn the_walk_is_the_same_on_one_thread_and_on_several() {
     let (s, ms) = default_library();
-    let (_, _, g) = graph(&s, &ms);
+    let g = graph(&s, &ms);
     let corner = [(0.0, 0.0), (0.0, 4.0), (4.0, 4.0)];
     let curve = suite::path(suite::Kind::Curve, 2).points;
     for p in [PlanParams::default(), PlanParams::default().exact()] {
@@ -133,7 +125,7 @@ fn the_walk_is_the_same_on_one_thread_and_on_several() {
 #[test]
 fn the_reach_bound_changes_expansions_not_walks() {
     let (s, ms) = default_library();
-    let (_, _, g) = graph(&s, &ms);
+    let g = graph(&s, &ms);
     let p = PlanParams {
         horizon_s: 2.0,
         ..PlanParams::default().exact()

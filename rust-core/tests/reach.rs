@@ -5,18 +5,11 @@
 mod common;
 use common::*;
 use glam::DVec3;
-use walkreach::graph::{analyse, Analysis, GraphParams, MotionGraph, Silent};
+use walkreach::graph::{Analysis, MotionGraph, Silent};
 use walkreach::ik::{ReachStatus, Side};
 use walkreach::plan::PlanGraph;
 use walkreach::reach::{self, Hand, ReachError, ReachParams, ReachResult};
-use walkreach::{fk, parse_amc, write_amc, Motion, Skeleton};
-
-fn graph_of(s: &Skeleton, ms: &[Motion]) -> (Analysis, MotionGraph) {
-    let clips: Vec<(&Skeleton, &Motion)> = ms.iter().map(|m| (s, m)).collect();
-    let an = analyse(&clips, &GraphParams::default(), &mut Silent).unwrap();
-    let mg = an.graph(5.0, &mut Silent).unwrap();
-    (an, mg)
-}
+use walkreach::{fk, parse_amc, write_amc, Skeleton};
 
 fn library() -> (Skeleton, Analysis, MotionGraph) {
     let (s, ms) = default_library();
@@ -145,13 +138,7 @@ fn with_walks_only_the_hand_reaches_from_the_stride() {
     let Some(dir) = cmu_or_skip("with_walks_only_the_hand_reaches_from_the_stride") else {
         return;
     };
-    let s = walkreach::parse_asf("16.asf", &read(&dir, "16.asf")).unwrap();
-    let ms: Vec<Motion> = (11..=20)
-        .map(|n| {
-            let f = format!("16_{n}.amc");
-            parse_amc(&f, &read(&dir, &f), &s, 120.0).unwrap()
-        })
-        .collect();
+    let (s, ms) = cmu_walks(&dir, 11..=20);
     let (an, mg) = graph_of(&s, &ms);
     let target = DVec3::new(1.0, 1.0, 3.0);
     let r = reach_direct(&s, &an, &mg, target);

@@ -22,6 +22,33 @@ pub fn read(dir: &std::path::Path, name: &str) -> String {
     std::fs::read_to_string(dir.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
+/// CMU subject 16's skeleton and its walks `16_{n}.amc` for n in `range` (120 fps).
+pub fn cmu_walks(
+    dir: &std::path::Path,
+    range: std::ops::RangeInclusive<u32>,
+) -> (walkreach::Skeleton, Vec<walkreach::Motion>) {
+    let s = walkreach::parse_asf("16.asf", &read(dir, "16.asf")).unwrap();
+    let ms = range
+        .map(|n| {
+            let f = format!("16_{n}.amc");
+            walkreach::parse_amc(&f, &read(dir, &f), &s, 120.0).unwrap()
+        })
+        .collect();
+    (s, ms)
+}
+
+/// The analysis of clips `ms` on `s` and their pruned motion graph at 5 cm (default options).
+pub fn graph_of(
+    s: &walkreach::Skeleton,
+    ms: &[walkreach::Motion],
+) -> (walkreach::graph::Analysis, walkreach::graph::MotionGraph) {
+    use walkreach::graph::{analyse, GraphParams, Silent};
+    let clips: Vec<_> = ms.iter().map(|m| (s, m)).collect();
+    let an = analyse(&clips, &GraphParams::default(), &mut Silent).unwrap();
+    let mg = an.graph(5.0, &mut Silent).unwrap();
+    (an, mg)
+}
+
 /// The clips of the default library (`public/clips`, made by `walkreach synth`).
 pub const LIBRARY_CLIPS: [&str; 10] = [
     "idle",
