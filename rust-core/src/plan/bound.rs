@@ -77,14 +77,22 @@ impl Turn {
     fn of(phi: f64) -> Turn {
         let x = phi.rem_euclid(TAU) / STEP;
         let k = x.floor();
-        let frac = x - k;
-        let s = STEP.sin();
+        let (w1, w2) = wedge(x - k);
         Turn {
             shift: (k as usize) % DIRECTIONS,
-            w1: ((1.0 - frac) * STEP).sin() / s,
-            w2: (frac * STEP).sin() / s,
+            w1,
+            w2,
         }
     }
+}
+
+/// The wedge weights (w1, w2) for a heading a fraction `frac` of the way from one sampled
+/// direction to the next: h ≤ w1·h(k) + w2·h(k+1) (see the module docs).
+fn wedge(frac: f64) -> (f64, f64) {
+    (
+        ((1.0 - frac) * STEP).sin() / STEP.sin(),
+        (frac * STEP).sin() / STEP.sin(),
+    )
 }
 
 fn round_up(v: f64) -> f32 {
@@ -111,10 +119,7 @@ impl Reach {
         let n = g.out.len();
         let w = frames + 1;
         let dirs: Vec<(f64, f64)> = (0..DIRECTIONS)
-            .map(|k| {
-                let (s, c) = (k as f64 * STEP).sin_cos();
-                (s, c)
-            })
+            .map(|k| (k as f64 * STEP).sin_cos())
             .collect();
         let origin: Vec<(f64, f64)> = g
             .out
@@ -135,18 +140,11 @@ impl Reach {
             })
             .collect();
         // The step from an edge's last frame into each successor's first frame.
-        let junctions: Vec<(f64, f64)> = g
-            .edges
-            .iter()
+        let junctions: Vec<(f64, f64)> = (0..g.edges.len())
             .map(|e| {
-                let last = *e.track.last().expect("edges have frames");
-                g.out[e.to]
-                    .iter()
-                    .fold((f64::INFINITY, 0.0f64), |(lo, hi), &s| {
-                        let f = g.edges[s].track[0];
-                        let d = super::dist(e.after.apply(f.0, f.1), last);
-                        (lo.min(d), hi.max(d))
-                    })
+                g.junctions(e).fold((f64::INFINITY, 0.0f64), |(lo, hi), d| {
+                    (lo.min(d), hi.max(d))
+                })
             })
             .collect();
         let first_step = junctions.iter().map(|j| j.1).fold(0.0, f64::max);
@@ -263,17 +261,10 @@ impl PathFrame {
 /// Steps of the interpolation table between two sampled directions.
 const SUBSTEPS: usize = 1024;
 
-/// The wedge weights (w1, w2) for a heading a fraction i/SUBSTEPS of the way from one sampled
-/// direction to the next: h ≤ w1·h(k) + w2·h(k+1) (see the module docs).
+/// [`wedge`] at the fractions i/SUBSTEPS.
 fn wedge_weights() -> Vec<(f64, f64)> {
     (0..=SUBSTEPS)
-        .map(|i| {
-            let f = i as f64 / SUBSTEPS as f64;
-            (
-                ((1.0 - f) * STEP).sin() / STEP.sin(),
-                (f * STEP).sin() / STEP.sin(),
-            )
-        })
+        .map(|i| wedge(i as f64 / SUBSTEPS as f64))
         .collect()
 }
 

@@ -98,21 +98,26 @@ impl PlanGraph {
     /// edge's track and across each edge into each of its successors.
     pub fn max_step(&self) -> f64 {
         let mut m: f64 = 0.0;
-        for e in &self.edges {
+        for (i, e) in self.edges.iter().enumerate() {
             for w in e.track.windows(2) {
                 m = m.max(dist(w[1], w[0]));
             }
-            let Some(&last) = e.track.last() else {
-                continue;
-            };
-            for &n in &self.out[e.to] {
-                if let Some(&first) = self.edges[n].track.first() {
-                    let p = e.after.apply(first.0, first.1);
-                    m = m.max(dist(p, last));
-                }
+            for d in self.junctions(i) {
+                m = m.max(d);
             }
         }
         m + 1e-9
+    }
+
+    /// The floor steps from edge `e`'s last frame into the first frame of each edge that can
+    /// follow it (placed by `e`'s transform), in the order of its successor's out-edges.
+    pub fn junctions(&self, e: usize) -> impl Iterator<Item = f64> + '_ {
+        let edge = &self.edges[e];
+        let last = edge.track.last().copied();
+        self.out[edge.to].iter().filter_map(move |&n| {
+            let (last, first) = (last?, *self.edges[n].track.first()?);
+            Some(dist(edge.after.apply(first.0, first.1), last))
+        })
     }
 }
 /// The root's heading in a frame: its forward axis (+z) turned by its rotation, on the floor.

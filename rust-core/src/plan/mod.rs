@@ -289,23 +289,14 @@ pub fn plan_with(
             p.commit_s
         ));
     }
-    if !(p.min_speed.is_finite() && (0.0..=5.0).contains(&p.min_speed)) {
-        return bad(format!(
-            "the pace floor must be between 0 and 5 m/s, not {}",
-            p.min_speed
-        ));
-    }
-    if !(p.tolerance_cm.is_finite() && (0.0..=100.0).contains(&p.tolerance_cm)) {
-        return bad(format!(
-            "the tolerance must be between 0 and 100 cm, not {}",
-            p.tolerance_cm
-        ));
-    }
-    if !(p.tolerance_share.is_finite() && (0.0..=1.0).contains(&p.tolerance_share)) {
-        return bad(format!(
-            "the tolerance share must be between 0 and 1, not {}",
-            p.tolerance_share
-        ));
+    for (what, v, hi, unit) in [
+        ("the pace floor", p.min_speed, 5.0, " m/s"),
+        ("the tolerance", p.tolerance_cm, 100.0, " cm"),
+        ("the tolerance share", p.tolerance_share, 1.0, ""),
+    ] {
+        if !(v.is_finite() && (0.0..=hi).contains(&v)) {
+            return bad(format!("{what} must be between 0 and {hi}{unit}, not {v}"));
+        }
     }
     if g.starts.is_empty() {
         return Err(PlanError::NoGraph);
@@ -313,7 +304,7 @@ pub fn plan_with(
     let target = Target::of(path, p, goal);
     let t = &target;
     let t0 = obs.now_ms();
-    let horizon = ((p.horizon_s * p.fps).round() as usize).max(1);
+    let horizon = p.horizon_frames();
     let commit = ((p.commit_s * p.fps).round() as usize).max(1);
     let mut stats = SearchStats::default();
     let mut notes = Vec::new();
@@ -331,7 +322,6 @@ pub fn plan_with(
         Some(pool) => pool,
         None => &Serial,
     };
-    // Frames and arc of the whole walk grow as prefixes are committed.
     // A walk that has not finished after this many frames makes no progress worth waiting
     // for (the path at a tenth of a slow walk's speed).
     // A walk toward a goal gives up sooner: once it could have walked the path and the

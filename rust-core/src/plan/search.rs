@@ -119,7 +119,7 @@ fn remaining_bound(d: f64, frames: usize, remaining: f64, step: f64, shrink: f64
 }
 
 /// The search's expansion budget, shared by every task of a plan (the clock is read between
-/// waves, on the planning thread: [`Search::horizon`]'s `in_time`).
+/// batches of tasks, on the planning thread: [`Search::horizon`]'s `in_time`).
 #[derive(Debug)]
 pub(super) struct Budget {
     expanded: std::sync::atomic::AtomicU64,
@@ -213,15 +213,10 @@ impl<'a> Search<'a> {
                 .iter()
                 .map(|&e| {
                     let state = step(self.g, self.t, &start_state(self.g, self.t.path, e), e, h);
-                    let lb = if h.reached(&state) {
-                        0.0
-                    } else {
-                        self.bound(&state, h, f64::INFINITY)
-                    };
                     Task {
                         walk: vec![e],
                         state,
-                        key: state.f + lb,
+                        key: self.promise(&state, h),
                     }
                 })
                 .collect(),
@@ -319,12 +314,7 @@ impl<'a> Search<'a> {
                 .filter(|&&e| t.allows(g, &st, e))
                 .map(|&e| {
                     let n = step(g, t, &st, e, h);
-                    let key = if h.reached(&n) {
-                        n.f
-                    } else {
-                        n.f + self.bound(&n, h, f64::INFINITY)
-                    };
-                    (key, n, e)
+                    (self.promise(&n, h), n, e)
                 })
                 .min_by(|a, b| a.0.total_cmp(&b.0).then(a.2.cmp(&b.2)))?;
             st = n;
@@ -428,6 +418,16 @@ impl<'a> Search<'a> {
         budget.spend(expanded % 64);
         found.expanded = expanded;
         found
+    }
+
+    /// A lower bound on the f of every complete walk of horizon `h` through `st`: its f, plus
+    /// the reachable-set bound on the rest unless it is complete.
+    fn promise(&self, st: &State, h: Horizon) -> f64 {
+        if h.reached(st) {
+            st.f
+        } else {
+            st.f + self.bound(st, h, f64::INFINITY)
+        }
     }
 
     /// The reachable-set bound on what the rest of horizon `h` adds to a walk at `st`, or a

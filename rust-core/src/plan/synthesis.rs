@@ -47,29 +47,32 @@ pub fn frame_fits(g: &PlanGraph, t: &Target, plan: &Plan) -> (Vec<FrameFit>, f64
 /// Recomputes f, deviations, arc length and frames of a plan's walk from scratch.
 pub fn evaluate(g: &PlanGraph, t: &Target, plan: &mut Plan) {
     let (fits, arc) = frame_fits(g, t, plan);
-    let n = fits.len();
-    // Summed in frame order, as the search sums f.
-    plan.f = fits.iter().fold(0.0, |f, x| f + x.deviation);
-    plan.mean_deviation_cm = if n > 0 {
-        plan.f / n as f64 * 100.0
-    } else {
-        0.0
-    };
-    plan.max_deviation_cm = fits.iter().map(|x| x.deviation).fold(0.0, f64::max) * 100.0;
     let end = t.path.length() - END_M;
-    let tail: Vec<f64> = fits
-        .iter()
-        .filter(|x| x.compared_arc >= end)
-        .map(|x| x.deviation)
-        .collect();
-    plan.end_mean_deviation_cm = if tail.is_empty() {
-        0.0
-    } else {
-        tail.iter().sum::<f64>() / tail.len() as f64 * 100.0
-    };
-    plan.end_max_deviation_cm = tail.iter().copied().fold(0.0, f64::max) * 100.0;
+    let (f, n, max) = totals(fits.iter());
+    let (end_sum, end_n, end_max) = totals(fits.iter().filter(|x| x.compared_arc >= end));
+    plan.f = f;
+    plan.mean_deviation_cm = mean_cm(f, n);
+    plan.max_deviation_cm = max * 100.0;
+    plan.end_mean_deviation_cm = mean_cm(end_sum, end_n);
+    plan.end_max_deviation_cm = end_max * 100.0;
     plan.arc_length = arc;
     plan.frames = n;
+}
+
+/// The sum (in frame order, as the search sums f), count and max of some frames' deviations.
+fn totals<'a>(fits: impl Iterator<Item = &'a FrameFit>) -> (f64, usize, f64) {
+    fits.fold((0.0, 0, 0.0), |(sum, n, max), x| {
+        (sum + x.deviation, n + 1, f64::max(max, x.deviation))
+    })
+}
+
+/// A mean deviation in cm (0 over no frames).
+fn mean_cm(sum: f64, n: usize) -> f64 {
+    if n > 0 {
+        sum / n as f64 * 100.0
+    } else {
+        0.0
+    }
 }
 
 /// The planned walk as one continuous motion in world coordinates, cut where it reaches
