@@ -149,6 +149,44 @@ struct WalkReport<'a> {
     notes: &'a [String],
 }
 
+impl<'a> WalkReport<'a> {
+    /// The report of `plan` on `pg`, along a path `path_length_m` long.
+    fn of(
+        mg: &MotionGraph,
+        pg: &walkreach::plan::PlanGraph,
+        plan: &'a walkreach::plan::Plan,
+        path_length_m: f64,
+        fps: f64,
+        tables_ms: Option<f64>,
+    ) -> WalkReport<'a> {
+        WalkReport {
+            edges: walk_edges(mg, pg, plan),
+            f: plan.f,
+            mean_deviation_cm: plan.mean_deviation_cm,
+            max_deviation_cm: plan.max_deviation_cm,
+            end_mean_deviation_cm: plan.end_mean_deviation_cm,
+            end_max_deviation_cm: plan.end_max_deviation_cm,
+            arc_length_m: plan.arc_length,
+            path_length_m,
+            frames: plan.frames,
+            fps,
+            stats: &plan.stats,
+            guarantee: plan.stats.guarantee.to_string(),
+            tables_ms,
+            notes: &plan.notes,
+        }
+    }
+}
+
+/// A walk-and-reach as `plan_walk` returns it: the walk's report (the walk cut at the
+/// placement, its frames the whole motion's, its notes the reach's) and a `reach` object.
+#[derive(serde::Serialize)]
+struct ReachReport<'a> {
+    #[serde(flatten)]
+    walk: WalkReport<'a>,
+    reach: serde_json::Value,
+}
+
 /// The walk's motion-graph edges as the page lists them.
 fn walk_edges(
     mg: &MotionGraph,
@@ -169,8 +207,8 @@ fn walk_edges(
         .collect()
 }
 
-/// A walk-and-reach (`plan_walk` with a `reach` option): the plan JSON of a walk, with the
-/// walk cut at the placement, and a `reach` object; the motion is the whole body's.
+/// A walk-and-reach (`plan_walk` with a `reach` option): its [`ReachReport`] as JSON, and
+/// the whole body's motion.
 #[allow(clippy::too_many_arguments)]
 fn reach_json(
     skeleton: &walkreach::Skeleton,
@@ -181,8 +219,9 @@ fn reach_json(
     floor: Option<&walkreach::plan::FloorPath>,
     reach: &serde_json::Value,
     plan: walkreach::plan::PlanParams,
+    tables_ms: Option<f64>,
     obs: &mut JsObserver,
-) -> Result<(serde_json::Value, walkreach::LocalPoses), JsError> {
+) -> Result<(String, walkreach::LocalPoses), JsError> {
     use walkreach::reach::{self as r, Hand, ReachParams};
     let t: Vec<f64> = reach["target"]
         .as_array()
@@ -232,27 +271,30 @@ fn reach_json(
         }
         _ => Vec::new(),
     };
-    let out = serde_json::json!({
-        "edges": walk_edges(mg, pg, w), "f": w.f, "mean_deviation_cm": w.mean_deviation_cm,
-        "max_deviation_cm": w.max_deviation_cm, "end_mean_deviation_cm": w.end_mean_deviation_cm,
-        "end_max_deviation_cm": w.end_max_deviation_cm, "arc_length_m": w.arc_length,
-        "path_length_m": res.path.length(), "frames": res.motion.frames, "fps": an.params.fps,
-        "stats": w.stats, "guarantee": w.stats.guarantee.to_string(), "notes": res.notes,
-        "reach": {
-            "result": res.result, "message": res.message, "target": t,
-            "path": res.path.points.iter().map(|q| [q.0, q.1]).collect::<Vec<_>>(),
-            "placement": res.placement, "walk_frames": res.walk_frames,
-            "hold_from": res.hold_from, "hold_to": res.hold_to,
-            "hand": sol.map(|s| s.side), "status": sol.map(|s| s.status),
-            "iterations": sol.map(|s| s.iterations), "error_mm": sol.map(|s| s.error_m * 1000.0),
-            "chain_joints": sol.map(|s| s.joints.to_vec()),
-            "chain": sol.map(|s| s.positions.iter().map(|q| q.to_array()).collect::<Vec<_>>()),
-            "candidates": res.candidates, "tried": res.tried, "reach_m": res.reach_m,
-            "ik_ms": res.ik_ms,
-            "trace": trace,
-        },
+    let walk = WalkReport {
+        frames: res.motion.frames,
+        notes: &res.notes,
+        ..WalkReport::of(mg, pg, w, res.path.length(), an.params.fps, tables_ms)
+    };
+    let reach_report = serde_json::json!({
+        "result": res.result, "message": res.message, "target": t,
+        "path": res.path.points.iter().map(|q| [q.0, q.1]).collect::<Vec<_>>(),
+        "placement": res.placement, "walk_frames": res.walk_frames,
+        "hold_from": res.hold_from, "hold_to": res.hold_to,
+        "hand": sol.map(|s| s.side), "status": sol.map(|s| s.status),
+        "iterations": sol.map(|s| s.iterations), "error_mm": sol.map(|s| s.error_m * 1000.0),
+        "chain_joints": sol.map(|s| s.joints.to_vec()),
+        "chain": sol.map(|s| s.positions.iter().map(|q| q.to_array()).collect::<Vec<_>>()),
+        "candidates": res.candidates, "tried": res.tried, "reach_m": res.reach_m,
+        "ik_ms": res.ik_ms,
+        "trace": trace,
     });
-    Ok((out, res.motion))
+    let text = serde_json::to_string(&ReachReport {
+        walk,
+        reach: reach_report,
+    })
+    .map_err(js_err)?;
+    Ok((text, res.motion))
 }
 
 /// `performance.now()` for timings and a JS callback `(stage, fraction) => void` for progress.
@@ -591,7 +633,7 @@ impl Library {
         let pg = &sg.graph;
         if let Some(reach) = &o.reach {
             let skeleton = &self.skeletons[b.skeleton];
-            let (mut out, motion) = reach_json(
+            let (text, motion) = reach_json(
                 skeleton,
                 an,
                 mg,
@@ -600,11 +642,11 @@ impl Library {
                 floor.as_ref(),
                 reach,
                 p,
+                tables_ms,
                 &mut obs,
             )?;
-            out["tables_ms"] = serde_json::json!(tables_ms);
             b.walk = Some(motion);
-            return Ok(out.to_string());
+            return Ok(text);
         }
         let Some(floor) = floor else {
             return Err(JsError::new(
@@ -613,22 +655,7 @@ impl Library {
         };
         let result = plan::plan_with(pg, &sg.reach, &floor, &p, None, &mut obs).map_err(js_err)?;
         let motion = plan::synthesize(an, mg, pg, &result);
-        let report = WalkReport {
-            edges: walk_edges(mg, pg, &result),
-            f: result.f,
-            mean_deviation_cm: result.mean_deviation_cm,
-            max_deviation_cm: result.max_deviation_cm,
-            end_mean_deviation_cm: result.end_mean_deviation_cm,
-            end_max_deviation_cm: result.end_max_deviation_cm,
-            arc_length_m: result.arc_length,
-            path_length_m: floor.length(),
-            frames: result.frames,
-            fps: an.params.fps,
-            stats: &result.stats,
-            guarantee: result.stats.guarantee.to_string(),
-            tables_ms,
-            notes: &result.notes,
-        };
+        let report = WalkReport::of(mg, pg, &result, floor.length(), an.params.fps, tables_ms);
         let text = serde_json::to_string(&report).map_err(js_err)?;
         b.walk = Some(motion);
         Ok(text)
