@@ -245,20 +245,21 @@ struct PlanArgs {
 impl PlanArgs {
     /// The search's options; `horizon_s`: the command's own default horizon.
     fn params(&self, fps: f64, horizon_s: f64) -> walkreach::plan::PlanParams {
-        walkreach::plan::PlanParams {
+        let p = walkreach::plan::PlanParams {
             fps,
             horizon_s: self.horizon_s.unwrap_or(horizon_s),
             commit_s: self.commit_s,
             max_expansions: self.max_expansions,
             min_speed: self.min_speed,
-            tolerance_cm: if self.exact { 0.0 } else { self.tolerance_cm },
-            tolerance_share: if self.exact {
-                0.0
-            } else {
-                self.tolerance_share
-            },
+            tolerance_cm: self.tolerance_cm,
+            tolerance_share: self.tolerance_share,
             threads: self.threads,
             ..walkreach::plan::PlanParams::default()
+        };
+        if self.exact {
+            p.exact()
+        } else {
+            p
         }
     }
 
@@ -845,6 +846,30 @@ fn graph_cmd(clips: &ClipArgs, g: &GraphArgs, json: bool) -> Result<ExitCode, Fa
     Ok(ExitCode::SUCCESS)
 }
 
+/// The machine a benchmark runs on, as its report names it.
+#[derive(serde::Serialize)]
+struct Machine {
+    cpu: String,
+    cores: usize,
+}
+
+impl Machine {
+    fn here() -> Machine {
+        let cpu = std::fs::read_to_string("/proc/cpuinfo")
+            .ok()
+            .and_then(|c| {
+                c.lines()
+                    .find(|l| l.starts_with("model name"))
+                    .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
+            })
+            .unwrap_or_else(|| "unknown CPU".into());
+        let cores = std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1);
+        Machine { cpu, cores }
+    }
+}
+
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(|a, b| a.total_cmp(b));
     v[v.len() / 2]
@@ -877,17 +902,7 @@ fn bench_cmd(
     };
     let (fast, st) = time(false, runs)?;
     let (slow, _) = time(true, runs.min(3))?;
-    let cpu = std::fs::read_to_string("/proc/cpuinfo")
-        .ok()
-        .and_then(|c| {
-            c.lines()
-                .find(|l| l.starts_with("model name"))
-                .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
-        })
-        .unwrap_or_else(|| "unknown CPU".into());
-    let cores = std::thread::available_parallelism()
-        .map(|n| n.get())
-        .unwrap_or(1);
+    let Machine { cpu, cores } = Machine::here();
     if json {
         println!(
             "{}",

@@ -4,7 +4,9 @@
 //! threads if that is not 1; writes one JSON report that `tools/plan_bench.py` turns into the
 //! README's tables.
 
-use super::{load_graph, read_path, ClipArgs, Clock, Failure, GraphArgs, PlanArgs};
+use super::{
+    load_graph, median, read_path, ClipArgs, Clock, Failure, GraphArgs, Machine, PlanArgs,
+};
 use serde::Serialize;
 use std::path::PathBuf;
 use walkreach::graph::Observer;
@@ -39,12 +41,6 @@ struct Report {
     graph: GraphInfo,
     params: PlanParams,
     paths: Vec<PathReport>,
-}
-
-#[derive(Serialize)]
-struct Machine {
-    cores: usize,
-    cpu: String,
 }
 
 #[derive(Serialize)]
@@ -106,23 +102,6 @@ impl Run {
             edges: p.edges.clone(),
         }
     }
-}
-
-fn cpu() -> String {
-    std::fs::read_to_string("/proc/cpuinfo")
-        .ok()
-        .and_then(|s| {
-            s.lines()
-                .find(|l| l.starts_with("model name"))
-                .and_then(|l| l.split(':').nth(1))
-                .map(|m| m.trim().to_string())
-        })
-        .unwrap_or_else(|| "unknown".into())
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
 }
 
 pub fn run(
@@ -215,10 +194,7 @@ pub fn run(
         });
     }
     let report = Report {
-        machine: Machine {
-            cores: std::thread::available_parallelism().map_or(1, |n| n.get()),
-            cpu: cpu(),
-        },
+        machine: Machine::here(),
         graph: GraphInfo {
             clips: an.clips.len(),
             frames: an.clips.iter().map(|c| c.local.frames).sum(),
