@@ -1,5 +1,5 @@
 //! Where a horizon's tasks run: on a pool of threads where the build has them (the `threads`
-//! feature; not WebAssembly, where the page runs more than one worker instead).
+//! feature; not the WebAssembly build, which plans on its worker's one thread).
 
 #[cfg(feature = "threads")]
 mod pool {

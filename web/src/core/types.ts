@@ -279,7 +279,7 @@ export interface WalkPlan {
     committed_steps: number;
     /** Time of the search, measured by the core in the worker. */
     ms: number;
-    /** Threads (workers) the search ran on. */
+    /** Threads the search ran on (1 in the page: the wasm build plans on its worker's thread). */
     threads: number;
     /** The search's tolerance; both 0: exact. */
     guarantee: { tolerance_cm: number; tolerance_share: number };
