@@ -214,7 +214,13 @@ impl Reach {
 
     /// Bytes the tables take.
     pub fn bytes(&self) -> usize {
-        self.support.len() * 4 + self.arcs.len() * 8 + self.origin.len() * 24
+        use std::mem::size_of_val;
+        size_of_val(&self.support[..])
+            + size_of_val(&self.arcs[..])
+            + size_of_val(&self.origin[..])
+            + size_of_val(&self.spread[..])
+            + size_of_val(&self.dead_end[..])
+            + size_of_val(&self.weights[..])
     }
 }
 
