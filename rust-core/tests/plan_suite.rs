@@ -120,6 +120,79 @@ fn the_walk_is_the_same_on_one_thread_and_on_several() {
     }
 }
 
+/// A plan run a wave at a time, its tasks sent as bytes to workers that got the search graph
+/// and the plan as bytes (as the page's worker pool does) and run there last task first, is
+/// the walk `plan_with` finds, bit for bit, for any wave width.
+#[test]
+fn a_session_whose_tasks_run_elsewhere_finds_the_same_walk() {
+    let (s, ms) = default_library();
+    let g = graph(&s, &ms);
+    // The worker's side: the graph from bytes, its own tables.
+    let remote = PlanGraph::from_bytes(&g.to_bytes().unwrap()).unwrap();
+    assert_eq!(remote.edges.len(), g.edges.len());
+    let corner = [(0.0, 0.0), (0.0, 4.0), (4.0, 4.0)];
+    let curve = suite::path(suite::Kind::Curve, 2).points;
+    for p in [PlanParams::default(), PlanParams::default().exact()] {
+        let reach = Reach::new(&g, p.horizon_frames());
+        let remote_reach = Reach::new(&remote, p.horizon_frames());
+        for points in [&corner[..], &curve[..]] {
+            let one = plan_on(&g, &reach, points, &p);
+            for width in [1, 2, 5] {
+                let p = PlanParams {
+                    threads: width,
+                    ..p.clone()
+                };
+                let path = FloorPath::new(points).unwrap();
+                let mut session = plan::Session::new(&g, path, &p, &mut Silent).unwrap();
+                let worker =
+                    plan::Worker::from_bytes(&remote, &session.worker().to_bytes().unwrap())
+                        .unwrap();
+                let mut waves = 0;
+                while let Some(wave) = session.next(&g, &reach, &mut Silent) {
+                    assert!(wave.len() <= width);
+                    let wave = plan::Wave::from_bytes(&wave.to_bytes().unwrap()).unwrap();
+                    let mut found: Vec<_> = (0..wave.len())
+                        .rev()
+                        .map(|i| {
+                            worker
+                                .run(&remote, &remote_reach, &wave, i)
+                                .to_bytes()
+                                .unwrap()
+                        })
+                        .collect();
+                    found.reverse();
+                    session.feed(
+                        found
+                            .iter()
+                            .map(|b| plan::Found::from_bytes(b).unwrap())
+                            .collect(),
+                    );
+                    waves += 1;
+                }
+                let many = session.finish(&g, &reach, &mut Silent);
+                assert!(waves > 1);
+                assert_eq!(one.edges, many.edges, "width {width}");
+                assert_eq!(one.f.to_bits(), many.f.to_bits(), "width {width}");
+                assert_eq!(many.stats.threads, width);
+                if width == 1 {
+                    assert_eq!(one.stats.expanded, many.stats.expanded);
+                }
+            }
+        }
+    }
+}
+
+/// Bytes that are not a wave, a result or a graph are refused with a message, not a panic.
+#[test]
+fn worker_bytes_that_are_not_a_plan_are_refused() {
+    for bytes in [&b""[..], &[0xff; 7][..], &[3, 1, 2][..]] {
+        let e = plan::Wave::from_bytes(bytes).unwrap_err().to_string();
+        assert!(e.starts_with("the planner's wave could not be read"), "{e}");
+        assert!(plan::Found::from_bytes(bytes).is_err());
+        assert!(PlanGraph::from_bytes(bytes).is_err());
+    }
+}
+
 /// Exact search with the reachable-set bound finds the walks it finds without it, with far
 /// fewer expansions (a 2 s horizon: without the bound a 3 s one takes minutes).
 #[test]

@@ -48,7 +48,7 @@ const LANES: usize = 4;
 
 /// A floor transform: rotation θ about +Y then translation (x0, z0), applied to B as
 /// x' = x·cosθ + z·sinθ + x0, z' = −x·sinθ + z·cosθ + z0.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FloorTransform {
     pub theta: f64,
     pub x0: f64,

@@ -10,7 +10,7 @@ use petgraph::graph::EdgeIndex;
 
 /// One searchable edge: its root's floor positions in its own coordinates and what it does
 /// to the placement of what follows.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PlanEdge {
     pub from: usize,
     pub to: usize,
@@ -18,7 +18,9 @@ pub struct PlanEdge {
     /// Heading (atan2(dx, dz) of the root's forward axis) at the first frame.
     pub heading: f64,
     pub after: FloorTransform,
-    /// The motion-graph edges this stands for, in order (empty in hand-built test graphs).
+    /// The motion-graph edges this stands for, in order (empty in hand-built test graphs,
+    /// and in a graph sent to a worker that only searches).
+    #[serde(skip)]
     pub source: Vec<EdgeIndex>,
     /// Floor distance the root covers over the track (m); set by [`PlanEdge::measure`].
     pub length: f64,
@@ -84,7 +86,7 @@ impl PlanEdge {
     }
 }
 /// What the search sees of a motion graph.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PlanGraph {
     pub edges: Vec<PlanEdge>,
     /// Node → its out-edges, in a fixed order.

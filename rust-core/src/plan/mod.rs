@@ -41,6 +41,7 @@ mod bound;
 mod exec;
 mod graph;
 mod path;
+mod run;
 mod search;
 pub mod suite;
 mod synthesis;
@@ -55,12 +56,14 @@ pub use target::{Goal, GoalRegion, Target, SET_OFF, STANDING_SPEED, STOP_NEAR_EN
 use crate::graph::distance::FloorTransform;
 use crate::graph::Observer;
 pub use bound::Reach;
-use search::{Budget, Search};
+use run::Run;
+pub use run::{Session, Wave, Worker};
+use search::{Budget, Ready, Search};
 pub use search::{Executor, Found, Serial, Tolerance, TASKS};
 use serde::Serialize;
 use thiserror::Error;
 pub use walk::Horizon;
-use walk::{start_place, start_state, step, State};
+use walk::{start_state, step, State};
 
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum PlanError {
@@ -76,9 +79,12 @@ pub enum PlanError {
     NoGraph,
     #[error("{what}")]
     BadParameter { what: String },
+    /// Bytes that should hold a plan's task, result or graph do not (a worker out of step).
+    #[error("the planner's {what} could not be read: {why}")]
+    Wire { what: &'static str, why: String },
 }
 /// Options of the search.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct PlanParams {
     /// Frame rate of the graph's edges.
     pub fps: f64,
@@ -273,6 +279,27 @@ pub fn plan_with(
     goal: Option<&dyn Goal>,
     obs: &mut dyn Observer,
 ) -> Result<Plan, PlanError> {
+    check(g, p)?;
+    let target = Target::of(path, p, goal);
+    let ready = Ready::new(g, &target);
+    let mut search = Search::new(g, &target, reach, &ready, p.tolerance());
+    search.reach_bound = p.reach_bound;
+    let threads = if goal.is_some() { 1 } else { p.threads };
+    let pool = exec::Threads::new(threads);
+    let exec: &dyn Executor = match &pool {
+        Some(pool) => pool,
+        None => &Serial,
+    };
+    let mut run = Run::new(p, path, goal.is_some(), obs.now_ms());
+    while let Some(wave) = run.next(&search, exec.width(), obs) {
+        let found = exec.run(wave.len(), &|i| run.run_task(&search, wave.start + i));
+        run.feed(found);
+    }
+    Ok(run.finish(&search, exec.width(), obs))
+}
+
+/// Checks a plan's options, and that `g` has a walk to search.
+fn check(g: &PlanGraph, p: &PlanParams) -> Result<(), PlanError> {
     let bad = |what: String| Err(PlanError::BadParameter { what });
     if !(p.fps.is_finite() && p.fps > 0.0) {
         return bad(format!("the frame rate must be above 0, not {}", p.fps));
@@ -301,156 +328,7 @@ pub fn plan_with(
     if g.starts.is_empty() {
         return Err(PlanError::NoGraph);
     }
-    let target = Target::of(path, p, goal);
-    let t = &target;
-    let t0 = obs.now_ms();
-    let horizon = p.horizon_frames();
-    let commit = ((p.commit_s * p.fps).round() as usize).max(1);
-    let mut stats = SearchStats::default();
-    let mut notes = Vec::new();
-    let mut capped = false;
-    let mut edges: Vec<usize> = Vec::new();
-    let mut state: Option<State> = None;
-    let mut seed: Vec<usize> = Vec::new();
-    let mut start = FloorTransform::IDENTITY;
-    let mut search = Search::new(g, t, reach, p.tolerance());
-    search.reach_bound = p.reach_bound;
-    let budget = Budget::new(p.max_expansions);
-    let threads = if goal.is_some() { 1 } else { p.threads };
-    let pool = exec::Threads::new(threads);
-    let exec: &dyn Executor = match &pool {
-        Some(pool) => pool,
-        None => &Serial,
-    };
-    // A walk that has not finished after this many frames makes no progress worth waiting
-    // for (the path at a tenth of a slow walk's speed).
-    // A walk toward a goal gives up sooner: once it could have walked the path and the
-    // overshoot at the pace floor (or 0.25 m/s), and 2 s more.
-    let max_frames = match goal {
-        None => (path.length() / 0.1 * p.fps).ceil() as usize + horizon,
-        Some(_) => ((path.length() + GOAL_OVERSHOOT_M) / p.min_speed.max(0.25) * p.fps
-            + 2.0 * p.fps)
-            .ceil() as usize,
-    };
-    let mut reached_goal = false;
-    loop {
-        let counted = state.map_or(0, |s| s.frames);
-        if counted > max_frames {
-            notes.push(if goal.is_some() {
-                format!(
-                    "the walk found no goal after {:.0} s ({:.1} m walked of a {:.1} m path)",
-                    counted as f64 / p.fps,
-                    state.map_or(0.0, |s| s.arc),
-                    path.length()
-                )
-            } else {
-                format!(
-                    "the walk makes no progress: {:.1} m of {:.1} m after {:.0} s",
-                    state.map_or(0.0, |s| s.arc),
-                    path.length(),
-                    counted as f64 / p.fps
-                )
-            });
-            break;
-        }
-        if stats.expanded >= p.max_expansions || obs.now_ms() - t0 > p.max_ms {
-            notes.push(format!(
-                "search capped ({} expansions, {:.0} ms): the walk stops short of the path's end",
-                stats.expanded,
-                obs.now_ms() - t0
-            ));
-            break;
-        }
-        let h = Horizon::frames(counted + horizon);
-        let c = Horizon::frames(counted + commit);
-        let max_ms = p.max_ms;
-        let mut in_time = || obs.now_ms() - t0 <= max_ms;
-        let found = search.horizon(
-            state.map(|s| (s, seed.as_slice())),
-            h,
-            exec,
-            &mut stats,
-            &budget,
-            &mut in_time,
-        );
-        let Some((walk, end)) = found else {
-            notes.push("the search found no walk within its budget".into());
-            break;
-        };
-        if budget.is_spent() && !capped {
-            capped = true;
-            notes.push(format!(
-                "search capped ({} expansions, {:.0} ms): the walk is the best found so far",
-                stats.expanded,
-                obs.now_ms() - t0
-            ));
-        }
-        // Replay the walk, committing its edges until the commit horizon is reached, but not
-        // an edge whose tail runs past the frames this search scored (unless it is the first):
-        // where such an edge leads was never looked at.
-        let mut st = match state {
-            Some(s) => s,
-            None => {
-                start = start_place(g, path, walk[0]);
-                start_state(g, path, walk[0])
-            }
-        };
-        let mut took = 0;
-        for &e in &walk {
-            let next = step(g, t, &st, e, Horizon::frames(usize::MAX));
-            if took > 0 && !end.done && next.frames > end.frames {
-                break;
-            }
-            st = next;
-            edges.push(e);
-            took += 1;
-            if c.reached(&st) {
-                break;
-            }
-        }
-        stats.committed_steps += 1;
-        obs.progress("plan", (st.arc / path.length()).min(1.0));
-        if st.done {
-            reached_goal = goal.is_some();
-            break;
-        }
-        if goal.is_some() && st.arc > path.length() + GOAL_OVERSHOOT_M {
-            notes.push(format!(
-                "the walk passed the path's end by {GOAL_OVERSHOOT_M} m without reaching its goal"
-            ));
-            break;
-        }
-        if capped {
-            // Out of budget: keep the rest of the best walk found, then stop.
-            edges.extend(walk.iter().skip(took));
-            notes.push("the walk stops short of the path's end".into());
-            break;
-        }
-        seed = walk[took..].to_vec();
-        state = Some(st);
-    }
-    stats.ms = obs.now_ms() - t0;
-    stats.threads = exec.width();
-    stats.guarantee = Guarantee {
-        tolerance_cm: p.tolerance_cm,
-        tolerance_share: p.tolerance_share,
-    };
-    let mut plan = Plan {
-        edges,
-        start,
-        f: 0.0,
-        mean_deviation_cm: 0.0,
-        max_deviation_cm: 0.0,
-        end_mean_deviation_cm: 0.0,
-        end_max_deviation_cm: 0.0,
-        arc_length: 0.0,
-        frames: 0,
-        stats,
-        notes,
-        reached_goal,
-    };
-    evaluate(g, t, &mut plan);
-    Ok(plan)
+    Ok(())
 }
 
 /// Walks played edge by edge with the search's own scoring and rules: for tests that check the
@@ -519,7 +397,8 @@ pub fn first_horizon(
     tolerance: Tolerance,
 ) -> Option<(f64, Vec<usize>)> {
     let reach = Reach::new(g, h.frames);
-    let search = Search::new(g, t, &reach, tolerance);
+    let ready = Ready::new(g, t);
+    let search = Search::new(g, t, &reach, &ready, tolerance);
     let mut stats = SearchStats::default();
     search
         .horizon(

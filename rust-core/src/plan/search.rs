@@ -74,8 +74,8 @@ impl Executor for Serial {
 
 /// A partial walk of the horizon: its edges from the horizon's root, where it stands, and a
 /// lower bound on the f of every complete walk through it.
-#[derive(Debug, Clone)]
-pub(super) struct Task {
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct Task {
     walk: Vec<usize>,
     state: State,
     key: f64,
@@ -83,13 +83,123 @@ pub(super) struct Task {
 
 /// What one task found: its best complete walk under the line it was searched under (f beyond
 /// the horizon's root, edges from the root, end state), and what it cost.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct Found {
     best: Option<(f64, Vec<usize>, State)>,
     expanded: u64,
     cut: u64,
     /// The task stopped at the search's budget.
-    stopped: bool,
+    pub(super) stopped: bool,
+}
+
+/// One horizon in progress: its best walk so far and its tasks, searched in order a wave at a
+/// time (see the module docs), by [`Search::horizon`] on an [`Executor`] or by a caller that
+/// runs the tasks elsewhere ([`super::Session`]).
+#[derive(Debug, Clone)]
+pub(super) struct HorizonRun {
+    h: Horizon,
+    /// f of the horizon's root, and the frames the horizon adds beyond it.
+    base: f64,
+    frames: f64,
+    tolerance: Tolerance,
+    best: Option<(f64, Vec<usize>, State)>,
+    frontier: Vec<Task>,
+    /// The first task not yet committed.
+    next: usize,
+    /// No task left to search (or the budget ran out).
+    over: bool,
+}
+
+impl HorizonRun {
+    /// The best walk's f so far (beyond the root; ∞ before one).
+    fn u(&self) -> f64 {
+        self.best.as_ref().map_or(f64::INFINITY, |b| b.0)
+    }
+
+    /// The cut line now.
+    pub fn line(&self) -> f64 {
+        self.tolerance.cut(self.u(), self.frames)
+    }
+
+    pub fn horizon(&self) -> Horizon {
+        self.h
+    }
+
+    pub fn base(&self) -> f64 {
+        self.base
+    }
+
+    pub fn task_at(&self, i: usize) -> &Task {
+        &self.frontier[i]
+    }
+
+    /// The next tasks to search, up to `width` of them (all under [`HorizonRun::line`] as it
+    /// stands), or `None` once the horizon is done.
+    pub fn wave(&self, width: usize) -> Option<std::ops::Range<usize>> {
+        let next = self.next;
+        // Sorted: once one task is cut, every task after it is.
+        if self.over
+            || next >= self.frontier.len()
+            || self.frontier[next].key - self.base >= self.line()
+        {
+            return None;
+        }
+        Some(next..(next + width.max(1)).min(self.frontier.len()))
+    }
+
+    /// Task `i` searched under the line as it stands.
+    pub fn run_task(&self, s: &Search, i: usize, budget: &Budget) -> Found {
+        s.task(&self.frontier[i], self.h, self.base, self.line(), budget)
+    }
+
+    /// The results of the wave's tasks, in task order: each committed against the line it
+    /// would have had had the tasks before it run first (see the module docs).
+    pub fn commit(&mut self, found: Vec<Found>, stats: &mut SearchStats, budget: &Budget) {
+        for f in found {
+            stats.expanded += f.expanded;
+            stats.cut += f.cut;
+            let line = self.line();
+            if self.frontier[self.next].key - self.base >= line {
+                self.over = true;
+                return;
+            }
+            if let Some(b) = f.best {
+                if b.0 < line {
+                    self.best = Some(b);
+                }
+            }
+            self.next += 1;
+            if f.stopped || budget.is_spent() {
+                self.over = true;
+                return;
+            }
+        }
+    }
+
+    /// The horizon's walk: its edges and end state.
+    pub fn result(self) -> Option<(Vec<usize>, State)> {
+        self.best.map(|(_, w, st)| (w, st))
+    }
+}
+
+/// What the search derives once per plan from the graph and the target: the path as the
+/// bound reads it, where walks end, and the longest step.
+#[derive(Debug, Clone)]
+pub(super) struct Ready {
+    frame: PathFrame,
+    ends: Ends,
+    /// The longest step of any walk (m), for the simple bound.
+    max_step: f64,
+}
+
+impl Ready {
+    pub fn new(g: &PlanGraph, t: &Target) -> Ready {
+        Ready {
+            frame: PathFrame::new(t.path),
+            ends: Ends::new(g, t.path, t.stand, t.goal.map(|g| g.region())),
+            max_step: g.max_step(),
+        }
+    }
 }
 
 /// What every horizon of one plan shares: the graph, the target, the reachable sets, where
@@ -98,10 +208,7 @@ pub(super) struct Search<'a> {
     pub g: &'a PlanGraph,
     pub t: &'a Target<'a>,
     pub reach: &'a Reach,
-    frame: PathFrame,
-    ends: Ends,
-    /// The longest step of any walk (m), for the simple bound.
-    max_step: f64,
+    ready: &'a Ready,
     pub tolerance: Tolerance,
     /// Cut with the reachable-set bound (see [`super::PlanParams::reach_bound`]).
     pub reach_bound: bool,
@@ -157,19 +264,19 @@ impl Budget {
 }
 
 impl<'a> Search<'a> {
+    /// `ready`: [`Ready::new`] of `g` and `t`.
     pub fn new(
         g: &'a PlanGraph,
         t: &'a Target<'a>,
         reach: &'a Reach,
+        ready: &'a Ready,
         tolerance: Tolerance,
     ) -> Search<'a> {
         Search {
             g,
             t,
             reach,
-            frame: PathFrame::new(t.path),
-            ends: Ends::new(g, t.path, t.stand, t.goal.map(|g| g.region())),
-            max_step: g.max_step(),
+            ready,
             tolerance,
             reach_bound: true,
         }
@@ -177,7 +284,7 @@ impl<'a> Search<'a> {
 
     /// The best walk of one horizon, to within the tolerance: edges from `from` (a state and
     /// the previous horizon's walk beyond it, a first bound) or from any start (`None`), until
-    /// the horizon `h` is reached.
+    /// the horizon `h` is reached. A [`HorizonRun`] driven to its end on `exec`.
     pub fn horizon(
         &self,
         from: Option<(State, &[usize])>,
@@ -187,14 +294,40 @@ impl<'a> Search<'a> {
         budget: &Budget,
         in_time: &mut dyn FnMut() -> bool,
     ) -> Option<(Vec<usize>, State)> {
+        let mut run = self.begin(from, h, stats);
+        while let Some(wave) = run.wave(exec.width()) {
+            if !in_time() {
+                budget.stop();
+                break;
+            }
+            let found = exec.run(wave.len(), &|i| run.run_task(self, wave.start + i, budget));
+            run.commit(found, stats, budget);
+        }
+        run.result()
+    }
+
+    /// Starts one horizon (see [`Search::horizon`]): its first bound and its tasks.
+    pub fn begin(
+        &self,
+        from: Option<(State, &[usize])>,
+        h: Horizon,
+        stats: &mut SearchStats,
+    ) -> HorizonRun {
         let base = from.map_or(0.0, |s| s.0.f);
         let frames = (h.frames - from.map_or(0, |s| s.0.frames)) as f64;
-        let cut = |u: f64| self.tolerance.cut(u, frames);
-        let mut best: Option<(f64, Vec<usize>, State)> = from.and_then(|(st, seed)| {
-            self.seeded(st, seed, h)
-                .map(|(w, end)| (end.f - base, w, end))
-        });
-        let u = |b: &Option<(f64, Vec<usize>, State)>| b.as_ref().map_or(f64::INFINITY, |b| b.0);
+        let mut run = HorizonRun {
+            h,
+            base,
+            frames,
+            tolerance: self.tolerance,
+            best: from.and_then(|(st, seed)| {
+                self.seeded(st, seed, h)
+                    .map(|(w, end)| (end.f - base, w, end))
+            }),
+            frontier: Vec::new(),
+            next: 0,
+            over: false,
+        };
         // The frontier: the root's children, the most promising expanded until there are
         // enough tasks.
         let mut frontier: Vec<Task> = match from {
@@ -225,12 +358,12 @@ impl<'a> Search<'a> {
         sort(&mut frontier);
         loop {
             // Complete walks on the frontier are candidates; cut ones go.
-            let line = cut(u(&best));
+            let line = run.line();
             frontier.retain(|t| {
                 if h.reached(&t.state) {
                     let v = t.state.f - base;
-                    if v < u(&best) {
-                        best = Some((v, t.walk.clone(), t.state));
+                    if v < run.u() {
+                        run.best = Some((v, t.walk.clone(), t.state));
                     }
                     false
                 } else {
@@ -243,7 +376,7 @@ impl<'a> Search<'a> {
             // Expand the most promising (the frontier is sorted).
             let t = frontier.remove(0);
             stats.expanded += 1;
-            let line = base + cut(u(&best));
+            let line = base + run.line();
             for (key, e, state) in self.children(&t.state, h, line) {
                 let mut walk = t.walk.clone();
                 walk.push(e);
@@ -251,42 +384,8 @@ impl<'a> Search<'a> {
             }
             sort(&mut frontier);
         }
-        // The tasks in order, each under the cut line of the best walk of those before it. An
-        // executor may run the next few at once under an older (higher) line: a task's result
-        // under a lower line is its result under the higher one if that is below the lower line,
-        // and none otherwise, so the walk is the same.
-        let width = exec.width().max(1);
-        let mut next = 0;
-        'tasks: while next < frontier.len() {
-            if frontier[next].key - base >= cut(u(&best)) {
-                break; // sorted: every task left is cut
-            }
-            if !in_time() {
-                budget.stop();
-                break;
-            }
-            let wave = &frontier[next..(next + width).min(frontier.len())];
-            let line = cut(u(&best));
-            let found = exec.run(wave.len(), &|i| self.task(&wave[i], h, base, line, budget));
-            for (task, f) in wave.iter().zip(found) {
-                stats.expanded += f.expanded;
-                stats.cut += f.cut;
-                let line = cut(u(&best));
-                if task.key - base >= line {
-                    break 'tasks;
-                }
-                if let Some(b) = f.best {
-                    if b.0 < line {
-                        best = Some(b);
-                    }
-                }
-                next += 1;
-                if f.stopped || budget.is_spent() {
-                    break 'tasks;
-                }
-            }
-        }
-        best.map(|(_, w, st)| (w, st))
+        run.frontier = frontier;
+        run
     }
 
     /// The previous horizon's walk beyond what it committed (`seed`), played on from `st` and
@@ -342,7 +441,7 @@ impl<'a> Search<'a> {
 
     /// Exact branch and bound under one task: its best walk with f (beyond `base`) under
     /// `line`, if any (the first found of the least f, in a fixed order).
-    fn task(&self, task: &Task, h: Horizon, base: f64, line: f64, budget: &Budget) -> Found {
+    pub fn task(&self, task: &Task, h: Horizon, base: f64, line: f64, budget: &Budget) -> Found {
         let t = self.t;
         // The children of every walk on the stack, in one pool: each level is a range of it,
         // sorted by f, with a cursor.
@@ -353,7 +452,8 @@ impl<'a> Search<'a> {
         let mut found = Found::default();
         let mut u = line;
         let path = t.path;
-        let shrink = self.max_step + self.max_step.max(t.pace);
+        let max_step = self.ready.max_step;
+        let shrink = max_step + max_step.max(t.pace);
         let mut pool: Vec<(f64, usize, State)> = Vec::with_capacity(256);
         let mut stack: Vec<Level> = Vec::new();
         let mut walk = task.walk.clone();
@@ -394,7 +494,7 @@ impl<'a> Search<'a> {
                 } else {
                     let d = dist(child.last, path.at_from(child.ahead, child.seg).0);
                     let left = h.frames - child.frames;
-                    remaining_bound(d, left, path.length() - child.arc, self.max_step, shrink)
+                    remaining_bound(d, left, path.length() - child.arc, max_step, shrink)
                 };
                 let enough = line - (child.f - base);
                 if lb >= enough || self.bound(&child, h, enough) >= enough {
@@ -439,7 +539,7 @@ impl<'a> Search<'a> {
         bound::bound(
             self.reach,
             self.t.path,
-            &self.frame,
+            &self.ready.frame,
             At {
                 node: st.node,
                 place: &st.place,
@@ -450,7 +550,7 @@ impl<'a> Search<'a> {
                 frames: h.frames - st.frames,
             },
             self.t.pace,
-            &self.ends,
+            &self.ready.ends,
             enough,
         )
     }

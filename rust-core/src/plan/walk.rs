@@ -4,8 +4,8 @@ use super::{dist, FloorPath, PlanEdge, PlanGraph, Target};
 use crate::graph::distance::{FloorApplier, FloorTransform};
 
 /// Where a walk stands after its last edge.
-#[derive(Debug, Clone, Copy)]
-pub(super) struct State {
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
+pub struct State {
     pub(super) node: usize,
     pub(super) place: FloorTransform,
     pub(super) last: (f64, f64),
@@ -23,7 +23,7 @@ pub(super) struct State {
 
 /// Where one search stops: a walk is complete when it has `frames` frames or reaches the
 /// path's end.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Horizon {
     pub frames: usize,
 }

@@ -1,0 +1,479 @@
+//! A plan as a computation that can stop between waves of tasks: the incremental horizon
+//! scheme (search a horizon, commit the first `commit_s` of its walk, search again) with each
+//! horizon's tasks handed out a wave at a time. [`super::plan_with`] drives it on an
+//! [`Executor`]; [`Session`] lets a caller run each wave's tasks elsewhere (the page's worker
+//! pool) and come back with the results. Both give the same walk: what a wave's tasks find is
+//! committed in task order, whoever ran them.
+
+use super::search::{Budget, Found, HorizonRun, Ready, Search, Task};
+use super::walk::{start_place, start_state, step, Horizon, State};
+use super::{
+    evaluate, FloorPath, Guarantee, Plan, PlanError, PlanGraph, PlanParams, Reach, SearchStats,
+    Target, GOAL_OVERSHOOT_M,
+};
+use crate::graph::distance::FloorTransform;
+use crate::graph::Observer;
+use serde::{Deserialize, Serialize};
+
+/// The plan's state between waves. It holds no reference: each call is given the plan's
+/// [`Search`] (the graph, target and tables it was started with).
+#[derive(Debug)]
+pub(super) struct Run {
+    horizon: usize,
+    commit: usize,
+    /// A walk that has not finished after this many frames gives up.
+    max_frames: usize,
+    max_expansions: u64,
+    max_ms: f64,
+    fps: f64,
+    toward_goal: bool,
+    t0: f64,
+    stats: SearchStats,
+    notes: Vec<String>,
+    capped: bool,
+    edges: Vec<usize>,
+    /// Where the committed walk stands (`None` before the first horizon), and the last
+    /// horizon's walk beyond what was committed.
+    state: Option<State>,
+    seed: Vec<usize>,
+    start: FloorTransform,
+    reached_goal: bool,
+    current: Option<HorizonRun>,
+    done: bool,
+    budget: Budget,
+}
+
+impl Run {
+    /// A plan with (checked) options `p` along `path`, started at `t0` (ms, the observer's
+    /// clock).
+    pub fn new(p: &PlanParams, path: &FloorPath, toward_goal: bool, t0: f64) -> Run {
+        let horizon = p.horizon_frames();
+        // A walk that has not finished after this many frames makes no progress worth waiting
+        // for (the path at a tenth of a slow walk's speed).
+        // A walk toward a goal gives up sooner: once it could have walked the path and the
+        // overshoot at the pace floor (or 0.25 m/s), and 2 s more.
+        let max_frames = if toward_goal {
+            ((path.length() + GOAL_OVERSHOOT_M) / p.min_speed.max(0.25) * p.fps + 2.0 * p.fps)
+                .ceil() as usize
+        } else {
+            (path.length() / 0.1 * p.fps).ceil() as usize + horizon
+        };
+        Run {
+            horizon,
+            commit: ((p.commit_s * p.fps).round() as usize).max(1),
+            max_frames,
+            max_expansions: p.max_expansions,
+            max_ms: p.max_ms,
+            fps: p.fps,
+            toward_goal,
+            t0,
+            stats: SearchStats {
+                guarantee: Guarantee {
+                    tolerance_cm: p.tolerance_cm,
+                    tolerance_share: p.tolerance_share,
+                },
+                ..SearchStats::default()
+            },
+            notes: Vec::new(),
+            capped: false,
+            edges: Vec::new(),
+            state: None,
+            seed: Vec::new(),
+            start: FloorTransform::IDENTITY,
+            reached_goal: false,
+            current: None,
+            done: false,
+            budget: Budget::new(p.max_expansions),
+        }
+    }
+
+    /// The next wave: up to `width` tasks of the horizon in progress (by index, see
+    /// [`Run::task`]) to search under [`Run::line`], starting the next horizon (or finishing
+    /// the plan) as needed; `None` once the plan is complete.
+    pub fn next(
+        &mut self,
+        s: &Search,
+        width: usize,
+        obs: &mut dyn Observer,
+    ) -> Option<std::ops::Range<usize>> {
+        loop {
+            if self.done {
+                return None;
+            }
+            match &self.current {
+                None => self.begin(s, obs),
+                Some(run) => match run.wave(width) {
+                    Some(wave) => {
+                        if obs.now_ms() - self.t0 <= self.max_ms {
+                            return Some(wave);
+                        }
+                        self.budget.stop();
+                        self.end_horizon(s, obs);
+                    }
+                    None => self.end_horizon(s, obs),
+                },
+            }
+        }
+    }
+
+    /// Task `i` of the horizon in progress.
+    pub fn task(&self, i: usize) -> &Task {
+        self.current.as_ref().expect("a wave is out").task_at(i)
+    }
+
+    /// The horizon in progress: where it stops, its root's f and its cut line now.
+    pub fn horizon(&self) -> (Horizon, f64, f64) {
+        let run = self.current.as_ref().expect("a wave is out");
+        (run.horizon(), run.base(), run.line())
+    }
+
+    /// Task `i` searched here.
+    pub fn run_task(&self, s: &Search, i: usize) -> Found {
+        self.current
+            .as_ref()
+            .expect("a wave is out")
+            .run_task(s, i, &self.budget)
+    }
+
+    /// What the last wave's tasks found, in task order.
+    pub fn feed(&mut self, found: Vec<Found>) {
+        // (A task run elsewhere spent a budget of its own.)
+        if found.iter().any(|f| f.stopped) {
+            self.budget.stop();
+        }
+        let run = self.current.as_mut().expect("a wave is out");
+        run.commit(found, &mut self.stats, &self.budget);
+    }
+
+    /// Starts the next horizon, unless the walk has gone on too long or a cap is reached.
+    fn begin(&mut self, s: &Search, obs: &mut dyn Observer) {
+        let path = s.t.path;
+        let counted = self.state.map_or(0, |st| st.frames);
+        let arc = self.state.map_or(0.0, |st| st.arc);
+        if counted > self.max_frames {
+            let secs = counted as f64 / self.fps;
+            self.notes.push(if self.toward_goal {
+                format!(
+                    "the walk found no goal after {secs:.0} s ({arc:.1} m walked of a {:.1} m path)",
+                    path.length()
+                )
+            } else {
+                format!(
+                    "the walk makes no progress: {arc:.1} m of {:.1} m after {secs:.0} s",
+                    path.length(),
+                )
+            });
+            self.done = true;
+            return;
+        }
+        let elapsed = obs.now_ms() - self.t0;
+        if self.stats.expanded >= self.max_expansions || elapsed > self.max_ms {
+            self.notes.push(format!(
+                "search capped ({} expansions, {elapsed:.0} ms): the walk stops short of the path's end",
+                self.stats.expanded,
+            ));
+            self.done = true;
+            return;
+        }
+        let h = Horizon::frames(counted + self.horizon);
+        let from = self.state.map(|st| (st, self.seed.as_slice()));
+        self.current = Some(s.begin(from, h, &mut self.stats));
+    }
+
+    /// Commits the first part of the finished horizon's walk and decides whether to go on.
+    fn end_horizon(&mut self, s: &Search, obs: &mut dyn Observer) {
+        let (g, t) = (s.g, s.t);
+        let path = t.path;
+        let found = self.current.take().expect("a horizon in progress").result();
+        let Some((walk, end)) = found else {
+            self.notes
+                .push("the search found no walk within its budget".into());
+            self.done = true;
+            return;
+        };
+        if self.budget.is_spent() && !self.capped {
+            self.capped = true;
+            self.notes.push(format!(
+                "search capped ({} expansions, {:.0} ms): the walk is the best found so far",
+                self.stats.expanded,
+                obs.now_ms() - self.t0
+            ));
+        }
+        // Replay the walk, committing its edges until the commit horizon is reached, but not
+        // an edge whose tail runs past the frames this search scored (unless it is the first):
+        // where such an edge leads was never looked at.
+        let mut st = match self.state {
+            Some(st) => st,
+            None => {
+                self.start = start_place(g, path, walk[0]);
+                start_state(g, path, walk[0])
+            }
+        };
+        let c = Horizon::frames(st.frames + self.commit);
+        let mut took = 0;
+        for &e in &walk {
+            let next = step(g, t, &st, e, Horizon::frames(usize::MAX));
+            if took > 0 && !end.done && next.frames > end.frames {
+                break;
+            }
+            st = next;
+            self.edges.push(e);
+            took += 1;
+            if c.reached(&st) {
+                break;
+            }
+        }
+        self.stats.committed_steps += 1;
+        obs.progress("plan", (st.arc / path.length()).min(1.0));
+        if st.done {
+            self.reached_goal = self.toward_goal;
+            self.done = true;
+            return;
+        }
+        if self.toward_goal && st.arc > path.length() + GOAL_OVERSHOOT_M {
+            self.notes.push(format!(
+                "the walk passed the path's end by {GOAL_OVERSHOOT_M} m without reaching its goal"
+            ));
+            self.done = true;
+            return;
+        }
+        if self.capped {
+            // Out of budget: keep the rest of the best walk found, then stop.
+            self.edges.extend(walk.iter().skip(took));
+            self.notes
+                .push("the walk stops short of the path's end".into());
+            self.done = true;
+            return;
+        }
+        self.seed = walk[took..].to_vec();
+        self.state = Some(st);
+    }
+
+    /// The plan (once [`Run::next`] has returned `None`), its searches having run on
+    /// `threads` threads.
+    pub fn finish(self, s: &Search, threads: usize, obs: &mut dyn Observer) -> Plan {
+        let mut stats = self.stats;
+        stats.ms = obs.now_ms() - self.t0;
+        stats.threads = threads;
+        let mut plan = Plan {
+            edges: self.edges,
+            start: self.start,
+            f: 0.0,
+            mean_deviation_cm: 0.0,
+            max_deviation_cm: 0.0,
+            end_mean_deviation_cm: 0.0,
+            end_max_deviation_cm: 0.0,
+            arc_length: 0.0,
+            frames: 0,
+            stats,
+            notes: self.notes,
+            reached_goal: self.reached_goal,
+        };
+        evaluate(s.g, s.t, &mut plan);
+        plan
+    }
+}
+
+/// A plain walk (no goal) planned a wave of tasks at a time, the tasks run by the caller:
+/// ask [`Session::next`] for a [`Wave`], have each of its tasks run by a [`Worker`] (any
+/// number of them, anywhere: the page's worker pool), [`Session::feed`] the results back in
+/// task order, until `next` says the plan is complete; then [`Session::finish`]. The walk is
+/// the one [`super::plan_with`] finds, whatever the wave width (the same path, options and
+/// graph; only a plan stopped by its caps may differ).
+#[derive(Debug)]
+pub struct Session {
+    worker: Worker,
+    run: Run,
+    width: usize,
+}
+
+/// One wave of a [`Session`]: the tasks to search and what they are searched against.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Wave {
+    pub(super) tasks: Vec<Task>,
+    pub(super) h: Horizon,
+    pub(super) base: f64,
+    pub(super) line: f64,
+    /// Expansions the plan may still make.
+    pub(super) budget: u64,
+}
+
+impl Wave {
+    pub fn len(&self) -> usize {
+        self.tasks.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.tasks.is_empty()
+    }
+}
+
+/// Runs a [`Session`]'s tasks: the plan's path and options, and what the search derives from
+/// them on the graph. Made wherever tasks run, from the same path and options.
+#[derive(Debug, Clone)]
+pub struct Worker {
+    path: FloorPath,
+    params: PlanParams,
+    ready: Ready,
+}
+
+impl Worker {
+    /// Checks the options and path for a plain walk on `g` (as [`super::plan_with`] does).
+    pub fn new(g: &PlanGraph, path: FloorPath, params: PlanParams) -> Result<Worker, PlanError> {
+        super::check(g, &params)?;
+        let ready = Ready::new(g, &Target::of(&path, &params, None));
+        Ok(Worker {
+            path,
+            params,
+            ready,
+        })
+    }
+
+    pub fn path(&self) -> &FloorPath {
+        &self.path
+    }
+
+    /// Task `i` of `wave` searched here.
+    pub fn run(&self, g: &PlanGraph, reach: &Reach, wave: &Wave, i: usize) -> Found {
+        self.with_search(g, reach, |s| {
+            s.task(
+                &wave.tasks[i],
+                wave.h,
+                wave.base,
+                wave.line,
+                &Budget::new(wave.budget),
+            )
+        })
+    }
+
+    fn with_search<R>(&self, g: &PlanGraph, reach: &Reach, f: impl FnOnce(&Search) -> R) -> R {
+        let t = Target::of(&self.path, &self.params, None);
+        let mut s = Search::new(g, &t, reach, &self.ready, self.params.tolerance());
+        s.reach_bound = self.params.reach_bound;
+        f(&s)
+    }
+}
+
+impl Session {
+    /// A plan along `path` with options `p` (its `threads`: how many tasks a wave holds),
+    /// started now by `obs`'s clock.
+    pub fn new(
+        g: &PlanGraph,
+        path: FloorPath,
+        p: &PlanParams,
+        obs: &mut dyn Observer,
+    ) -> Result<Session, PlanError> {
+        let worker = Worker::new(g, path, p.clone())?;
+        let run = Run::new(p, &worker.path, false, obs.now_ms());
+        Ok(Session {
+            worker,
+            run,
+            width: p.threads.max(1),
+        })
+    }
+
+    /// The next wave of tasks, or `None` once the plan is complete.
+    pub fn next(&mut self, g: &PlanGraph, reach: &Reach, obs: &mut dyn Observer) -> Option<Wave> {
+        let (run, width) = (&mut self.run, self.width);
+        let range = self
+            .worker
+            .with_search(g, reach, |s| run.next(s, width, obs))?;
+        let (h, base, line) = self.run.horizon();
+        Some(Wave {
+            tasks: range.map(|i| self.run.task(i).clone()).collect(),
+            h,
+            base,
+            line,
+            budget: self
+                .run
+                .max_expansions
+                .saturating_sub(self.run.stats.expanded),
+        })
+    }
+
+    /// What the last wave's tasks found, in task order.
+    pub fn feed(&mut self, found: Vec<Found>) {
+        self.run.feed(found);
+    }
+
+    /// The worker side of this session, for running tasks on this thread.
+    pub fn worker(&self) -> &Worker {
+        &self.worker
+    }
+
+    /// The plan, once [`Session::next`] has returned `None`.
+    pub fn finish(self, g: &PlanGraph, reach: &Reach, obs: &mut dyn Observer) -> Plan {
+        let (run, width) = (self.run, self.width);
+        self.worker
+            .with_search(g, reach, |s| run.finish(s, width, obs))
+    }
+}
+
+/// Bytes for a worker elsewhere (postcard: every f64 as its 8 bytes, so what arrives is what
+/// was sent, to the bit).
+fn encode<T: Serialize>(what: &'static str, v: &T) -> Result<Vec<u8>, PlanError> {
+    postcard::to_allocvec(v).map_err(|e| PlanError::Wire {
+        what,
+        why: e.to_string(),
+    })
+}
+
+fn decode<'de, T: Deserialize<'de>>(what: &'static str, bytes: &'de [u8]) -> Result<T, PlanError> {
+    postcard::from_bytes(bytes).map_err(|e| PlanError::Wire {
+        what,
+        why: e.to_string(),
+    })
+}
+
+impl Wave {
+    pub fn to_bytes(&self) -> Result<Vec<u8>, PlanError> {
+        encode("wave", self)
+    }
+    pub fn from_bytes(bytes: &[u8]) -> Result<Wave, PlanError> {
+        decode("wave", bytes)
+    }
+}
+
+impl Found {
+    pub fn to_bytes(&self) -> Result<Vec<u8>, PlanError> {
+        encode("task result", self)
+    }
+    pub fn from_bytes(bytes: &[u8]) -> Result<Found, PlanError> {
+        decode("task result", bytes)
+    }
+}
+
+impl PlanGraph {
+    /// The graph for a worker that only searches (each edge's motion-graph `source` is left
+    /// behind: synthesis happens where the plan began).
+    pub fn to_bytes(&self) -> Result<Vec<u8>, PlanError> {
+        encode("search graph", self)
+    }
+    pub fn from_bytes(bytes: &[u8]) -> Result<PlanGraph, PlanError> {
+        decode("search graph", bytes)
+    }
+}
+
+/// What a [`Worker`] is made from: the path's points and the options.
+#[derive(Serialize, Deserialize)]
+struct WorkerSpec {
+    points: Vec<(f64, f64)>,
+    params: PlanParams,
+}
+
+impl Worker {
+    pub fn to_bytes(&self) -> Result<Vec<u8>, PlanError> {
+        encode(
+            "worker",
+            &WorkerSpec {
+                points: self.path.points.clone(),
+                params: self.params.clone(),
+            },
+        )
+    }
+    /// The worker of [`Worker::to_bytes`], on the same graph.
+    pub fn from_bytes(g: &PlanGraph, bytes: &[u8]) -> Result<Worker, PlanError> {
+        let spec: WorkerSpec = decode("worker", bytes)?;
+        Worker::new(g, FloorPath::new(&spec.points)?, spec.params)
+    }
+}
