@@ -233,6 +233,30 @@ test('the search settings switch to exact branch and bound; both show f, expansi
   expect(exact.stats.guarantee.tolerance_share).toBe(0);
 });
 
+test('one worker or several plan the same walk, bit for bit; the panel says how many searched', async ({ page }) => {
+  await openWithGraph(page);
+  await page.getByTestId('walk-toggle').click();
+  await page.locator('.walk-settings summary').click();
+  const plans: { workers: number; edges: unknown; f: number; threads: number; expanded: number }[] = [];
+  for (const workers of [1, 2, 4]) {
+    await page.getByTestId('walk-workers').fill(String(workers));
+    await page.getByTestId('walk-workers').dispatchEvent('change');
+    await page.evaluate(() => window.__walkreach!.drawPath([[0, 0], [0, 3], [2.5, 5], [2.5, 7]]));
+    await expect.poll(async () => (await walk(page))!.result?.stats.threads, { timeout: 30_000 }).toBe(workers);
+    await expect.poll(async () => (await walk(page))!.planning).toBe(false);
+    const r = (await walk(page))!.result!;
+    expect(r.notes).toEqual([]);
+    plans.push({ workers, edges: r.edges, f: r.f, threads: r.stats.threads, expanded: r.stats.expanded });
+    await expect(page.getByTestId('walk-search')).toContainText(workers === 1 ? '1 worker' : `${workers} workers`);
+  }
+  for (const p of plans.slice(1)) {
+    expect(p.edges, `${p.workers} workers`).toEqual(plans[0]!.edges);
+    expect(p.f, `${p.workers} workers`).toBe(plans[0]!.f);
+  }
+  // Workers that search ahead under an older cut line do some work in vain, never less.
+  expect(plans[2]!.expanded).toBeGreaterThanOrEqual(plans[0]!.expanded);
+});
+
 test('one click, an empty path, a path kilometres long: a message, and the page keeps its walk', async ({ page }) => {
   await openWithGraph(page);
   await page.getByTestId('walk-toggle').click();

@@ -2,7 +2,9 @@
 // real time, in the page's worker): the README's four paths (tools/paths/) planned on the
 // default library (the page's own graph, 5 cm) through the page (window.__walkreach.drawPath →
 // the worker's plan_walk), with the default search (median of RUNS) and with the panel's
-// "Exact branch and bound" switch (once). Reported: the core's search time inside wasm
+// "Exact branch and bound" switch (once), on one worker (the target's figure) and with the
+// default search on one worker per core the browser reports (the pool, reported
+// separately). Reported: the core's search time inside wasm
 // (stats.ms), the page's round trip, × real time on the round trip, f default / exact, and the
 // search tables' one-off time. Targets are reported, not enforced. Results: a Markdown table
 // on stdout, bench-results/web-plan.json.
@@ -31,6 +33,7 @@ interface Run {
 interface Row {
   path: string;
   default: Run;
+  pooled: Run;
   exact: Run;
 }
 
@@ -66,27 +69,39 @@ test('the planner on the default library, four paths, default and exact', async 
   const tablesMs = (await page.evaluate(() => window.__walkreach!.walk))!.result!.tables_ms;
   await page.locator('.walk-settings summary').click();
   // Switching re-plans the path on the floor: wait for that before planning the next one.
-  const setExact = async (on: boolean): Promise<void> => {
-    await page.getByTestId('walk-exact').setChecked(on);
+  const settled = async (): Promise<void> => {
     await page.waitForTimeout(400);
     await expect.poll(() => page.evaluate(() => window.__walkreach!.walk!.planning), { timeout: 120_000 }).toBe(false);
+  };
+  const setExact = async (on: boolean): Promise<void> => {
+    await page.getByTestId('walk-exact').setChecked(on);
+    await settled();
+  };
+  const cores = await page.evaluate(() => navigator.hardwareConcurrency);
+  const setWorkers = async (n: number): Promise<void> => {
+    await page.getByTestId('walk-workers').fill(String(n));
+    await page.getByTestId('walk-workers').dispatchEvent('change');
+    await settled();
   };
   const rows: Row[] = [];
   for (const name of PATHS) {
     const points = (JSON.parse(fs.readFileSync(path.join(pathsDir, `${name}.json`), 'utf8')) as { points: [number, number][] }).points;
     await setExact(false);
+    await setWorkers(1);
     const def = await planRuns(page, points, RUNS, 0);
+    await setWorkers(cores);
+    const pooled = await planRuns(page, points, RUNS, 0);
+    await setWorkers(1);
     await setExact(true);
     const exact = await planRuns(page, points, 1, 1);
-    rows.push({ path: name, default: def, exact });
+    rows.push({ path: name, default: def, pooled, exact });
   }
   await setExact(false);
-  const cores = await page.evaluate(() => navigator.hardwareConcurrency);
   const lines = [
-    `The search's tables for the graph: ${tablesMs?.toFixed(0)} ms once; ${cores} cores reported by the browser, one worker.`,
+    `The search's tables for the graph: ${tablesMs?.toFixed(0)} ms once; ${cores} cores reported by the browser. One worker unless said; "${cores} workers": the pool, the same walks.`,
     '',
-    '| path | walk s | mean / max cm | search in wasm (median) | page round trip (median) | × real time | 10 s walk in ≤ 300 ms | exact mean / max cm | exact round trip | f default / exact |',
-    '|---|---|---|---|---|---|---|---|---|---|',
+    `| path | walk s | mean / max cm | search in wasm (median) | page round trip (median) | × real time | 10 s walk in ≤ 300 ms | × real time, ${cores} workers | exact mean / max cm | exact round trip | f default / exact |`,
+    '|---|---|---|---|---|---|---|---|---|---|---|',
     ...rows.map((r) => {
       const d = r.default;
       const ms = median(d.roundTripMs);
@@ -94,6 +109,7 @@ test('the planner on the default library, four paths, default and exact', async 
       return (
         `| ${r.path} | ${d.walkS.toFixed(1)} | ${d.meanCm.toFixed(1)} / ${d.maxCm.toFixed(1)} | ${median(d.searchMs).toFixed(0)} ms | ` +
         `${ms.toFixed(0)} ms | ${x.toFixed(0)}× | ${x >= 1000 / 30 ? 'met' : 'missed'} | ` +
+        `${((r.pooled.walkS * 1000) / median(r.pooled.roundTripMs)).toFixed(0)}× | ` +
         `${r.exact.meanCm.toFixed(1)} / ${r.exact.maxCm.toFixed(1)} | ${median(r.exact.roundTripMs).toFixed(0)} ms | ${(d.f / r.exact.f).toFixed(3)} |`
       );
     }),

@@ -2,12 +2,14 @@
  * The core worker: owns the one wasm instance and its one `Library`, and answers the page's
  * batches (see protocol.ts). Parsing and forward kinematics run here so the page never freezes.
  *
- * Every message is handled to the end before the next one starts (the handlers are
- * synchronous once the core is loaded), so batches never interleave.
+ * Every message is handled to the end before the next one starts (messages wait in one
+ * queue; only a plain walk planned with the worker pool, pool.ts, takes more than one turn of
+ * the event loop), so batches never interleave.
  */
 
 import { Core, CoreCrash } from './core';
 import type { AddedClip, AddedSkeleton, FromWorker, ToWorker } from './protocol';
+import { Pool, workersFor } from './pool';
 import { messageOf } from './util';
 
 /** The slice of the worker global scope used here (the DOM lib types `self` as a Window). */
@@ -23,8 +25,12 @@ function post(message: FromWorker, transfer: Transferable[] = []): void {
 
 
 let crashed = false;
+/** Search workers for plain walks, and a count of graph changes (each build or re-threshold
+ *  gives the core a new graph: the pool sends its helpers a new copy). */
+const pool = new Pool();
+let graphChanges = 0;
 
-function handle(core: Core, message: ToWorker): void {
+function handle(core: Core, message: ToWorker): void | Promise<void> {
   if (crashed) return; // the page replaces a crashed worker; ignore stragglers
   switch (message.type) {
     case 'add':
@@ -34,10 +40,11 @@ function handle(core: Core, message: ToWorker): void {
     case 'setThreshold':
     case 'pair':
     case 'transition':
-    case 'planWalk':
     case 'walkAmc':
       graphRequest(core, message);
       return;
+    case 'planWalk':
+      return planRequest(core, message);
     case 'debugPanic':
       try {
         core.debugPanic();
@@ -72,12 +79,7 @@ function addBatch(core: Core, request: Extract<ToWorker, { type: 'add' }>): void
       done += 1;
     }
   } catch (thrown) {
-    if (thrown instanceof CoreCrash) {
-      crashed = true;
-      post({ type: 'crashed', message: thrown.message, requestId });
-    } else {
-      post({ type: 'error', requestId, message: messageOf(thrown) });
-    }
+    failed(requestId, thrown);
     return;
   }
   post(
@@ -86,10 +88,38 @@ function addBatch(core: Core, request: Extract<ToWorker, { type: 'add' }>): void
   );
 }
 
-type GraphRequest = Extract<
-  ToWorker,
-  { type: 'buildGraph' | 'setThreshold' | 'pair' | 'transition' | 'planWalk' | 'walkAmc' }
->;
+type GraphRequest = Extract<ToWorker, { type: 'buildGraph' | 'setThreshold' | 'pair' | 'transition' | 'walkAmc' }>;
+
+/** Reports a failed request: a crash ends this worker, anything else is the request's error. */
+function failed(requestId: number, thrown: unknown): void {
+  if (thrown instanceof CoreCrash) {
+    crashed = true;
+    post({ type: 'crashed', message: thrown.message, requestId });
+  } else {
+    post({ type: 'error', requestId, message: messageOf(thrown) });
+  }
+}
+
+/** A walk: a plain one on the worker pool (as many workers as the request asks, or one per
+ *  core), a walk-and-reach in this worker. */
+async function planRequest(core: Core, request: Extract<ToWorker, { type: 'planWalk' }>): Promise<void> {
+  const { requestId } = request;
+  const started = performance.now();
+  const progress = (stage: string, fraction: number): void =>
+    post({ type: 'graphProgress', requestId, stage, fraction });
+  try {
+    if (request.debugPanic) {
+      progress('plan', 0);
+      core.debugPanic();
+    }
+    const { workers, ...params } = request.params;
+    const n = workersFor(workers, navigator.hardwareConcurrency);
+    const { plan, poses } = await pool.plan(core, request.points, params, n, graphChanges, progress);
+    post({ type: 'walk', requestId, plan, poses, workerMs: performance.now() - started }, [poses.buffer]);
+  } catch (thrown) {
+    failed(requestId, thrown);
+  }
+}
 
 /** The motion-graph and planner requests: one core call each, the reply's buffers transferred. */
 function graphRequest(core: Core, request: GraphRequest): void {
@@ -98,6 +128,7 @@ function graphRequest(core: Core, request: GraphRequest): void {
   try {
     switch (request.type) {
       case 'buildGraph': {
+        graphChanges += 1;
         const progress = (stage: string, fraction: number): void =>
           post({ type: 'graphProgress', requestId, stage, fraction });
         if (request.debugPanic) {
@@ -110,6 +141,7 @@ function graphRequest(core: Core, request: GraphRequest): void {
         return;
       }
       case 'setThreshold': {
+        graphChanges += 1;
         const graph = core.setThreshold(request.thresholdCm);
         post({ type: 'graph', requestId, graph, overview: null, workerMs: performance.now() - started });
         return;
@@ -124,38 +156,32 @@ function graphRequest(core: Core, request: GraphRequest): void {
         post({ type: 'transition', requestId, index: request.index, info, poses }, [poses.buffer]);
         return;
       }
-      case 'planWalk': {
-        const progress = (stage: string, fraction: number): void =>
-          post({ type: 'graphProgress', requestId, stage, fraction });
-        if (request.debugPanic) {
-          progress('plan', 0);
-          core.debugPanic();
-        }
-        const { plan, poses } = core.planWalk(request.points, request.params, progress);
-        const workerMs = performance.now() - started;
-        post({ type: 'walk', requestId, plan, poses, workerMs }, [poses.buffer]);
-        return;
-      }
       case 'walkAmc': {
         post({ type: 'walkAmc', requestId, text: core.walkAmc(request.name) });
         return;
       }
     }
   } catch (thrown) {
-    if (thrown instanceof CoreCrash) {
-      crashed = true;
-      post({ type: 'crashed', message: thrown.message, requestId });
-    } else {
-      post({ type: 'error', requestId, message: messageOf(thrown) });
-    }
+    failed(requestId, thrown);
   }
 }
 
 // Messages that arrive while the wasm module loads wait in order for it.
+// Once loaded, each message waits for the one before it to be handled to the end.
 const pending: ToWorker[] = [];
 let core: Core | null = null;
+let queue: Promise<void> = Promise.resolve();
+function enqueue(loaded: Core, message: ToWorker): void {
+  queue = queue
+    .then(() => handle(loaded, message))
+    .catch((thrown: unknown) => {
+      // The handlers report their own failures: this is a bug in the worker itself.
+      crashed = true;
+      post({ type: 'crashed', message: `the core worker failed: ${messageOf(thrown)}`, requestId: null });
+    });
+}
 scope.onmessage = (event) => {
-  if (core) handle(core, event.data);
+  if (core) enqueue(core, event.data);
   else pending.push(event.data);
 };
 
@@ -163,7 +189,7 @@ Core.load().then(
   (loaded) => {
     core = loaded;
     post({ type: 'ready', coreVersion: loaded.version });
-    for (const message of pending.splice(0)) handle(loaded, message);
+    for (const message of pending.splice(0)) enqueue(loaded, message);
   },
   (thrown: unknown) => {
     crashed = true;

@@ -9,6 +9,7 @@
 //! is a fresh copy owned by JavaScript (safe to transfer to the page).
 
 pub mod ik;
+mod pool;
 use std::sync::Mutex;
 use walkreach::graph::{self, Analysis, Edge, GraphParams, MotionGraph, Observer};
 use walkreach::{fk, parse_amc, parse_asf, Motion, Poses, Skeleton};
@@ -91,6 +92,8 @@ pub struct Library {
     clips: Vec<Clip>,
     /// The last graph build: its clips (library ids), analysis and graph.
     built: Option<Built>,
+    /// Counts graph builds and re-thresholds (a plan in progress is bound to one graph).
+    generation: u64,
 }
 
 struct Built {
@@ -461,6 +464,7 @@ impl Library {
             Ok(g) => (Some(g), None),
             Err(e) => (None, Some(e.to_string())),
         };
+        self.generation += 1;
         self.built = Some(Built {
             clip_ids,
             skeleton,
@@ -475,6 +479,7 @@ impl Library {
 
     /// Re-thresholds the last build (no distances recomputed). Returns [`Library::graph_json`].
     pub fn set_threshold(&mut self, threshold_cm: f64) -> Result<String, JsError> {
+        self.generation += 1;
         let b = self.built.as_mut().ok_or_else(no_graph)?;
         let mut obs = JsObserver::new(None);
         b.walk = None;
@@ -574,12 +579,8 @@ impl Library {
         progress: Option<js_sys::Function>,
     ) -> Result<String, JsError> {
         use walkreach::plan;
-        let o: WalkOptions = serde_json::from_str(params_json)
-            .map_err(|e| JsError::new(&format!("walk options: {e}")))?;
-        if !points.len().is_multiple_of(2) {
-            return Err(JsError::new("path points come as x, z pairs"));
-        }
-        let pts: Vec<(f64, f64)> = points.chunks(2).map(|c| (c[0], c[1])).collect();
+        let o = WalkOptions::parse(params_json)?;
+        let pts = floor_points(&points)?;
         // A walk-and-reach may come without a path (a direct approach).
         let floor = if o.reach.is_some() && pts.is_empty() {
             None
@@ -590,54 +591,18 @@ impl Library {
             .built
             .as_mut()
             .ok_or_else(|| JsError::new("no motion graph yet: build one first"))?;
-        let Some(mg) = b.graph.as_ref() else {
-            return Err(JsError::new(&format!(
-                "no motion graph to walk on: {}",
-                b.graph_error.clone().unwrap_or_default()
-            )));
-        };
-        let an = &b.analysis;
-        let mut p = plan::PlanParams {
-            fps: an.params.fps,
-            ..plan::PlanParams::default()
-        };
-        if o.reach.is_some() {
-            p.horizon_s = walkreach::reach::REACH_HORIZON_S;
-        }
-        p.horizon_s = o.horizon_s.unwrap_or(p.horizon_s);
-        p.commit_s = o.commit_s.unwrap_or(p.commit_s);
-        p.max_expansions = o.max_expansions.unwrap_or(p.max_expansions);
-        p.max_ms = o.max_ms.unwrap_or(p.max_ms);
-        p.min_speed = o.min_speed.unwrap_or(p.min_speed);
-        p.tolerance_cm = o.tolerance_cm.unwrap_or(p.tolerance_cm);
-        if o.exact {
-            p = p.exact();
-        }
+        b.motion_graph()?;
+        let p = o.params(b.analysis.params.fps);
         let mut obs = JsObserver::new(progress.as_ref());
-        // The search graph and its tables, made once per graph (for the default horizon:
-        // a longer one gets a weaker bound, never a wrong walk).
-        let mut tables_ms = None;
-        if b.search.is_none() {
-            let t0 = obs.now_ms();
-            let graph = plan::PlanGraph::new(an, mg);
-            let frames = plan::PlanParams {
-                fps: an.params.fps,
-                ..plan::PlanParams::default()
-            }
-            .horizon_frames();
-            let reach = plan::Reach::new(&graph, frames);
-            tables_ms = Some(obs.now_ms() - t0);
-            b.search = Some(SearchGraph { graph, reach });
-        }
-        let sg = b.search.as_ref().expect("made above");
-        let pg = &sg.graph;
+        let tables_ms = b.make_search(&mut obs);
+        let (an, mg, sg) = b.search_parts();
         if let Some(reach) = &o.reach {
             let skeleton = &self.skeletons[b.skeleton];
             let (text, motion) = reach_json(
                 skeleton,
                 an,
                 mg,
-                pg,
+                &sg.graph,
                 &sg.reach,
                 floor.as_ref(),
                 reach,
@@ -653,12 +618,9 @@ impl Library {
                 "the path is empty: draw a path on the floor (at least two points)",
             ));
         };
-        let result = plan::plan_with(pg, &sg.reach, &floor, &p, None, &mut obs).map_err(js_err)?;
-        let motion = plan::synthesize(an, mg, pg, &result);
-        let report = WalkReport::of(mg, pg, &result, floor.length(), an.params.fps, tables_ms);
-        let text = serde_json::to_string(&report).map_err(js_err)?;
-        b.walk = Some(motion);
-        Ok(text)
+        let result =
+            plan::plan_with(&sg.graph, &sg.reach, &floor, &p, None, &mut obs).map_err(js_err)?;
+        b.walk_reply(&result, floor.length(), tables_ms)
     }
 
     /// The last planned walk as a pose buffer (frames × joints × 7, world coordinates).
@@ -762,6 +724,108 @@ impl Library {
     }
 }
 
+impl WalkOptions {
+    /// The search's options: the defaults at the graph's rate `fps`, as the options set them.
+    fn params(&self, fps: f64) -> walkreach::plan::PlanParams {
+        use walkreach::plan;
+        let mut p = plan::PlanParams {
+            fps,
+            ..plan::PlanParams::default()
+        };
+        if self.reach.is_some() {
+            p.horizon_s = walkreach::reach::REACH_HORIZON_S;
+        }
+        p.horizon_s = self.horizon_s.unwrap_or(p.horizon_s);
+        p.commit_s = self.commit_s.unwrap_or(p.commit_s);
+        p.max_expansions = self.max_expansions.unwrap_or(p.max_expansions);
+        p.max_ms = self.max_ms.unwrap_or(p.max_ms);
+        p.min_speed = self.min_speed.unwrap_or(p.min_speed);
+        p.tolerance_cm = self.tolerance_cm.unwrap_or(p.tolerance_cm);
+        if self.exact {
+            p = p.exact();
+        }
+        p
+    }
+
+    fn parse(params_json: &str) -> Result<WalkOptions, JsError> {
+        serde_json::from_str(params_json).map_err(|e| JsError::new(&format!("walk options: {e}")))
+    }
+}
+
+/// A path as the page sends it: x0, z0, x1, z1, … (metres).
+fn floor_points(points: &[f64]) -> Result<Vec<(f64, f64)>, JsError> {
+    if !points.len().is_multiple_of(2) {
+        return Err(JsError::new("path points come as x, z pairs"));
+    }
+    Ok(points.chunks(2).map(|c| (c[0], c[1])).collect())
+}
+
+impl Built {
+    /// Makes the search graph and its tables if this graph has none yet: the time it took
+    /// (ms), or `None` if they were there. The tables are for the default horizon: a longer
+    /// one gets a weaker bound, never a wrong walk.
+    fn make_search(&mut self, obs: &mut dyn Observer) -> Option<f64> {
+        use walkreach::plan;
+        let mg = self.graph.as_ref()?;
+        if self.search.is_some() {
+            return None;
+        }
+        let t0 = obs.now_ms();
+        let graph = plan::PlanGraph::new(&self.analysis, mg);
+        let reach = plan::Reach::new(&graph, search_frames(self.analysis.params.fps));
+        self.search = Some(SearchGraph { graph, reach });
+        Some(obs.now_ms() - t0)
+    }
+
+    /// The analysis, motion graph and search graph (after [`Built::make_search`]).
+    fn search_parts(&self) -> (&Analysis, &MotionGraph, &SearchGraph) {
+        let mg = self.graph.as_ref().expect("a graph to search");
+        let sg = self.search.as_ref().expect("made by make_search");
+        (&self.analysis, mg, sg)
+    }
+
+    /// A plain walk's reply: its report as JSON; its motion becomes the last walk.
+    fn walk_reply(
+        &mut self,
+        result: &walkreach::plan::Plan,
+        path_length_m: f64,
+        tables_ms: Option<f64>,
+    ) -> Result<String, JsError> {
+        let (an, mg, sg) = self.search_parts();
+        let motion = walkreach::plan::synthesize(an, mg, &sg.graph, result);
+        let report = WalkReport::of(
+            mg,
+            &sg.graph,
+            result,
+            path_length_m,
+            an.params.fps,
+            tables_ms,
+        );
+        let text = serde_json::to_string(&report).map_err(js_err)?;
+        self.walk = Some(motion);
+        Ok(text)
+    }
+
+    /// The motion graph to walk on, or why there is none.
+    fn motion_graph(&self) -> Result<&MotionGraph, JsError> {
+        self.graph.as_ref().ok_or_else(|| {
+            JsError::new(&format!(
+                "no motion graph to walk on: {}",
+                self.graph_error.clone().unwrap_or_default()
+            ))
+        })
+    }
+}
+
+/// Frames of the search tables made for a graph at `fps`: the default horizon's.
+fn search_frames(fps: f64) -> usize {
+    walkreach::plan::PlanParams {
+        fps,
+        ..walkreach::plan::PlanParams::default()
+    }
+    .horizon_frames()
+}
+
 fn no_graph() -> JsError {
     JsError::new("no graph built yet")
 }
@@ -770,6 +834,10 @@ impl Library {
     /// The last graph build.
     fn built(&self) -> Result<&Built, JsError> {
         self.built.as_ref().ok_or_else(no_graph)
+    }
+
+    fn built_mut(&mut self) -> Result<&mut Built, JsError> {
+        self.built.as_mut().ok_or_else(no_graph)
     }
 
     /// The last build and its planned walk.

@@ -11,10 +11,16 @@
  * and line; `CoreError` carries that message. A Rust panic surfaces as a
  * `WebAssembly.RuntimeError`; `CoreCrash` carries the panic message, and after it this
  * `Core` must not be used again.
+ *
+ * A walk planned by a pool of workers: `Core.planStart` gives a `PlanJob` that this `Core`
+ * owns until `planFinish` consumes it (or `planAbandon` frees it); each wave's tasks run here
+ * or in helper workers, each of which owns one `SearchCore` (see pool.ts).
  */
 
 import init, {
   Library,
+  PlanJob,
+  SearchWorker,
   core_version,
   debug_panic,
   install_panic_hook,
@@ -157,6 +163,58 @@ export class Core {
     });
   }
 
+  /**
+   * Starts a plain walk (no `reach`) to be planned `width` tasks at a time: the same walk
+   * `planWalk` gives, whoever runs the tasks. Throws `CoreError` as `planWalk` does.
+   */
+  planStart(points: Float64Array, params: WalkParamsIn, width: number): PlanJob {
+    return this.call(() => this.library.plan_start(points, JSON.stringify(params), width));
+  }
+
+  /** The search graph and its table length, for `SearchCore`s in helper workers. */
+  searchGraph(): { bytes: Uint8Array; frames: number } {
+    return this.call(() => ({ bytes: this.library.search_graph_bytes(), frames: this.library.search_frames() }));
+  }
+
+  /** The job's plan, for `SearchCore.begin`. */
+  planWorkerBytes(job: PlanJob): Uint8Array {
+    return this.call(() => this.library.plan_worker_bytes(job));
+  }
+
+  /** The next wave of tasks and how many it holds, or `undefined` once the plan is complete. */
+  planNext(
+    job: PlanJob,
+    progress: (stage: string, fraction: number) => void,
+  ): { wave: Uint8Array; tasks: number } | undefined {
+    return this.call(() => {
+      const wave = this.library.plan_next(job, progress);
+      return wave === undefined ? undefined : { wave, tasks: Library.wave_len(wave) };
+    });
+  }
+
+  /** Task `i` of `wave` run here. */
+  planRunTask(job: PlanJob, wave: Uint8Array, i: number): Uint8Array {
+    return this.call(() => this.library.plan_run_task(job, wave, i));
+  }
+
+  /** The wave's results, in task order. */
+  planFeed(job: PlanJob, found: Uint8Array[]): void {
+    this.call(() => this.library.plan_feed(job, found));
+  }
+
+  /** The walk, as `planWalk` returns it; consumes the job. */
+  planFinish(job: PlanJob): { plan: WalkPlan; poses: PoseBuffer } {
+    return this.call(() => {
+      const plan = JSON.parse(this.library.plan_finish(job)) as WalkPlan;
+      return { plan, poses: this.library.walk_poses() };
+    });
+  }
+
+  /** Frees a job that will not be finished. */
+  planAbandon(job: PlanJob): void {
+    job.free();
+  }
+
   /** The last planned walk as AMC text on the graph's skeleton (at the plan's fps). */
   walkAmc(name: string): string {
     return this.call(() => this.library.walk_amc(name));
@@ -175,19 +233,59 @@ export class Core {
   private call<T>(body: () => T): T {
     if (this.crashed) throw new CoreCrash('the core already crashed');
     try {
-      return body();
+      return guard(body);
     } catch (thrown) {
-      if (thrown instanceof WebAssembly.RuntimeError) {
-        this.crashed = true;
-        let panic: string | undefined;
-        try {
-          panic = take_panic_message();
-        } catch {
-          panic = undefined;
-        }
-        throw new CoreCrash(panic ?? thrown.message);
-      }
-      throw new CoreError(messageOf(thrown));
+      if (thrown instanceof CoreCrash) this.crashed = true;
+      throw thrown;
     }
+  }
+}
+
+/**
+ * A helper worker's side of a pooled plan: the search graph (from `Core.searchGraph`) and its
+ * tables, and the plan whose tasks it runs. Owns its wasm `SearchWorker` until `free`.
+ */
+export class SearchCore {
+  private constructor(private readonly worker: SearchWorker) {}
+
+  /** Instantiates the wasm module in this (helper) worker. */
+  static async load(): Promise<void> {
+    await init();
+    install_panic_hook();
+  }
+
+  /** Throws `CoreError` on bytes that are not a search graph. */
+  static of(graph: Uint8Array, frames: number): SearchCore {
+    return new SearchCore(guard(() => new SearchWorker(graph, frames)));
+  }
+
+  begin(plan: Uint8Array): void {
+    guard(() => this.worker.begin(plan));
+  }
+
+  run(wave: Uint8Array, i: number): Uint8Array {
+    return guard(() => this.worker.run(wave, i));
+  }
+
+  free(): void {
+    this.worker.free();
+  }
+}
+
+/** One call into a helper's core: a trap becomes `CoreCrash`, anything else `CoreError`. */
+function guard<T>(body: () => T): T {
+  try {
+    return body();
+  } catch (thrown) {
+    if (thrown instanceof WebAssembly.RuntimeError) {
+      let panic: string | undefined;
+      try {
+        panic = take_panic_message();
+      } catch {
+        panic = undefined;
+      }
+      throw new CoreCrash(panic ?? thrown.message);
+    }
+    throw new CoreError(messageOf(thrown));
   }
 }

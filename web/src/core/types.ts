@@ -183,6 +183,10 @@ export interface WalkParamsIn {
   tolerance_cm?: number;
   /** Walk, then reach this target (the path may then be empty: a direct approach). */
   reach?: ReachParamsIn;
+  /** Workers that plan a plain walk (the core worker and its helpers; 0 or absent: one per
+   *  core the browser reports but one, at least 1 and at most 8). The walk is the same for any number. Read by the
+   *  core worker, not the core. */
+  workers?: number;
 }
 
 export interface ReachParamsIn {

@@ -180,6 +180,7 @@ export class WalkTool {
     commit: byId<HTMLInputElement>('walk-commit'),
     tolerance: byId<HTMLInputElement>('walk-tolerance'),
     exact: byId<HTMLInputElement>('walk-exact'),
+    workers: byId<HTMLInputElement>('walk-workers'),
   };
   private readonly layer = new PathLayer();
   private open = false;
@@ -227,7 +228,7 @@ export class WalkTool {
     ui.plan.addEventListener('click', () => this.requestPlan(true));
     ui.download.addEventListener('click', () => void this.download());
     ui.adviceButton.addEventListener('click', () => void this.planWithoutStanding());
-    for (const input of [ui.horizon, ui.commit, ui.tolerance, ui.exact]) {
+    for (const input of [ui.horizon, ui.commit, ui.tolerance, ui.exact, ui.workers]) {
       input.addEventListener('change', () => {
         ui.tolerance.disabled = ui.exact.checked;
         if (this.model) this.requestPlan(false);
@@ -632,7 +633,11 @@ export class WalkTool {
 
   private params(): WalkParamsIn {
     const commit = Number(this.ui.commit.value);
-    const search = { exact: this.ui.exact.checked, tolerance_cm: Number(this.ui.tolerance.value) };
+    const search = {
+      exact: this.ui.exact.checked,
+      tolerance_cm: Number(this.ui.tolerance.value),
+      workers: Number(this.ui.workers.value),
+    };
     // Sent as typed: the core checks them and says what is wrong. A walk to a target keeps the
     // core's own (shorter) horizon.
     const reach = this.reachHook?.request() ?? null;
@@ -904,8 +909,8 @@ export class WalkTool {
         "The same over the frames compared with the path's last 2 m: the end of the path is part of the path"],
       ['Distance', `path ${r.path_length_m.toFixed(2)} m · root ${r.arc_length_m.toFixed(2)} m`],
       ['Walk', `${r.frames} frames = ${seconds.toFixed(2)} s at ${r.fps} fps; ${pieces} clip piece${pieces === 1 ? '' : 's'}, ${transitions} transition${transitions === 1 ? '' : 's'}`],
-      ['Search', `${number.format(r.stats.expanded)} expanded · ${number.format(r.stats.cut)} cut · ${r.stats.committed_steps} commits · ${r.stats.ms.toFixed(0)} ms`, 'walk-search',
-        'Expanded: walks extended by one edge. Cut: walks abandoned because their f, plus a lower bound on what the rest must cost, reached the best complete walk (less the tolerance). Commits: horizon searches whose first part was kept. Time measured by the core in the worker' +
+      ['Search', `${number.format(r.stats.expanded)} expanded · ${number.format(r.stats.cut)} cut · ${r.stats.committed_steps} commits · ${r.stats.ms.toFixed(0)} ms · ${r.stats.threads} worker${r.stats.threads === 1 ? '' : 's'}`, 'walk-search',
+        'Expanded: walks extended by one edge. Cut: walks abandoned because their f, plus a lower bound on what the rest must cost, reached the best complete walk (less the tolerance). Commits: horizon searches whose first part was kept. Workers: how many searched the tasks of each horizon side by side. Time measured by the core in the worker' +
           (r.tables_ms !== null ? `; the search's tables for this graph took ${r.tables_ms.toFixed(0)} ms, once` : '') + '.'],
       ['Guarantee', capitalize(r.guarantee), 'walk-guarantee',
         r.stats.guarantee.tolerance_cm === 0 && r.stats.guarantee.tolerance_share === 0

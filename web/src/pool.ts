@@ -1,0 +1,161 @@
+/**
+ * The core worker's pool of search workers: a plain walk planned a wave of tasks at a time,
+ * task 0 of each wave in the core worker, the others in helper workers (search-worker.ts),
+ * each holding a copy of the search graph. Everything crosses by postMessage as bytes (no
+ * SharedArrayBuffer, so any static host serves it). The walk is the one `Core.planWalk` finds,
+ * bit for bit, for any number of workers (the core commits each wave's results in task
+ * order); only the work done in vain changes.
+ *
+ * Ownership: the pool owns its helper workers for the life of the core worker (`close` ends
+ * them). A helper that fails ends the pool: the plan is run again in the core worker alone and
+ * says so in its notes; later plans use one worker.
+ */
+
+import type { Core, PoseBuffer, WalkParamsIn, WalkPlan } from './core';
+import { messageOf } from './util';
+
+/** To a helper. */
+export type ToSearch =
+  | { type: 'graph'; bytes: Uint8Array; frames: number }
+  | { type: 'begin'; bytes: Uint8Array }
+  | { type: 'task'; id: number; wave: Uint8Array; index: number };
+
+/** From a helper. */
+export type FromSearch =
+  | { type: 'found'; id: number; bytes: Uint8Array }
+  | { type: 'failed'; id: number | null; message: string };
+
+/** The most workers a plan uses (the core worker and its helpers). */
+export const MAX_WORKERS = 8;
+
+/** Workers for a plan: `requested` (1 … MAX_WORKERS), or with 0 one per core the browser
+ *  reports but one (the page draws on that one: on two cores with software WebGL a second
+ *  search worker made plans slower, 11× real time against 18×), at most MAX_WORKERS. */
+export function workersFor(requested: number | undefined, cores: number | undefined): number {
+  const want = requested !== undefined && requested > 0 ? requested : (cores ?? 1) - 1;
+  return Math.max(1, Math.min(MAX_WORKERS, Math.floor(want)));
+}
+
+class Helper {
+  private readonly worker: Worker;
+  private readonly waiting = new Map<number, { resolve(bytes: Uint8Array): void; reject(e: Error): void }>();
+  private nextId = 0;
+  /** Set once the helper has failed: every task after it is refused. */
+  failure: string | null = null;
+
+  constructor() {
+    this.worker = new Worker(new URL('./search-worker.ts', import.meta.url), { type: 'module' });
+    this.worker.onmessage = (event: MessageEvent<FromSearch>) => {
+      const m = event.data;
+      if (m.type === 'found') {
+        this.waiting.get(m.id)?.resolve(m.bytes);
+        this.waiting.delete(m.id);
+      } else {
+        this.fail(m.message);
+      }
+    };
+    this.worker.onerror = (event) => {
+      event.preventDefault();
+      this.fail(event.message || 'the search worker could not start');
+    };
+  }
+
+  send(message: ToSearch): void {
+    if (this.failure === null) this.worker.postMessage(message);
+  }
+
+  run(wave: Uint8Array, index: number): Promise<Uint8Array> {
+    if (this.failure !== null) return Promise.reject(new Error(this.failure));
+    const id = this.nextId++;
+    return new Promise((resolve, reject) => {
+      this.waiting.set(id, { resolve, reject });
+      this.send({ type: 'task', id, wave, index });
+    });
+  }
+
+  private fail(message: string): void {
+    this.failure ??= message;
+    for (const w of this.waiting.values()) w.reject(new Error(message));
+    this.waiting.clear();
+  }
+
+  close(): void {
+    this.worker.terminate();
+    this.fail('the pool was closed');
+  }
+}
+
+export class Pool {
+  private helpers: Helper[] = [];
+  /** The graph the helpers hold (the core worker's count of graph changes). */
+  private graph = -1;
+  /** Why the pool stopped, once a helper failed. */
+  private broken: string | null = null;
+
+  /**
+   * Plans a plain walk on `workers` workers (the core worker and workers − 1 helpers; one:
+   * `core.planWalk` alone). `graph` names the core's current graph (it changes with every
+   * build and re-threshold), so helpers get a new copy only when it changes.
+   */
+  async plan(
+    core: Core,
+    points: Float64Array,
+    params: WalkParamsIn,
+    workers: number,
+    graph: number,
+    progress: (stage: string, fraction: number) => void,
+  ): Promise<{ plan: WalkPlan; poses: PoseBuffer }> {
+    if (workers <= 1 || this.broken !== null || params.reach) {
+      return core.planWalk(points, params, progress);
+    }
+    const job = core.planStart(points, params, workers);
+    let finished = false;
+    try {
+      this.staff(workers - 1);
+      if (this.graph !== graph) {
+        const { bytes, frames } = core.searchGraph();
+        for (const h of this.helpers) h.send({ type: 'graph', bytes, frames });
+        this.graph = graph;
+      }
+      const plan = core.planWorkerBytes(job);
+      for (const h of this.helpers) h.send({ type: 'begin', bytes: plan });
+      for (;;) {
+        const next = core.planNext(job, progress);
+        if (next === undefined) break;
+        // The helpers' tasks first, so that they run while this worker runs task 0.
+        const elsewhere: Promise<Uint8Array>[] = [];
+        for (let i = 1; i < next.tasks; i++) {
+          elsewhere.push(this.helpers[(i - 1) % this.helpers.length]!.run(next.wave, i));
+        }
+        const here = core.planRunTask(job, next.wave, 0);
+        core.planFeed(job, [here, ...(await Promise.all(elsewhere))]);
+      }
+      finished = true;
+      return core.planFinish(job);
+    } catch (thrown) {
+      if (!finished) core.planAbandon(job);
+      const failed = this.helpers.find((h) => h.failure !== null);
+      if (!failed) throw thrown;
+      // A helper failed: the same walk from the core worker alone.
+      this.broken = failed.failure;
+      this.close();
+      const alone = core.planWalk(points, params, progress);
+      alone.plan.notes.push(`the search workers failed (${messageOf(thrown)}): planned in one worker`);
+      return alone;
+    }
+  }
+
+  /** At least `n` helpers. */
+  private staff(n: number): void {
+    while (this.helpers.length < n) {
+      this.helpers.push(new Helper());
+      this.graph = -1; // the new helper has no graph yet
+    }
+  }
+
+  close(): void {
+    for (const h of this.helpers) h.close();
+    this.helpers = [];
+    this.graph = -1;
+  }
+}

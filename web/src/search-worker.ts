@@ -1,0 +1,51 @@
+/**
+ * A helper of the core worker's pool (pool.ts): one `SearchCore` (the search graph and its
+ * tables, and the plan in progress); each task message is answered with what the task found.
+ * Messages are handled in order, once the wasm module has loaded.
+ */
+
+import { SearchCore } from './core';
+import type { FromSearch, ToSearch } from './pool';
+import { messageOf } from './util';
+
+interface HelperScope {
+  postMessage(message: FromSearch, transfer?: Transferable[]): void;
+  onmessage: ((event: MessageEvent<ToSearch>) => void) | null;
+}
+const scope = self as unknown as HelperScope;
+
+let search: SearchCore | null = null;
+
+function handle(message: ToSearch): void {
+  try {
+    switch (message.type) {
+      case 'graph':
+        search?.free();
+        search = null;
+        search = SearchCore.of(message.bytes, message.frames);
+        return;
+      case 'begin':
+        if (!search) throw new Error('no search graph yet');
+        search.begin(message.bytes);
+        return;
+      case 'task': {
+        if (!search) throw new Error('no search graph yet');
+        const bytes = search.run(message.wave, message.index);
+        scope.postMessage({ type: 'found', id: message.id, bytes }, [bytes.buffer]);
+        return;
+      }
+    }
+  } catch (thrown) {
+    scope.postMessage({ type: 'failed', id: message.type === 'task' ? message.id : null, message: messageOf(thrown) });
+  }
+}
+
+const loaded = SearchCore.load();
+scope.onmessage = (event) => {
+  // Once loaded, each message's continuation runs in the order the messages came.
+  loaded.then(
+    () => handle(event.data),
+    (thrown: unknown) =>
+      scope.postMessage({ type: 'failed', id: null, message: `could not start the search core: ${messageOf(thrown)}` }),
+  );
+};
