@@ -257,6 +257,29 @@ test('one worker or several plan the same walk, bit for bit; the panel says how 
   expect(plans[2]!.expanded).toBeGreaterThanOrEqual(plans[0]!.expanded);
 });
 
+test('search workers that fail: the walk is planned in the worker alone, the same walk, and its notes say so', async ({ page }) => {
+  await openWithGraph(page);
+  await page.getByTestId('walk-toggle').click();
+  await page.locator('.walk-settings summary').click();
+  await page.getByTestId('walk-workers').fill('3');
+  await page.getByTestId('walk-workers').dispatchEvent('change');
+  await page.evaluate(() => window.__walkreach!.drawPath([[0, 0], [0, 4], [3, 6]]));
+  await expect.poll(async () => (await walk(page))!.result?.stats.threads, { timeout: 30_000 }).toBe(3);
+  const pooled = (await walk(page))!.result!;
+  await page.evaluate(() => window.__walkreach!.planWalk({ failHelpers: true }));
+  const alone = (await walk(page))!;
+  expect(alone.error).toBeNull();
+  expect(alone.result!.stats.threads).toBe(1);
+  expect(alone.result!.notes.join(' ')).toContain('the search workers failed (failed on purpose');
+  expect(alone.result!.edges).toEqual(pooled.edges);
+  expect(alone.result!.f).toBe(pooled.f);
+  // The pool stays closed: later plans run in the worker alone, and still plan.
+  await page.evaluate(() => window.__walkreach!.drawPath([[0, 0], [0, 3]]));
+  const later = (await walk(page))!.result!;
+  expect(later.stats.threads).toBe(1);
+  expect(later.notes).toEqual([]);
+});
+
 test('one click, an empty path, a path kilometres long: a message, and the page keeps its walk', async ({ page }) => {
   await openWithGraph(page);
   await page.getByTestId('walk-toggle').click();

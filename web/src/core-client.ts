@@ -12,7 +12,7 @@ import type {
   TransitionInfo,
   WalkParamsIn,
   WalkPlan, PairShape } from './core/types';
-import type { AddedClip, AddedSkeleton, ClipRequest, FromWorker, TextFile, ToWorker } from './protocol';
+import type { AddedClip, AddedSkeleton, ClipRequest, FromWorker, PlanDebug, TextFile, ToWorker } from './protocol';
 
 /** The core rejected a file; `message` is the core's own and names file and line. */
 export class ParseError extends Error {
@@ -186,14 +186,14 @@ export class CoreClient {
   /**
    * Plans a walk on the worker's last build along `points` (x, z pairs, metres). Rejects with
    * `GraphRequestError` carrying the core's words for a bad path or no graph (the core keeps its
-   * previous walk), `CrashError` if the core crashed. `debugPanic`: the core panics once the
-   * plan has started (tests).
+   * previous walk), `CrashError` if the core crashed. `debug` (tests): a fault to meet (see
+   * protocol.ts).
    */
   planWalk(
     points: readonly (readonly [number, number])[],
     params: WalkParamsIn,
     onProgress?: (stage: string, fraction: number) => void,
-    debugPanic = false,
+    debug: PlanDebug | null = null,
   ): Promise<WalkResult> {
     const sent = performance.now();
     const flat = new Float64Array(points.length * 2);
@@ -202,7 +202,7 @@ export class CoreClient {
       flat[i * 2 + 1] = z;
     });
     return this.request<WalkResult>(
-      (requestId) => ({ type: 'planWalk', requestId, points: flat, params, ...(debugPanic ? { debugPanic } : {}) }),
+      (requestId) => ({ type: 'planWalk', requestId, points: flat, params, ...(debug ? { debug } : {}) }),
       (message) =>
         message.type === 'walk'
           ? { plan: message.plan, poses: message.poses, workerMs: message.workerMs, roundTripMs: performance.now() - sent }

@@ -651,7 +651,7 @@ expose({
   },
   planWalk: (options = {}) => {
     setWalkOpen(true);
-    return walkTool.plan(options.debugPanic ?? false);
+    return walkTool.plan(options.debugPanic ? 'panic' : options.failHelpers ? 'failHelpers' : null);
   },
   get reach() {
     return walkTool.everOpened ? reachTool.state : null;

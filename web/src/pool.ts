@@ -18,6 +18,8 @@ import { messageOf } from './util';
 export type ToSearch =
   | { type: 'graph'; bytes: Uint8Array; frames: number }
   | { type: 'begin'; bytes: Uint8Array }
+  /** Tests: fail at the next task. */
+  | { type: 'fail' }
   | { type: 'task'; id: number; wave: Uint8Array; index: number };
 
 /** From a helper. */
@@ -104,6 +106,7 @@ export class Pool {
     workers: number,
     graph: number,
     progress: (stage: string, fraction: number) => void,
+    failHelpers = false,
   ): Promise<{ plan: WalkPlan; poses: PoseBuffer }> {
     if (workers <= 1 || this.broken !== null || params.reach) {
       return core.planWalk(points, params, progress);
@@ -119,6 +122,7 @@ export class Pool {
       }
       const plan = core.planWorkerBytes(job);
       for (const h of this.helpers) h.send({ type: 'begin', bytes: plan });
+      if (failHelpers) for (const h of this.helpers) h.send({ type: 'fail' });
       for (;;) {
         const next = core.planNext(job, progress);
         if (next === undefined) break;

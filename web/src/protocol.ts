@@ -51,6 +51,9 @@ export interface ClipRequest {
   fps: number;
 }
 
+/** Test-only faults a plan can be asked to meet (see `planWalk`). */
+export type PlanDebug = 'panic' | 'failHelpers';
+
 export type ToWorker =
   | { type: 'add'; requestId: number; skeletons: TextFile[]; clips: ClipRequest[] }
   /** Builds the motion graph over these core clip ids (one skeleton). Replies `graph`, with
@@ -64,9 +67,10 @@ export type ToWorker =
   /** Transition `index` as one motion with `context` frames either side. Replies `transition`. */
   | { type: 'transition'; requestId: number; index: number; context: number }
   /** Plans a walk on the last build along `points` (x0, z0, x1, z1, … metres on the floor).
-   *  Replies `walk`, with `graphProgress` messages (stage "plan") before. `debugPanic` (tests):
-   *  the core panics once the plan has started. */
-  | { type: 'planWalk'; requestId: number; points: Float64Array; params: WalkParamsIn; debugPanic?: boolean }
+   *  Replies `walk`, with `graphProgress` messages (stage "plan") before. `debug` (tests):
+   *  'panic', the core panics once the plan has started; 'failHelpers', the pool's helper
+   *  workers fail at their first task. */
+  | { type: 'planWalk'; requestId: number; points: Float64Array; params: WalkParamsIn; debug?: PlanDebug }
   /** The last planned walk as AMC text named `name`. Replies `walkAmc`. */
   | { type: 'walkAmc'; requestId: number; name: string }
   /** Makes the core panic on purpose: exercises the crash path. */

@@ -15,6 +15,8 @@ interface HelperScope {
 const scope = self as unknown as HelperScope;
 
 let search: SearchCore | null = null;
+/** Tests: the next task fails. */
+let failNext = false;
 
 function handle(message: ToSearch): void {
   try {
@@ -28,7 +30,11 @@ function handle(message: ToSearch): void {
         if (!search) throw new Error('no search graph yet');
         search.begin(message.bytes);
         return;
+      case 'fail':
+        failNext = true;
+        return;
       case 'task': {
+        if (failNext) throw new Error('failed on purpose (a test of the fallback)');
         if (!search) throw new Error('no search graph yet');
         const bytes = search.run(message.wave, message.index);
         scope.postMessage({ type: 'found', id: message.id, bytes }, [bytes.buffer]);

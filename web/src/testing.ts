@@ -97,8 +97,9 @@ export interface WalkreachTestHooks {
    *  the previous path kept. Prefer drawing with the mouse (see floorToScreen). */
   drawPath(points: [number, number][], options?: { smooth?: boolean }): Promise<void>;
   /** Plans the path on the floor now, as the Walk button does (opening the planner); resolves
-   *  once planning has settled. `debugPanic`: the core panics once the plan has started. */
-  planWalk(options?: { debugPanic?: boolean }): Promise<void>;
+   *  once planning has settled. `debugPanic`: the core panics once the plan has started;
+   *  `failHelpers`: the worker pool's helpers fail at their first task. */
+  planWalk(options?: { debugPanic?: boolean; failHelpers?: boolean }): Promise<void>;
   /** The reach tool (walk/reach-tool.ts): null until the planner has been opened. */
   readonly reach: ReachStateView | null;
   /** Sets the reach target and plans the walk and reach (opening the planner). */

@@ -108,13 +108,14 @@ async function planRequest(core: Core, request: Extract<ToWorker, { type: 'planW
   const progress = (stage: string, fraction: number): void =>
     post({ type: 'graphProgress', requestId, stage, fraction });
   try {
-    if (request.debugPanic) {
+    if (request.debug === 'panic') {
       progress('plan', 0);
       core.debugPanic();
     }
     const { workers, ...params } = request.params;
     const n = workersFor(workers, navigator.hardwareConcurrency);
-    const { plan, poses } = await pool.plan(core, request.points, params, n, graphChanges, progress);
+    const failHelpers = request.debug === 'failHelpers';
+    const { plan, poses } = await pool.plan(core, request.points, params, n, graphChanges, progress, failHelpers);
     post({ type: 'walk', requestId, plan, poses, workerMs: performance.now() - started }, [poses.buffer]);
   } catch (thrown) {
     failed(requestId, thrown);

@@ -25,6 +25,7 @@ import { CrashError, type CoreClient } from '../core-client';
 import type { ReachParamsIn, WalkParamsIn, WalkPlan } from '../core/types';
 import { POSE_STRIDE } from '../core/types';
 import type { ClipEntry, SkeletonEntry } from '../library';
+import type { PlanDebug } from '../protocol';
 import type { Playable } from '../player';
 import type { Viewer } from '../viewer';
 import {
@@ -210,7 +211,7 @@ export class WalkTool {
   private waiters: (() => void)[] = [];
   /** Bumped whenever the path changes: a plan that returns for an older version is dropped. */
   private version = 0;
-  private debugPanicNext = false;
+  private debugNext: PlanDebug | null = null;
   /** Standing clips of the graph when the walk shown dawdles (see WalkStateView.dawdling). */
   private dawdling: string[] | null = null;
   private readonly standing = new Map<number, number>();
@@ -324,10 +325,10 @@ export class WalkTool {
     return this.settled();
   }
 
-  /** Plans the path now (the Walk button); resolves when planning settles. `debugPanic`: the
-   *  core panics once the plan has started (tests of the crash path). */
-  plan(debugPanic = false): Promise<void> {
-    this.debugPanicNext = debugPanic;
+  /** Plans the path now (the Walk button); resolves when planning settles. `debug` (tests): a
+   *  fault the plan meets (see protocol.ts). */
+  plan(debug: PlanDebug | null = null): Promise<void> {
+    this.debugNext = debug;
     this.requestPlan(true);
     return this.settled();
   }
@@ -695,8 +696,8 @@ export class WalkTool {
   private runPlan(points: FloorPoint[], adopt: boolean): void {
     this.planning = true;
     this.progress = 0;
-    const debugPanic = this.debugPanicNext;
-    this.debugPanicNext = false;
+    const debug = this.debugNext;
+    this.debugNext = null;
     const version = this.version;
     this.render();
     this.host.enqueue(async () => {
@@ -712,7 +713,7 @@ export class WalkTool {
             this.progress = fraction;
             this.renderStatus();
           },
-          debugPanic,
+          debug,
         );
         const skeleton = this.host.graphSkeleton();
         if (!adopt || !skeleton) {
