@@ -15,6 +15,12 @@
 //! f ≤ f* + max(τ·F, ρ·f*/(1 + ρ)), where f* is the best walk of the horizon: that is the
 //! guarantee [`super::Plan`] reports.
 //!
+//! **Dives.** The first horizon starts with no walk: before its tasks are searched, the most
+//! promising [`DIVES`] are finished greedily, and the best such walk, of f D, caps the cut line
+//! (min(line, D)) without the tolerance: the search settles, by τ, only for walks it found by
+//! searching, and keeps the dive's walk only if no task finds a better one. A walk abandoned
+//! under D is no better than the walk returned, so the guarantee stands.
+//!
 //! **Threads.** A task's result under a line is its best walk under that line, so its result
 //! under a lower line is its result under a higher one if that lies below the lower line, and
 //! none otherwise. An [`Executor`] may therefore run the next [`Executor::width`] tasks at once
@@ -28,6 +34,15 @@ use super::{dist, PlanGraph, SearchStats, Target};
 
 /// A horizon is split into at least this many tasks where it can be.
 pub const TASKS: usize = 32;
+
+/// The first horizon's most promising tasks finished greedily before any is searched: the best
+/// such walk bounds the horizon (see the module docs). The first horizon has no walk of a
+/// horizon before it to start from, and without a bound its first task was searched to its own
+/// best with no cut line at all: on the default library's line that was 12,393 of the horizon's
+/// 13,825 expansions, for a walk a later task then beat by 40 %. 16 dives took 28 % of the
+/// line's instructions off, 19 % of the corner's (70 % and 14 % on all 49 CMU subject-16
+/// clips); 64 took off less. Not toward a goal, whose placements are tried as walks reach them.
+pub const DIVES: usize = 16;
 
 /// How much worse than the best walk of a horizon the default search may settle for.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -103,6 +118,9 @@ pub(super) struct HorizonRun {
     frames: f64,
     tolerance: Tolerance,
     best: Option<(f64, Vec<usize>, State)>,
+    /// The best greedy dive: a bound on the horizon's best walk, kept only if no task finds a
+    /// better one (the search settles, by the tolerance, only for walks it searched).
+    dive: Option<(f64, Vec<usize>, State)>,
     frontier: Vec<Task>,
     /// The first task not yet committed.
     next: usize,
@@ -118,7 +136,8 @@ impl HorizonRun {
 
     /// The cut line now.
     pub fn line(&self) -> f64 {
-        self.tolerance.cut(self.u(), self.frames)
+        let dive = self.dive.as_ref().map_or(f64::INFINITY, |d| d.0);
+        self.tolerance.cut(self.u(), self.frames).min(dive)
     }
 
     pub fn horizon(&self) -> Horizon {
@@ -178,7 +197,13 @@ impl HorizonRun {
 
     /// The horizon's walk: its edges and end state.
     pub fn result(self) -> Option<(Vec<usize>, State)> {
-        self.best.map(|(_, w, st)| (w, st))
+        let dive = self.dive.as_ref().map_or(f64::INFINITY, |d| d.0);
+        let best = if dive < self.u() {
+            self.dive
+        } else {
+            self.best
+        };
+        best.map(|(_, w, st)| (w, st))
     }
 }
 
@@ -324,6 +349,7 @@ impl<'a> Search<'a> {
                 self.seeded(st, seed, h)
                     .map(|(w, end)| (end.f - base, w, end))
             }),
+            dive: None,
             frontier: Vec::new(),
             next: 0,
             over: false,
@@ -383,6 +409,23 @@ impl<'a> Search<'a> {
                 frontier.push(Task { walk, state, key });
             }
             sort(&mut frontier);
+        }
+        // The first horizon's dives: its most promising tasks finished greedily (see `DIVES`).
+        let dives = if from.is_none() && self.t.goal.is_none() {
+            DIVES
+        } else {
+            0
+        };
+        for t in frontier.iter().take(dives) {
+            if let Some((w, end)) = self.seeded(t.state, &[], h) {
+                stats.expanded += w.len() as u64;
+                let v = end.f - base;
+                if run.dive.as_ref().is_none_or(|d| v < d.0) {
+                    let mut walk = t.walk.clone();
+                    walk.extend(w);
+                    run.dive = Some((v, walk, end));
+                }
+            }
         }
         run.frontier = frontier;
         run
