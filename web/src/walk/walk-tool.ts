@@ -100,8 +100,9 @@ export interface WalkStateView {
   /** The walk's mean floor speed is under 0.6 m/s and the graph has clips that stand: the
    *  names of those clips (the panel offers to plan without them); null otherwise. */
   dawdling: string[] | null;
-  /** Walks shown while a drag of the path went on (planned for the path as it was a moment
-   *  before; the plan of the path let go is shown after). */
+  /** Walks shown while a drag of the path went on (planned for the path as it was then, or a
+   *  moment before when the hand moved on meanwhile; the plan of the path let go is shown
+   *  after). */
   livePlans: number;
 }
 
@@ -723,10 +724,9 @@ export class WalkTool {
         // The path changed meanwhile (edited, redrawn, cleared): this walk is for an old one.
         // While a drag goes on it is shown all the same (the walk follows the hand); the plan
         // of the newest path follows.
-        if (this.dirty || version !== this.version) {
-          if (this.gesture?.kind !== 'edit') return;
-          this.livePlans += 1;
-        }
+        const dragging = this.gesture?.kind === 'edit';
+        if ((this.dirty || version !== this.version) && !dragging) return;
+        if (dragging) this.livePlans += 1;
         this.plans += 1;
         this.error = null;
         this.result = result.plan;
