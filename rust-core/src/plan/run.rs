@@ -329,10 +329,6 @@ impl Worker {
         })
     }
 
-    pub fn path(&self) -> &FloorPath {
-        &self.path
-    }
-
     /// Task `i` of `wave` searched here.
     pub fn run(&self, g: &PlanGraph, reach: &Reach, wave: &Wave, i: usize) -> Found {
         self.with_search(g, reach, |s| {

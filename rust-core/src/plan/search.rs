@@ -134,10 +134,14 @@ impl HorizonRun {
         self.best.as_ref().map_or(f64::INFINITY, |b| b.0)
     }
 
+    /// The best dive's f (beyond the root; ∞ without one).
+    fn d(&self) -> f64 {
+        self.dive.as_ref().map_or(f64::INFINITY, |d| d.0)
+    }
+
     /// The cut line now.
     pub fn line(&self) -> f64 {
-        let dive = self.dive.as_ref().map_or(f64::INFINITY, |d| d.0);
-        self.tolerance.cut(self.u(), self.frames).min(dive)
+        self.tolerance.cut(self.u(), self.frames).min(self.d())
     }
 
     pub fn horizon(&self) -> Horizon {
@@ -197,8 +201,7 @@ impl HorizonRun {
 
     /// The horizon's walk: its edges and end state.
     pub fn result(self) -> Option<(Vec<usize>, State)> {
-        let dive = self.dive.as_ref().map_or(f64::INFINITY, |d| d.0);
-        let best = if dive < self.u() {
+        let best = if self.d() < self.u() {
             self.dive
         } else {
             self.best
@@ -420,7 +423,7 @@ impl<'a> Search<'a> {
             if let Some((w, end)) = self.seeded(t.state, &[], h) {
                 stats.expanded += w.len() as u64;
                 let v = end.f - base;
-                if run.dive.as_ref().is_none_or(|d| v < d.0) {
+                if v < run.d() {
                     let mut walk = t.walk.clone();
                     walk.extend(w);
                     run.dive = Some((v, walk, end));
