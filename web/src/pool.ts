@@ -89,22 +89,21 @@ class Helper {
 
 export class Pool {
   private helpers: Helper[] = [];
-  /** The graph the helpers hold (the core worker's count of graph changes). */
+  /** The graph the helpers hold (`Core.graphGeneration` when they got it). */
   private graph = -1;
   /** Why the pool stopped, once a helper failed. */
   private broken: string | null = null;
 
   /**
    * Plans a plain walk on `workers` workers (the core worker and workers − 1 helpers; one:
-   * `core.planWalk` alone). `graph` names the core's current graph (it changes with every
-   * build and re-threshold), so helpers get a new copy only when it changes.
+   * `core.planWalk` alone). Helpers get a new copy of the search graph only when the core's
+   * graph has changed since the last.
    */
   async plan(
     core: Core,
     points: Float64Array,
     params: WalkParamsIn,
     workers: number,
-    graph: number,
     progress: (stage: string, fraction: number) => void,
     failHelpers = false,
   ): Promise<{ plan: WalkPlan; poses: PoseBuffer }> {
@@ -115,6 +114,7 @@ export class Pool {
     let finished = false;
     try {
       this.staff(workers - 1);
+      const graph = core.graphGeneration();
       if (this.graph !== graph) {
         const { bytes, frames } = core.searchGraph();
         for (const h of this.helpers) h.send({ type: 'graph', bytes, frames });

@@ -25,10 +25,8 @@ function post(message: FromWorker, transfer: Transferable[] = []): void {
 
 
 let crashed = false;
-/** Search workers for plain walks, and a count of graph changes (each build or re-threshold
- *  gives the core a new graph: the pool sends its helpers a new copy). */
+/** Search workers for plain walks. */
 const pool = new Pool();
-let graphChanges = 0;
 
 function handle(core: Core, message: ToWorker): void | Promise<void> {
   if (crashed) return; // the page replaces a crashed worker; ignore stragglers
@@ -115,7 +113,7 @@ async function planRequest(core: Core, request: Extract<ToWorker, { type: 'planW
     const { workers, ...params } = request.params;
     const n = workersFor(workers, navigator.hardwareConcurrency);
     const failHelpers = request.debug === 'failHelpers';
-    const { plan, poses } = await pool.plan(core, request.points, params, n, graphChanges, progress, failHelpers);
+    const { plan, poses } = await pool.plan(core, request.points, params, n, progress, failHelpers);
     post({ type: 'walk', requestId, plan, poses, workerMs: performance.now() - started }, [poses.buffer]);
   } catch (thrown) {
     failed(requestId, thrown);
@@ -129,7 +127,6 @@ function graphRequest(core: Core, request: GraphRequest): void {
   try {
     switch (request.type) {
       case 'buildGraph': {
-        graphChanges += 1;
         const progress = (stage: string, fraction: number): void =>
           post({ type: 'graphProgress', requestId, stage, fraction });
         if (request.debugPanic) {
@@ -142,7 +139,6 @@ function graphRequest(core: Core, request: GraphRequest): void {
         return;
       }
       case 'setThreshold': {
-        graphChanges += 1;
         const graph = core.setThreshold(request.thresholdCm);
         post({ type: 'graph', requestId, graph, overview: null, workerMs: performance.now() - started });
         return;

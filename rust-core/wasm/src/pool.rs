@@ -83,6 +83,12 @@ impl Library {
         sg.graph.to_bytes().map_err(js_err)
     }
 
+    /// Counts the library's graph changes (builds and re-thresholds): a new count, a new
+    /// search graph for the helpers.
+    pub fn graph_generation(&self) -> f64 {
+        self.generation as f64
+    }
+
     /// Frames of the search tables every worker makes.
     pub fn search_frames(&self) -> Result<usize, JsError> {
         Ok(search_frames(self.built()?.analysis.params.fps))

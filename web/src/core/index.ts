@@ -171,6 +171,11 @@ export class Core {
     return this.call(() => this.library.plan_start(points, JSON.stringify(params), width));
   }
 
+  /** Counts the core's graph changes (each build or re-threshold gives a new search graph). */
+  graphGeneration(): number {
+    return this.call(() => this.library.graph_generation());
+  }
+
   /** The search graph and its table length, for `SearchCore`s in helper workers. */
   searchGraph(): { bytes: Uint8Array; frames: number } {
     return this.call(() => ({ bytes: this.library.search_graph_bytes(), frames: this.library.search_frames() }));
