@@ -233,6 +233,29 @@ test('the search settings switch to exact branch and bound; both show f, expansi
   expect(exact.stats.guarantee.tolerance_share).toBe(0);
 });
 
+test('the task cap is the core\'s by default; a small one stops horizons and the guarantee says by how much', async ({ page }) => {
+  await openWithGraph(page);
+  await page.evaluate(() => window.__walkreach!.drawPath([[0, 0], [0, 4], [4, 4]]));
+  const first = (await walk(page))!.result!;
+  await page.locator('.walk-settings summary').click();
+  // The page's setting is what the core planned with.
+  expect(first.stats.guarantee.task_cap).toBe(Number(await page.getByTestId('walk-task-cap').inputValue()));
+  await page.getByTestId('walk-task-cap').fill('40');
+  await page.getByTestId('walk-task-cap').dispatchEvent('change');
+  await expect.poll(async () => (await walk(page))!.result!.stats.guarantee.task_cap, { timeout: 30_000 }).toBe(40);
+  await expect.poll(async () => (await walk(page))!.planning).toBe(false);
+  const capped = (await walk(page))!.result!;
+  expect(capped.stats.guarantee.capped).toBeGreaterThan(0);
+  expect(capped.stats.guarantee.capped_cm).toBeGreaterThan(0);
+  expect(capped.stats.expanded).toBeLessThan(first.stats.expanded);
+  await expect(page.getByTestId('walk-guarantee')).toContainText('stopped at the cap of 40 expansions a task: within');
+  // Exact branch and bound has no cap.
+  await page.getByTestId('walk-exact').check();
+  await expect(page.getByTestId('walk-task-cap')).toBeDisabled();
+  await expect.poll(async () => (await walk(page))!.result!.stats.guarantee.tolerance_cm, { timeout: 30_000 }).toBe(0);
+  expect((await walk(page))!.result!.stats.guarantee.capped).toBe(0);
+});
+
 test('one worker or several plan the same walk, bit for bit; the panel says how many searched', async ({ page }) => {
   await openWithGraph(page);
   await page.getByTestId('walk-toggle').click();

@@ -98,20 +98,25 @@ prop_compose! {
 
 /// Over the first horizon, exact branch and bound finds a walk exactly as good as exhaustive
 /// search, and the default search one within its stated guarantee: at most tolerance × frames
-/// (or the share of the best) worse.
+/// (or the share of the best) worse, or where a task stopped at `task_cap`, the slack the
+/// search stated.
 fn within_guarantee(
     g: &PlanGraph,
     t: &Target,
     limit: usize,
     tol: Tolerance,
+    task_cap: u64,
 ) -> Result<(), TestCaseError> {
     let h = Horizon::frames(limit);
     let ex = exhaustive_first_horizon(g, t, h);
-    let bb = plan::first_horizon(g, t, h, tol);
+    let bb = plan::first_horizon(g, t, h, tol, task_cap);
     match (ex, bb) {
         (None, None) => {}
-        (Some((fe, _)), Some((fb, _))) => {
-            let allowed = (tol.per_frame * limit as f64).max(tol.relative * fe);
+        (Some((fe, _)), Some((fb, _, slack))) => {
+            let allowed = match slack {
+                Some(s) => s,
+                None => (tol.per_frame * limit as f64).max(tol.relative * fe),
+            };
             prop_assert!(
                 fb >= fe - 1e-9 && fb <= fe + allowed + 1e-9,
                 "exhaustive {fe}, search {fb}, allowed {allowed}"
@@ -123,7 +128,7 @@ fn within_guarantee(
 }
 
 fn same_best_walk(g: &PlanGraph, t: &Target, limit: usize) -> Result<(), TestCaseError> {
-    within_guarantee(g, t, limit, Tolerance::EXACT)
+    within_guarantee(g, t, limit, Tolerance::EXACT, u64::MAX)
 }
 
 proptest! {
@@ -142,7 +147,16 @@ proptest! {
     #[test]
     fn the_default_search_is_within_its_guarantee(g in small_graph(), path in small_path(), limit in 2usize..12, pace in prop_oneof![Just(0.0), 0.0f64..0.1], per_frame in prop_oneof![Just(0.0), 0.0f64..0.05], relative in prop_oneof![Just(0.0), 0.0f64..0.3]) {
         let t = Target { path: &path, pace, stand: 0.01, goal: None };
-        within_guarantee(&g, &t, limit, Tolerance { per_frame, relative })?;
+        within_guarantee(&g, &t, limit, Tolerance { per_frame, relative }, u64::MAX)?;
+    }
+
+    /// With tasks stopped at a small cap (so that horizons end early), the default search is
+    /// still never worse than the guarantee it states for the horizon, and never better than
+    /// the best walk.
+    #[test]
+    fn a_horizon_stopped_at_the_task_cap_is_within_its_stated_guarantee(g in small_graph(), path in small_path(), limit in 2usize..12, pace in prop_oneof![Just(0.0), 0.0f64..0.1], per_frame in prop_oneof![Just(0.0), 0.0f64..0.05], task_cap in 0u64..6) {
+        let t = Target { path: &path, pace, stand: 0.01, goal: None };
+        within_guarantee(&g, &t, limit, Tolerance { per_frame, relative: 0.0 }, task_cap)?;
     }
 
     /// With a goal (a walk is complete where an edge ends within `radius` of a point, and may
@@ -343,7 +357,7 @@ fn steps_between_one_frame_edges_bound_the_search() {
     let path = FloorPath::new(&[(0.0, 0.0), (0.0, 0.2553881931836123)]).unwrap();
     let t = Target::exact(&path);
     let ex = exhaustive_first_horizon(&g, &t, Horizon::frames(7)).unwrap();
-    let bb = plan::first_horizon(&g, &t, Horizon::frames(7), Tolerance::EXACT).unwrap();
+    let bb = plan::first_horizon(&g, &t, Horizon::frames(7), Tolerance::EXACT, u64::MAX).unwrap();
     assert!(
         (ex.0 - bb.0).abs() < 1e-12,
         "exhaustive {} vs branch and bound {}",

@@ -82,15 +82,40 @@ fn random_drawn_paths_on_the_default_library_stay_within_the_targets_or_beyond_t
     assert!(beyond <= 1, "{beyond} of 5 paths beyond the library");
 }
 
-/// The walk is bit-identical whether the search runs on one thread or several, exact and
-/// with the default tolerance.
+/// The options the thread and worker tests plan with: the default search, exact branch and
+/// bound, and the default search with a task cap so small that most horizons stop at it (a
+/// capped task run under an older line than its own is run again: without that, the walks
+/// differ).
+fn modes() -> [PlanParams; 3] {
+    [
+        PlanParams::default(),
+        PlanParams::default().exact(),
+        PlanParams {
+            task_cap: 40,
+            ..PlanParams::default()
+        },
+    ]
+}
+
+/// Where the small cap of [`modes`] must have stopped horizons (or the test shows nothing).
+fn check_capped(p: &PlanParams, plan: &walkreach::plan::Plan) {
+    if p.task_cap == 40 {
+        assert!(
+            plan.stats.guarantee.capped > 0,
+            "no horizon reached the cap"
+        );
+    }
+}
+
+/// The walk is bit-identical whether the search runs on one thread or several, exact, with
+/// the default tolerance and with the task cap.
 #[test]
 fn the_walk_is_the_same_on_one_thread_and_on_several() {
     let (s, ms) = default_library();
     let g = graph(&s, &ms);
     let corner = [(0.0, 0.0), (0.0, 4.0), (4.0, 4.0)];
     let curve = suite::path(suite::Kind::Curve, 2).points;
-    for p in [PlanParams::default(), PlanParams::default().exact()] {
+    for p in modes() {
         let reach = Reach::new(&g, p.horizon_frames());
         for points in [&corner[..], &curve[..]] {
             let one = plan_on(
@@ -114,7 +139,9 @@ fn the_walk_is_the_same_on_one_thread_and_on_several() {
                 );
                 assert_eq!(one.edges, many.edges, "{threads} threads");
                 assert_eq!(one.f.to_bits(), many.f.to_bits(), "{threads} threads");
+                assert_eq!(one.stats.guarantee, many.stats.guarantee);
                 assert_eq!(many.stats.threads, threads);
+                check_capped(&p, &many);
             }
         }
     }
@@ -132,7 +159,7 @@ fn a_session_whose_tasks_run_elsewhere_finds_the_same_walk() {
     assert_eq!(remote.edges.len(), g.edges.len());
     let corner = [(0.0, 0.0), (0.0, 4.0), (4.0, 4.0)];
     let curve = suite::path(suite::Kind::Curve, 2).points;
-    for p in [PlanParams::default(), PlanParams::default().exact()] {
+    for p in modes() {
         let reach = Reach::new(&g, p.horizon_frames());
         let remote_reach = Reach::new(&remote, p.horizon_frames());
         for points in [&corner[..], &curve[..]] {
@@ -173,6 +200,8 @@ fn a_session_whose_tasks_run_elsewhere_finds_the_same_walk() {
                 assert!(waves > 1);
                 assert_eq!(one.edges, many.edges, "width {width}");
                 assert_eq!(one.f.to_bits(), many.f.to_bits(), "width {width}");
+                assert_eq!(one.stats.guarantee, many.stats.guarantee);
+                check_capped(&p, &many);
                 assert_eq!(many.stats.threads, width);
                 if width == 1 {
                     assert_eq!(one.stats.expanded, many.stats.expanded);

@@ -110,6 +110,10 @@ pub struct PlanParams {
     /// Cut with the reachable-set bound (false: only the simple one, to see what the bound
     /// saves; the walks are the same in exact mode, the search many times longer).
     pub reach_bound: bool,
+    /// In the default search, a task of a horizon stops after this many expansions and ends
+    /// its horizon with a weaker guarantee, stated in [`Guarantee`] (0: no cap; exact branch
+    /// and bound has none). See [`DEFAULT_TASK_CAP`].
+    pub task_cap: u64,
 }
 
 impl PlanParams {
@@ -123,6 +127,15 @@ impl PlanParams {
         Tolerance {
             per_frame: self.tolerance_cm / 100.0,
             relative: self.tolerance_share,
+        }
+    }
+
+    /// The task cap the search applies (`u64::MAX`: none; exact branch and bound has none).
+    pub fn task_cap(&self) -> u64 {
+        if self.task_cap == 0 || self.tolerance() == Tolerance::EXACT {
+            u64::MAX
+        } else {
+            self.task_cap
         }
     }
 
@@ -149,6 +162,7 @@ impl Default for PlanParams {
             tolerance_share: DEFAULT_TOLERANCE_SHARE,
             threads: 1,
             reach_bound: true,
+            task_cap: DEFAULT_TASK_CAP,
         }
     }
 }
@@ -161,21 +175,47 @@ pub const DEFAULT_HORIZON_S: f64 = 3.0;
 pub const DEFAULT_TOLERANCE_CM: f64 = 0.5;
 /// The default relative tolerance (a share of a horizon's best f): see [`Guarantee`].
 pub const DEFAULT_TOLERANCE_SHARE: f64 = 0.0;
+/// The default task cap (expansions of one task of a horizon; see [`PlanParams::task_cap`]).
+/// On the default library, over the README's paths, the corner drawn through the page and 50
+/// random paths: without a cap the worst plan took 1.6× its walk's duration (one horizon of the
+/// page's corner: 920,000 expansions, its walk found by the first task); at 5,000 the worst is
+/// 23× real time, 44 of the 50 random paths fit (43 without), the README's corner keeps its
+/// walk and 17 of the 55 plans have a horizon stopped at the cap (a median 1.8 cm from its best
+/// walk, as stated). At 3,000 the corner's walk is 6 % worse than exact search's; at 20,000 the
+/// worst plan is back to 1.8×.
+pub const DEFAULT_TASK_CAP: u64 = 5_000;
 
 /// What the search promises about each horizon's walk: its f is at most `tolerance_cm` × the
 /// horizon's frames (in cm), or a share `tolerance_share` of the best, above the best walk of
 /// that horizon (the least f over every walk of the horizon from where the last one committed).
 /// Both 0: exact branch and bound, the best walk of each horizon. (The incremental horizon
 /// scheme as a whole is not a global optimum in either mode.)
+///
+/// A horizon of the default search that stopped at the task cap
+/// ([`PlanParams::task_cap`]) has a weaker guarantee, computed from what the search proved: its
+/// walk is within `capped_cm` of mean deviation of that horizon's best (the worst over the
+/// `capped` horizons that stopped so).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
 pub struct Guarantee {
     pub tolerance_cm: f64,
     pub tolerance_share: f64,
+    /// The task cap (expansions; 0: none).
+    pub task_cap: u64,
+    /// Horizons that stopped at the task cap, and the largest gap among them (cm of mean
+    /// deviation over the horizon).
+    pub capped: u32,
+    pub capped_cm: f64,
 }
 
 impl Guarantee {
     pub fn is_exact(&self) -> bool {
         self.tolerance_cm == 0.0 && self.tolerance_share == 0.0
+    }
+
+    /// Counts a horizon stopped at the task cap, `gap` m of mean deviation from its best.
+    pub(crate) fn add_capped(&mut self, gap: f64) {
+        self.capped += 1;
+        self.capped_cm = self.capped_cm.max(gap * 100.0);
     }
 }
 
@@ -198,7 +238,17 @@ impl std::fmt::Display for Guarantee {
             (true, false) => write!(f, "{} cm of mean deviation", self.tolerance_cm)?,
             _ => write!(f, "{} % of f", self.tolerance_share * 100.0)?,
         }
-        write!(f, " of the best walk of that horizon")
+        write!(f, " of the best walk of that horizon")?;
+        match self.capped {
+            0 => Ok(()),
+            n => write!(
+                f,
+                ", except {n} horizon{s} stopped at the cap of {cap} expansions a task: within {gap:.1} cm",
+                s = if n == 1 { "" } else { "s" },
+                cap = self.task_cap,
+                gap = self.capped_cm
+            ),
+        }
     }
 }
 
@@ -284,6 +334,7 @@ pub fn plan_with(
     let ready = Ready::new(g, &target);
     let mut search = Search::new(g, &target, reach, &ready, p.tolerance());
     search.reach_bound = p.reach_bound;
+    search.task_cap = p.task_cap();
     let threads = if goal.is_some() { 1 } else { p.threads };
     let pool = exec::Threads::new(threads);
     let exec: &dyn Executor = match &pool {
@@ -388,26 +439,30 @@ impl<'a> Walks<'a> {
     }
 }
 
-/// The walk the search finds for the first horizon `h` from any start, to within `tolerance`:
-/// its f and edges (the first step of a plan).
+/// The walk the search finds for the first horizon `h` from any start, to within `tolerance`,
+/// with tasks stopped after `task_cap` expansions (`u64::MAX`: none): its f and edges (the
+/// first step of a plan), and where a task stopped at the cap, the slack the search then
+/// states (how far above the horizon's best walk its f may be).
 pub fn first_horizon(
     g: &PlanGraph,
     t: &Target,
     h: Horizon,
     tolerance: Tolerance,
-) -> Option<(f64, Vec<usize>)> {
+    task_cap: u64,
+) -> Option<(f64, Vec<usize>, Option<f64>)> {
     let reach = Reach::new(g, h.frames);
     let ready = Ready::new(g, t);
-    let search = Search::new(g, t, &reach, &ready, tolerance);
+    let mut search = Search::new(g, t, &reach, &ready, tolerance);
+    search.task_cap = task_cap;
     let mut stats = SearchStats::default();
-    search
-        .horizon(
-            None,
-            h,
-            &Serial,
-            &mut stats,
-            &Budget::new(u64::MAX),
-            &mut || true,
-        )
-        .map(|(w, st)| (st.f, w))
+    let run = search.horizon(
+        None,
+        h,
+        &Serial,
+        &mut stats,
+        &Budget::new(u64::MAX),
+        &mut || true,
+    );
+    let slack = run.capped_slack();
+    run.result().map(|(w, st)| (st.f, w, slack))
 }

@@ -71,6 +71,11 @@ impl Run {
                 guarantee: Guarantee {
                     tolerance_cm: p.tolerance_cm,
                     tolerance_share: p.tolerance_share,
+                    task_cap: match p.task_cap() {
+                        u64::MAX => 0,
+                        cap => cap,
+                    },
+                    ..Guarantee::default()
                 },
                 ..SearchStats::default()
             },
@@ -184,7 +189,11 @@ impl Run {
     fn end_horizon(&mut self, s: &Search, obs: &mut dyn Observer) {
         let (g, t) = (s.g, s.t);
         let path = t.path;
-        let found = self.current.take().expect("a horizon in progress").result();
+        let run = self.current.take().expect("a horizon in progress");
+        if let Some(gap) = run.capped_gap().filter(|g| g.is_finite()) {
+            self.stats.guarantee.add_capped(gap);
+        }
+        let found = run.result();
         let Some((walk, end)) = found else {
             self.notes
                 .push("the search found no walk within its budget".into());
@@ -346,6 +355,7 @@ impl Worker {
         let t = Target::of(&self.path, &self.params, None);
         let mut s = Search::new(g, &t, reach, &self.ready, self.params.tolerance());
         s.reach_bound = self.params.reach_bound;
+        s.task_cap = self.params.task_cap();
         f(&s)
     }
 }

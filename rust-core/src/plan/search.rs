@@ -21,12 +21,25 @@
 //! searching, and keeps the dive's walk only if no task finds a better one. A walk abandoned
 //! under D is no better than the walk returned, so the guarantee stands.
 //!
+//! **The task cap.** Where every walk of a horizon is poor and nearly as poor as the next (a
+//! walk that fell beside the path where the library cannot step back to it), the bound is far
+//! below the best walk and proving the best walk best can take hundreds of thousands of
+//! expansions, after the walk itself was found in the first task. So a task of the default
+//! search stops after [`Search::task_cap`] expansions, with the best walk it found so far, and
+//! its horizon ends there (once it has a walk at all: until then the search goes on to the next
+//! task). The horizon then has a weaker guarantee, which is stated: every walk of that task and
+//! of the tasks after it has f at least the first capped task's key k (the frontier is sorted),
+//! so the walk returned is within max(τ·F, U − k) of the best. Exact mode has no cap.
+//!
 //! **Threads.** A task's result under a line is its best walk under that line, so its result
 //! under a lower line is its result under a higher one if that lies below the lower line, and
 //! none otherwise. An [`Executor`] may therefore run the next [`Executor::width`] tasks at once
 //! under the line as it stands, and their results are committed in task order against the line
 //! each would have had: the walk is bit-identical for one thread and for many (the executor
-//! decides only where tasks run, and how much work is done in vain).
+//! decides only where tasks run, and how much work is done in vain). A task that stopped at
+//! its cap under an older line than its own would have stopped elsewhere: it is run again,
+//! under its own line (under a lower line a task expands a subset of what it expanded under a
+//! higher one, so one that did not reach its cap under an older line would not under its own).
 
 use super::bound::{self, At, Ends, PathFrame, Reach};
 use super::walk::{start_state, step, step_placed, Horizon, State};
@@ -105,6 +118,9 @@ pub struct Found {
     cut: u64,
     /// The task stopped at the search's budget.
     pub(super) stopped: bool,
+    /// The task stopped at the task cap, under the line `line`.
+    capped: bool,
+    line: f64,
 }
 
 /// One horizon in progress: its best walk so far and its tasks, searched in order a wave at a
@@ -124,6 +140,9 @@ pub(super) struct HorizonRun {
     frontier: Vec<Task>,
     /// The first task not yet committed.
     next: usize,
+    /// The key (beyond the root) of a task that stopped at the task cap and so ended the
+    /// horizon: a lower bound on every walk not searched.
+    capped_at: Option<f64>,
     /// No task left to search (or the budget ran out).
     over: bool,
 }
@@ -137,6 +156,20 @@ impl HorizonRun {
     /// The best dive's f (beyond the root; ∞ without one).
     fn d(&self) -> f64 {
         self.dive.as_ref().map_or(f64::INFINITY, |d| d.0)
+    }
+
+    /// Where the horizon was stopped at the task cap: how far the walk returned may be above
+    /// the best walk of the horizon, in m of mean deviation over its frames (see the module
+    /// docs).
+    pub fn capped_gap(&self) -> Option<f64> {
+        self.capped_slack().map(|s| s / self.frames)
+    }
+
+    /// [`HorizonRun::capped_gap`] in f (summed over the horizon's frames).
+    pub fn capped_slack(&self) -> Option<f64> {
+        let u = self.u().min(self.d());
+        self.capped_at
+            .map(|k| (u - k).max(u - self.tolerance.cut(u, self.frames)))
     }
 
     /// The cut line now.
@@ -186,10 +219,25 @@ impl HorizonRun {
                 self.over = true;
                 return;
             }
+            if f.capped && f.line != line {
+                // Capped under an older line: the next wave runs it again under its own.
+                return;
+            }
             if let Some(b) = f.best {
                 if b.0 < line {
                     self.best = Some(b);
                 }
+            }
+            if f.capped {
+                // The first task capped has the least key of all that were.
+                let key = self.frontier[self.next].key - self.base;
+                self.capped_at.get_or_insert(key);
+                if self.u().min(self.d()).is_finite() {
+                    self.next += 1;
+                    self.over = true;
+                    return;
+                }
+                // No walk yet: the search goes on to the next task.
             }
             self.next += 1;
             if f.stopped || budget.is_spent() {
@@ -240,6 +288,8 @@ pub(super) struct Search<'a> {
     pub tolerance: Tolerance,
     /// Cut with the reachable-set bound (see [`super::PlanParams::reach_bound`]).
     pub reach_bound: bool,
+    /// A task stops after this many expansions (see the module docs; `u64::MAX`: never).
+    pub task_cap: u64,
 }
 
 /// A lower bound on the g still to come for a walk at deviation `d` with up to `frames`
@@ -307,12 +357,14 @@ impl<'a> Search<'a> {
             ready,
             tolerance,
             reach_bound: true,
+            task_cap: u64::MAX,
         }
     }
 
     /// The best walk of one horizon, to within the tolerance: edges from `from` (a state and
     /// the previous horizon's walk beyond it, a first bound) or from any start (`None`), until
-    /// the horizon `h` is reached. A [`HorizonRun`] driven to its end on `exec`.
+    /// the horizon `h` is reached. A [`HorizonRun`] driven to its end on `exec` (its
+    /// [`HorizonRun::result`] is the walk).
     pub fn horizon(
         &self,
         from: Option<(State, &[usize])>,
@@ -321,7 +373,7 @@ impl<'a> Search<'a> {
         stats: &mut SearchStats,
         budget: &Budget,
         in_time: &mut dyn FnMut() -> bool,
-    ) -> Option<(Vec<usize>, State)> {
+    ) -> HorizonRun {
         let mut run = self.begin(from, h, stats);
         while let Some(wave) = run.wave(exec.width()) {
             if !in_time() {
@@ -331,7 +383,7 @@ impl<'a> Search<'a> {
             let found = exec.run(wave.len(), &|i| run.run_task(self, wave.start + i, budget));
             run.commit(found, stats, budget);
         }
-        run.result()
+        run
     }
 
     /// Starts one horizon (see [`Search::horizon`]): its first bound and its tasks.
@@ -355,6 +407,7 @@ impl<'a> Search<'a> {
             dive: None,
             frontier: Vec::new(),
             next: 0,
+            capped_at: None,
             over: false,
         };
         // The frontier: the root's children, the most promising expanded until there are
@@ -495,7 +548,10 @@ impl<'a> Search<'a> {
             start: usize,
             next: usize,
         }
-        let mut found = Found::default();
+        let mut found = Found {
+            line,
+            ..Found::default()
+        };
         let mut u = line;
         let path = t.path;
         let max_step = self.ready.max_step;
@@ -547,6 +603,10 @@ impl<'a> Search<'a> {
                     found.cut += 1;
                     continue;
                 }
+            }
+            if expanded >= self.task_cap {
+                found.capped = true;
+                break;
             }
             expanded += 1;
             if expanded.is_multiple_of(64) && !budget.spend(64) {

@@ -128,6 +128,8 @@ struct WalkOptions {
     /// Exact branch and bound (the default search settles within its tolerance).
     exact: bool,
     tolerance_cm: Option<f64>,
+    /// Expansions a task of a horizon may take (0: no cap).
+    task_cap: Option<u64>,
     reach: Option<serde_json::Value>,
 }
 
@@ -741,6 +743,7 @@ impl WalkOptions {
         p.max_ms = self.max_ms.unwrap_or(p.max_ms);
         p.min_speed = self.min_speed.unwrap_or(p.min_speed);
         p.tolerance_cm = self.tolerance_cm.unwrap_or(p.tolerance_cm);
+        p.task_cap = self.task_cap.unwrap_or(p.task_cap);
         if self.exact {
             p = p.exact();
         }

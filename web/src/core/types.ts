@@ -181,6 +181,9 @@ export interface WalkParamsIn {
   /** How much worse than each horizon's best walk the search may settle for (cm of mean
    *  deviation over the horizon; default 0.5). */
   tolerance_cm?: number;
+  /** In the default search, a task of a horizon stops after this many expansions and ends its
+   *  horizon, with a weaker guarantee that is stated (0: no cap; default 5000). */
+  task_cap?: number;
   /** Walk, then reach this target (the path may then be empty: a direct approach). */
   reach?: ReachParamsIn;
   /** Workers that plan a plain walk (the core worker and its helpers; 0 or absent: one per
@@ -285,8 +288,15 @@ export interface WalkPlan {
     ms: number;
     /** Threads the search ran on (1 in the page: the wasm build plans on its worker's thread). */
     threads: number;
-    /** The search's tolerance; both 0: exact. */
-    guarantee: { tolerance_cm: number; tolerance_share: number };
+    /** The search's tolerance (both 0: exact), its task cap (0: none), and the horizons that
+     *  stopped at the cap with the largest gap the search could prove among them (cm). */
+    guarantee: {
+      tolerance_cm: number;
+      tolerance_share: number;
+      task_cap: number;
+      capped: number;
+      capped_cm: number;
+    };
   };
   /** The guarantee in words, e.g. "exact: each horizon's walk is the best walk of that horizon". */
   guarantee: string;

@@ -181,6 +181,7 @@ export class WalkTool {
     adviceButton: byId<HTMLButtonElement>('walk-advice-button'),
     commit: byId<HTMLInputElement>('walk-commit'),
     tolerance: byId<HTMLInputElement>('walk-tolerance'),
+    taskCap: byId<HTMLInputElement>('walk-task-cap'),
     exact: byId<HTMLInputElement>('walk-exact'),
     workers: byId<HTMLInputElement>('walk-workers'),
   };
@@ -230,9 +231,10 @@ export class WalkTool {
     ui.plan.addEventListener('click', () => this.requestPlan(true));
     ui.download.addEventListener('click', () => void this.download());
     ui.adviceButton.addEventListener('click', () => void this.planWithoutStanding());
-    for (const input of [ui.horizon, ui.commit, ui.tolerance, ui.exact, ui.workers]) {
+    for (const input of [ui.horizon, ui.commit, ui.tolerance, ui.taskCap, ui.exact, ui.workers]) {
       input.addEventListener('change', () => {
         ui.tolerance.disabled = ui.exact.checked;
+        ui.taskCap.disabled = ui.exact.checked;
         if (this.model) this.requestPlan(false);
       });
     }
@@ -638,6 +640,7 @@ export class WalkTool {
     const search = {
       exact: this.ui.exact.checked,
       tolerance_cm: Number(this.ui.tolerance.value),
+      task_cap: Number(this.ui.taskCap.value),
       workers: Number(this.ui.workers.value),
     };
     // Sent as typed: the core checks them and says what is wrong. A walk to a target keeps the

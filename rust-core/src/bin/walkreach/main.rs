@@ -240,6 +240,10 @@ struct PlanArgs {
     /// Threads the search runs on (0: every core). The walk is the same for any number.
     #[arg(long, default_value_t = 1)]
     threads: usize,
+    /// A task of a horizon stops after this many expansions and ends its horizon, whose
+    /// weaker guarantee is printed (0: no cap; --exact has none).
+    #[arg(long, default_value_t = walkreach::plan::DEFAULT_TASK_CAP)]
+    task_cap: u64,
 }
 
 impl PlanArgs {
@@ -254,6 +258,7 @@ impl PlanArgs {
             tolerance_cm: self.tolerance_cm,
             tolerance_share: self.tolerance_share,
             threads: self.threads,
+            task_cap: self.task_cap,
             ..walkreach::plan::PlanParams::default()
         };
         if self.exact {

@@ -80,6 +80,8 @@ struct Run {
     expanded: u64,
     cut: u64,
     threads: usize,
+    /// What the search promised (with the horizons stopped at the task cap).
+    guarantee: plan::Guarantee,
     notes: Vec<String>,
     /// Edges, for comparing walks across runs.
     edges: Vec<usize>,
@@ -98,6 +100,7 @@ impl Run {
             expanded: p.stats.expanded,
             cut: p.stats.cut,
             threads: p.stats.threads,
+            guarantee: p.stats.guarantee,
             notes: p.notes.clone(),
             edges: p.edges.clone(),
         }
