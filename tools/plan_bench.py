@@ -23,13 +23,24 @@ def x(run):
     return run["walk_s"] * 1000.0 / max(run["ms"], 1e-3)
 
 
+def cap_stop(run):
+    """Horizons stopped at the task cap, and the largest gap the search proved for them (cm)."""
+    g = run.get("guarantee", {})
+    return g.get("capped", 0), g.get("capped_cm", 0.0)
+
+
+def capped_cell(run):
+    n, cm = cap_stop(run)
+    return f"{n} ({cm:.1f} cm)" if n else "–"
+
+
 def named_table(name, rep):
     g = rep["graph"]
     print(f"#### {name}: {g['clips']} clips, {g['nodes']} nodes, {g['edges']} edges, "
           f"{g['starts']} starts; tables {g['tables_ms']:.0f} ms, {g['tables_mb']:.1f} MB\n")
     print("| path | default mean / max cm | last 2 m mean / max | walk s | ms (1 thread) | × real time "
-          "| expanded | exact mean / max cm | exact ms | f default / exact | threads ms |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+          "| expanded | capped horizons (gap) | exact mean / max cm | exact ms | f default / exact | threads ms |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for p in rep["paths"]:
         if p["kind"] != "named":
             continue
@@ -38,6 +49,7 @@ def named_table(name, rep):
         th = f"{t['ms']:.0f} ({t['threads']})" if t else "–"
         print(f"| {p['name']} | {d['mean_cm']:.1f} / {d['max_cm']:.1f} | {d['end_mean_cm']:.1f} / "
               f"{d['end_max_cm']:.1f} | {d['walk_s']:.1f} | {d['ms']:.0f} | {x(d):.0f}× | {d['expanded']} | "
+              f"{capped_cell(d)} | "
               f"{e['mean_cm']:.1f} / {e['max_cm']:.1f} | {e['ms']:.0f} | {ratio:.3f} | {th} |")
     print()
 
@@ -56,6 +68,11 @@ def suite_summary(name, rep):
           f"median {statistics.median(xs):.0f}×, worst {xs[0]:.1f}×; plan ms median "
           f"{statistics.median(ms):.0f}, worst {ms[-1]:.0f}; the last 2 m: max {end_max:.1f} cm at worst; "
           f"mean of the means {statistics.mean(p['default']['mean_cm'] for p in runs):.1f} cm.\n")
+    gaps = sorted(cap_stop(p["default"])[1] for p in runs if cap_stop(p["default"])[0])
+    if gaps:
+        print(f"{len(gaps)} of the {len(runs)} plans had a horizon stopped at the task cap; the gap the "
+              f"search proved for it (cm of mean deviation from that horizon's best walk): median "
+              f"{statistics.median(gaps):.1f}, worst {gaps[-1]:.1f}.\n")
     if misses:
         print("| path | default mean / max cm | exact mean / max cm | beyond the library (exact misses too) |")
         print("|---|---|---|---|")
@@ -110,7 +127,8 @@ def main():
     first = next(iter(reports.values()))
     m = first["machine"]
     print(f"Measured on {m['cores']} cores of {m['cpu']}; horizon {first['params']['horizon_s']} s, "
-          f"commit {first['params']['commit_s']} s, tolerance {first['params']['tolerance_cm']} cm.\n")
+          f"commit {first['params']['commit_s']} s, tolerance {first['params']['tolerance_cm']} cm, "
+          f"task cap {first['params'].get('task_cap', 0)} expansions.\n")
     for name, rep in reports.items():
         named_table(name, rep)
         suite_summary(name, rep)
