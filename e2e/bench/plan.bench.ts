@@ -5,7 +5,8 @@
 // "Exact branch and bound" switch (once), on one worker (the target's figure) and with the
 // default search on one worker per core the browser reports (the pool, reported
 // separately). Reported: the core's search time inside wasm
-// (stats.ms), the page's round trip, × real time on the round trip, f default / exact, and the
+// (stats.ms), the worker's whole call (search, motion, reply), the page's round trip, × real
+// time on the round trip, f default / exact, and the
 // search tables' one-off time. Targets are reported, not enforced. Results: a Markdown table
 // on stdout, bench-results/web-plan.json.
 import fs from 'node:fs';
@@ -27,6 +28,7 @@ interface Run {
   f: number;
   expanded: number;
   searchMs: number[];
+  workerMs: number[];
   roundTripMs: number[];
 }
 
@@ -38,7 +40,7 @@ interface Row {
 }
 
 async function planRuns(page: Page, points: [number, number][], runs: number, shift: number): Promise<Run> {
-  const run: Run = { walkS: 0, meanCm: 0, maxCm: 0, f: 0, expanded: 0, searchMs: [], roundTripMs: [] };
+  const run: Run = { walkS: 0, meanCm: 0, maxCm: 0, f: 0, expanded: 0, searchMs: [], workerMs: [], roundTripMs: [] };
   for (let n = 0; n < runs; n++) {
     // A path that differs from the last one, so the page plans again (the same points would
     // not count as an edit): alternate a 1 mm shift.
@@ -54,6 +56,7 @@ async function planRuns(page: Page, points: [number, number][], runs: number, sh
     run.f = r.f;
     run.expanded = r.stats.expanded;
     run.searchMs.push(r.stats.ms);
+    run.workerMs.push(w.workerMs ?? Number.NaN);
     run.roundTripMs.push(w.roundTripMs ?? Number.NaN);
   }
   return run;
@@ -100,14 +103,15 @@ test('the planner on the default library, four paths, default and exact', async 
   const lines = [
     `The search's tables for the graph: ${tablesMs?.toFixed(0)} ms once; ${cores} cores reported by the browser. One worker unless said; "${cores} workers": the pool, the same walks.`,
     '',
-    `| path | walk s | mean / max cm | search in wasm (median) | page round trip (median) | × real time | 10 s walk in ≤ 300 ms | × real time, ${cores} workers | exact mean / max cm | exact round trip | f default / exact |`,
-    '|---|---|---|---|---|---|---|---|---|---|---|',
+    `| path | walk s | mean / max cm | search in wasm (median) | worker's call (median) | page round trip (median) | × real time | 10 s walk in ≤ 300 ms | × real time, ${cores} workers | exact mean / max cm | exact round trip | f default / exact |`,
+    '|---|---|---|---|---|---|---|---|---|---|---|---|',
     ...rows.map((r) => {
       const d = r.default;
       const ms = median(d.roundTripMs);
       const x = (d.walkS * 1000) / ms;
       return (
         `| ${r.path} | ${d.walkS.toFixed(1)} | ${d.meanCm.toFixed(1)} / ${d.maxCm.toFixed(1)} | ${median(d.searchMs).toFixed(0)} ms | ` +
+        `${median(d.workerMs).toFixed(0)} ms | ` +
         `${ms.toFixed(0)} ms | ${x.toFixed(0)}× | ${x >= 1000 / 30 ? 'met' : 'missed'} | ` +
         `${((r.pooled.walkS * 1000) / median(r.pooled.roundTripMs)).toFixed(0)}× | ` +
         `${r.exact.meanCm.toFixed(1)} / ${r.exact.maxCm.toFixed(1)} | ${median(r.exact.roundTripMs).toFixed(0)} ms | ${(d.f / r.exact.f).toFixed(3)} |`

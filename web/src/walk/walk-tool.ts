@@ -96,6 +96,8 @@ export interface WalkStateView {
   rootNow: FloorPoint | null;
   progress: number | null;
   roundTripMs: number | null;
+  /** Time of the plan's core call inside the worker (search, motion, reply), ms. */
+  workerMs: number | null;
   drawing: boolean;
   /** The walk's mean floor speed is under 0.6 m/s and the graph has clips that stand: the
    *  names of those clips (the panel offers to plan without them); null otherwise. */
@@ -208,6 +210,7 @@ export class WalkTool {
   /** The path `result` was planned for (as sent). */
   private resultPath: FloorPoint[] = [];
   private roundTripMs: number | null = null;
+  private workerMs: number | null = null;
   private walk: WalkPlayback | null = null;
   private skeletonFile = '';
   private waiters: (() => void)[] = [];
@@ -310,6 +313,7 @@ export class WalkTool {
       rootNow: shown.root,
       progress: this.progress,
       roundTripMs: this.roundTripMs,
+      workerMs: this.workerMs,
       drawing: this.gesture !== null || this.clicking !== null,
       dawdling: this.dawdling ? [...this.dawdling] : null,
     };
@@ -735,6 +739,7 @@ export class WalkTool {
         this.result = result.plan;
         this.resultPath = points;
         this.roundTripMs = result.roundTripMs;
+        this.workerMs = result.workerMs;
         this.skeletonFile = skeleton.file.name;
         const fps = result.plan.fps;
         const frames = Math.max(1, Math.floor(result.poses.length / (skeleton.info.joints.length * POSE_STRIDE)));
@@ -921,7 +926,7 @@ export class WalkTool {
           ? 'Exact branch and bound: no walk of any horizon is better than the one kept'
           : "The default search: no walk of a horizon is better than the one kept by more than this (the horizon scheme itself, exact or not, is not a global optimum)"],
       ['Speed', `${Number.isFinite(faster) ? faster.toFixed(faster < 10 ? 1 : 0) : '∞'}× faster than real time`, 'walk-speed',
-        `${seconds.toFixed(2)} s of walk planned in ${r.stats.ms.toFixed(0)} ms${this.roundTripMs !== null ? `; page round trip ${this.roundTripMs.toFixed(0)} ms` : ''}`],
+        `${seconds.toFixed(2)} s of walk planned in ${r.stats.ms.toFixed(0)} ms${this.roundTripMs !== null ? `; the worker's call ${(this.workerMs ?? 0).toFixed(0)} ms, the page's round trip ${this.roundTripMs.toFixed(0)} ms` : ''}`],
       ['f(w)', `${r.f.toFixed(2)} m`, '', 'Σ g(w, e): the deviations of all frames added up (m)'],
     ];
     ui.stats.replaceChildren(
