@@ -14,6 +14,7 @@ pub mod graph;
 pub mod ik;
 pub mod library;
 pub mod plan;
+pub mod quality;
 pub mod reach;
 pub mod skeleton;
 pub mod synth;

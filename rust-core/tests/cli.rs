@@ -428,3 +428,38 @@ fn a_closed_stdout_ends_the_program_quietly() {
     assert!(!e.contains("panicked"), "{e}");
     assert!(o.status.success(), "{:?} {e}", o.status);
 }
+
+#[test]
+fn skate_measures_each_clip_and_names_a_missing_foot_bone() {
+    let mut args: Vec<String> = vec!["skate".into()];
+    args.extend(library_args());
+    args.push("--json".into());
+    let o = walkreach(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v = json(&o);
+    let clips = v["clips"].as_array().unwrap();
+    assert_eq!(clips.len(), LIBRARY_CLIPS.len());
+    for c in clips {
+        let s = &c["skate"];
+        let speed = s["contact_speed_cm_s"].as_f64().unwrap();
+        let share = s["sliding_share"].as_f64().unwrap();
+        assert!(speed.is_finite() && speed >= 0.0, "{c}");
+        assert!((0.0..=1.0).contains(&share), "{c}");
+        // At 30 fps, 8 s of idle (240 frames) give 239 steps; its feet stay planted.
+        if c["clip"] == "idle" {
+            assert_eq!(s["frames"], 239);
+            assert!(speed < 0.05 && share == 0.0, "{c}");
+        }
+    }
+    // A skeleton without feet: the bone it lacks and the file, non-zero.
+    let d = tmp("skate-bad");
+    let asf = write(&d, "tiny.asf", TINY_ASF);
+    let amc = write(&d, "tiny.amc", TINY_AMC);
+    let o = walkreach(&["skate", "--asf", &asf, "--amc", &amc]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(
+        e.contains("tiny.asf") && e.contains("no bone named lfoot"),
+        "{e}"
+    );
+}

@@ -1,6 +1,7 @@
 //! `walkreach`: the shell's view of the core. People read stderr; machines read `--json` on stdout.
 
 mod plan_bench;
+mod skate;
 
 use clap::{Parser, Subcommand};
 use serde_json::{json, Value};
@@ -165,6 +166,9 @@ enum Command {
         #[command(flatten)]
         bench: plan_bench::PlanBenchArgs,
     },
+    /// How much each clip's feet skate: the weighted contact speed (Zhang et al. 2018) and the
+    /// share of frames in which a planted foot slides.
+    Skate(skate::SkateArgs),
     /// Writes the default clip library (skeleton, AMC clips, manifest.json, README.md). Deterministic.
     Synth {
         #[arg(long)]
@@ -511,6 +515,7 @@ fn main() -> ExitCode {
             search,
             bench,
         } => plan_bench::run(&clips, &graph, &search, &bench),
+        Command::Skate(a) => skate::run(&a),
         Command::Reach {
             clips,
             target,
@@ -983,6 +988,9 @@ fn plan_cmd(
     let t_tables = clock.now_ms() - t_graph;
     let result = plan::plan_with(&pg, &reach, &floor, &params, None, &mut clock)?;
     let motion = plan::synthesize(&an, &mg, &pg, &result);
+    let skate = walkreach::quality::FootJoints::of(&s)
+        .ok()
+        .map(|feet| walkreach::quality::skate(&fk::forward(&s, &motion), &feet));
     if let Some(out) = out {
         let m = fk::to_motion(
             &s,
@@ -1017,7 +1025,7 @@ fn plan_cmd(
                 "end_mean_deviation_cm": result.end_mean_deviation_cm, "end_max_deviation_cm": result.end_max_deviation_cm,
                 "arc_length_m": result.arc_length, "path_length_m": floor.length(), "frames": result.frames, "fps": p.fps,
                 "timings_ms": {"graph": t_graph, "tables": t_tables, "plan": result.stats.ms}, "stats": result.stats,
-                "guarantee": result.stats.guarantee.to_string(), "notes": result.notes,
+                "guarantee": result.stats.guarantee.to_string(), "notes": result.notes, "skate": skate,
             }))?
         );
     } else {
@@ -1051,6 +1059,13 @@ fn plan_cmd(
             t_tables
         );
         eprintln!("guarantee: {}", result.stats.guarantee);
+        if let Some(sk) = skate {
+            eprintln!(
+                "feet: weighted contact speed {:.2} cm/s, a planted foot slides in {:.1} % of frames",
+                sk.contact_speed_cm_s,
+                100.0 * sk.sliding_share
+            );
+        }
         if let Some(out) = out {
             eprintln!(
                 "wrote {} ({} frames at {} fps)",

@@ -1,0 +1,58 @@
+//! `walkreach skate`: how much each clip's feet skate (walkreach::quality), at the working rate.
+
+use super::{load_clips, Failure};
+use serde_json::json;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use walkreach::{fk, quality};
+
+/// Options of `skate`.
+#[derive(clap::Args)]
+pub struct SkateArgs {
+    #[arg(long)]
+    asf: PathBuf,
+    #[arg(long, num_args = 1.., required = true)]
+    amc: Vec<PathBuf>,
+    /// Capture rate of the AMC files.
+    #[arg(long, default_value_t = 120.0)]
+    source_fps: f64,
+    /// Rate the feet are measured at (as `fk --fps`).
+    #[arg(long, default_value_t = 30.0)]
+    fps: f64,
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(a: &SkateArgs) -> Result<ExitCode, Failure> {
+    if !(a.fps.is_finite() && a.fps > 0.0 && a.fps <= a.source_fps) {
+        return Err(Failure(format!(
+            "--fps must be above 0 and at most the source rate ({}), not {}",
+            a.source_fps, a.fps
+        )));
+    }
+    let (s, ms) = load_clips(&a.asf, &a.amc, a.source_fps)?;
+    let feet =
+        quality::FootJoints::of(&s).map_err(|e| Failure(format!("{}: {e}", a.asf.display())))?;
+    let mut rows = Vec::new();
+    for m in &ms {
+        let poses = fk::forward(&s, &fk::resample(&fk::local_poses(&s, m), a.fps));
+        let sk = quality::skate(&poses, &feet);
+        if !a.json {
+            eprintln!(
+                "{}: weighted contact speed {:.2} cm/s, a planted foot slides in {:.1} % of {} frames",
+                m.name,
+                sk.contact_speed_cm_s,
+                100.0 * sk.sliding_share,
+                sk.frames
+            );
+        }
+        rows.push(json!({"clip": m.name, "skate": sk}));
+    }
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&json!({"fps": a.fps, "clips": rows}))?
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
