@@ -46,11 +46,7 @@
 //!   so the elbow's hinge plane is the bone's real one, and the elbow angle is then solved
 //!   about that axis toward the target, inside its range (outside it, the nearer limit
 //!   around the circle: never through the forbidden, hyperextended arc).
-//!   Measured on 1,000 random reachable walker targets (left arm), step by step while this
-//!   was built: the elbow projected joint by joint (hinge plane from the forward pass's arm,
-//!   angle clamped) converged 60 %, held back by the humerus's twist limit; searching the
-//!   swivel for an in-limit twist, 91 %; this closed form with the arm tried first, 95 %;
-//!   the rigid-arm forward pass below, 98 %; the least-squares fallback and finish, 100 %.
+//!   How each step of this was measured while it was built: `docs/ik-tuning.md`.
 //!
 //! # One solve
 //!
@@ -80,17 +76,8 @@
 //!
 //! # Speed
 //!
-//! Measured while this was tuned (release build, 10,000 random reachable walker targets a
-//! side, 2 cores of an Intel Xeon): the mean was 8 µs a solve but the median 3 µs; the 5 %
-//! of solves that took three or more FABRIK iterations took more than half of the time,
-//! and inside them the swivel search (a limit check per candidate: an Euler decomposition
-//! and the cone) and the arm's least-squares fallback after a failed search. Each candidate
-//! is now one quaternion product in the humerus's axis frame; the boundary is found by
-//! regula falsi on a signed margin with a probe (two or three checks where bisection took
-//! six); crawling FABRIK hands over to the finish; the finish's active set converges at
-//! the limits where it used to stall; a solve with the last solve's options skips setting
-//! up the ranges again. Mean 4 µs, median 1.5 µs, more targets solved (on 16,000 walker and
-//! CMU targets, 7 failures where there were 53). [`ArmChain::solve`] allocates nothing.
+//! [`ArmChain::solve`] allocates nothing; the measurements that shaped its speed are in
+//! `docs/ik-tuning.md`, and the solver's figures in the README.
 //!
 //! # Teaching trace
 //!
