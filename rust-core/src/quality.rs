@@ -13,6 +13,15 @@
 //!
 //! A frame's speed is the step to the next frame times the frame rate, so a motion of n frames
 //! has n − 1 measured frames.
+//!
+//! **Foot plants** ([`plants`]; Kovar, Schreiner & Gleicher 2002 find them the same way, from
+//! height and speed): a foot is planted while its heel (the ankle, the tibia's end), ball or
+//! toe tip is on the floor and still. Each point's height is taken above its own lowest in the
+//! motion. A point comes into contact below [`PlantParams::on_height_m`] and
+//! [`PlantParams::on_speed_m_s`] and stays in contact until it rises above `off_height_m` or
+//! moves faster than `off_speed_m_s` (hysteresis: no flicker at the thresholds). Runs of one
+//! foot less than `merge_gap_s` apart are one plant (a foot that stirs mid-stance has not
+//! stepped: a swing takes 0.3 s or more), and plants shorter than `min_s` are dropped.
 
 use crate::fk::Poses;
 use crate::skeleton::Skeleton;
@@ -53,6 +62,129 @@ impl FootJoints {
         }
         Ok(FootJoints(joints))
     }
+}
+
+/// The points of each foot that can stand on the floor: heel (the ankle), ball, toe tip.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FootPoints {
+    pub left: [usize; 3],
+    pub right: [usize; 3],
+}
+
+impl FootPoints {
+    /// The end points of `ltibia`, `lfoot`, `ltoes` (and the right side's) in `s`.
+    pub fn of(s: &Skeleton) -> Result<FootPoints, QualityError> {
+        const BONES: [[&str; 3]; 2] = [["ltibia", "lfoot", "ltoes"], ["rtibia", "rfoot", "rtoes"]];
+        let mut sides = [[0; 3]; 2];
+        for (side, bones) in sides.iter_mut().zip(BONES) {
+            for (j, bone) in side.iter_mut().zip(bones) {
+                *j = s
+                    .joint_index(bone)
+                    .ok_or(QualityError::NoFootBone { bone })?;
+            }
+        }
+        Ok(FootPoints {
+            left: sides[0],
+            right: sides[1],
+        })
+    }
+}
+
+/// Thresholds of plant detection (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlantParams {
+    pub on_height_m: f64,
+    pub off_height_m: f64,
+    pub on_speed_m_s: f64,
+    pub off_speed_m_s: f64,
+    /// Runs of a foot's contact closer than this are one plant (s).
+    pub merge_gap_s: f64,
+    /// Shortest plant kept (s).
+    pub min_s: f64,
+}
+
+impl Default for PlantParams {
+    fn default() -> Self {
+        PlantParams {
+            on_height_m: 0.02,
+            off_height_m: 0.035,
+            on_speed_m_s: 0.2,
+            off_speed_m_s: 0.45,
+            merge_gap_s: 0.15,
+            min_s: 0.1,
+        }
+    }
+}
+
+/// Each foot's plants: the runs of frames in which it stands on the floor, in frame order.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Plants {
+    pub left: Vec<std::ops::Range<usize>>,
+    pub right: Vec<std::ops::Range<usize>>,
+}
+
+/// The foot plants of `p` (see the module docs).
+pub fn plants(p: &Poses, feet: &FootPoints, o: &PlantParams) -> Plants {
+    Plants {
+        left: foot_plants(p, &feet.left, o),
+        right: foot_plants(p, &feet.right, o),
+    }
+}
+
+fn foot_plants(p: &Poses, points: &[usize; 3], o: &PlantParams) -> Vec<std::ops::Range<usize>> {
+    let n = p.frames;
+    if n < 2 {
+        return Vec::new();
+    }
+    let at = |f: usize, j: usize| p.positions[f * p.joints + j];
+    // Each point's speed at frame f: the step to the next frame (the last frame: from the one
+    // before).
+    let speed = |f: usize, j: usize| {
+        let (a, b) = if f + 1 < n { (f, f + 1) } else { (f - 1, f) };
+        let (u, v) = (at(a, j), at(b, j));
+        ((v.x - u.x) as f64).hypot((v.z - u.z) as f64) * p.fps
+    };
+    let floors: Vec<f64> = points
+        .iter()
+        .map(|&j| {
+            (0..n)
+                .map(|f| at(f, j).y as f64)
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect();
+    let mut contact = [false; 3];
+    let mut planted = Vec::with_capacity(n);
+    for f in 0..n {
+        for (k, &j) in points.iter().enumerate() {
+            let (h, v) = (at(f, j).y as f64 - floors[k], speed(f, j));
+            contact[k] = if contact[k] {
+                h <= o.off_height_m && v <= o.off_speed_m_s
+            } else {
+                h < o.on_height_m && v < o.on_speed_m_s
+            };
+        }
+        planted.push(contact.iter().any(|&c| c));
+    }
+    let mut runs: Vec<std::ops::Range<usize>> = Vec::new();
+    let gap = (o.merge_gap_s * p.fps).round() as usize;
+    let mut f = 0;
+    while f < n {
+        if !planted[f] {
+            f += 1;
+            continue;
+        }
+        let start = f;
+        while f < n && planted[f] {
+            f += 1;
+        }
+        match runs.last_mut() {
+            Some(last) if start - last.end < gap => last.end = f,
+            _ => runs.push(start..f),
+        }
+    }
+    let min_frames = ((o.min_s * p.fps).round() as usize).max(1);
+    runs.retain(|r| r.len() >= min_frames);
+    runs
 }
 
 /// How much a motion's feet skate (see the module docs).
@@ -163,6 +295,56 @@ mod tests {
             );
             assert_eq!(s.sliding_share, if h < SLIDE_HEIGHT_M { 1.0 } else { 0.0 });
         }
+    }
+
+    /// One foot whose three points share a height track `ys` (m) and stand still; the other
+    /// foot's points 1 m up, moving.
+    fn one_foot(ys: &[f64]) -> Poses {
+        poses(ys.len(), |f, j| match j {
+            0 => Vec3::new(0.0, ys[f] as f32, 0.0),
+            _ => Vec3::new(f as f32, 1.0, 0.0),
+        })
+    }
+
+    const POINTS: FootPoints = FootPoints {
+        left: [0, 0, 0],
+        right: [1, 2, 3],
+    };
+
+    #[test]
+    fn plants_have_hysteresis_and_a_least_length() {
+        let o = PlantParams::default();
+        // Down at 0 for 10 frames, then hovering at 2.5 cm (between the on and off heights)
+        // for 10: still planted; then 5 cm up: lifted; then 2.5 cm again: not planted (it
+        // did not come down below the on height).
+        let mut ys = vec![0.0; 10];
+        ys.extend([0.025; 10]);
+        ys.extend([0.05; 5]);
+        ys.extend([0.025; 10]);
+        let p = plants(&one_foot(&ys), &POINTS, &o);
+        assert_eq!(p.left, vec![0..20]);
+        // The right foot moves at 30 m/s, 1 m up (above its own lowest by 0): never planted.
+        assert!(p.right.is_empty());
+        // Down for 2 frames only (under 0.1 s at 30 fps): dropped.
+        let mut ys = vec![0.1; 10];
+        ys.extend([0.0; 2]);
+        ys.extend([0.1; 10]);
+        assert!(plants(&one_foot(&ys), &POINTS, &o).left.is_empty());
+        // Two runs 3 frames apart (0.1 s, under the merge gap): one plant; 10 frames apart: two.
+        let one: Vec<std::ops::Range<usize>> = std::iter::once(0..13).collect();
+        for (gap, want) in [(3usize, one), (10, vec![0..5, 15..20])] {
+            let mut ys = vec![0.0; 5];
+            ys.extend(vec![0.1; gap]);
+            ys.extend([0.0; 5]);
+            ys.extend([0.1; 5]);
+            assert_eq!(plants(&one_foot(&ys), &POINTS, &o).left, want, "gap {gap}");
+        }
+        // A foot down but sliding at 0.3 m/s (above the on speed) is not planted.
+        let p = poses(20, |f, j| match j {
+            0 => Vec3::new(0.01 * f as f32, 0.0, 0.0),
+            _ => Vec3::new(0.0, 1.0, 0.0),
+        });
+        assert!(plants(&p, &POINTS, &o).left.is_empty());
     }
 
     #[test]

@@ -31,22 +31,27 @@ pub fn run(a: &SkateArgs) -> Result<ExitCode, Failure> {
         )));
     }
     let (s, ms) = load_clips(&a.asf, &a.amc, a.source_fps)?;
-    let feet =
-        quality::FootJoints::of(&s).map_err(|e| Failure(format!("{}: {e}", a.asf.display())))?;
+    let in_file = |e: quality::QualityError| Failure(format!("{}: {e}", a.asf.display()));
+    let feet = quality::FootJoints::of(&s).map_err(in_file)?;
+    let points = quality::FootPoints::of(&s).map_err(in_file)?;
     let mut rows = Vec::new();
     for m in &ms {
         let poses = fk::forward(&s, &fk::resample(&fk::local_poses(&s, m), a.fps));
         let sk = quality::skate(&poses, &feet);
+        let plants = quality::plants(&poses, &points, &quality::PlantParams::default());
         if !a.json {
             eprintln!(
-                "{}: weighted contact speed {:.2} cm/s, a planted foot slides in {:.1} % of {} frames",
+                "{}: weighted contact speed {:.2} cm/s, a planted foot slides in {:.1} % of {} frames; \
+                 plants: {} left, {} right",
                 m.name,
                 sk.contact_speed_cm_s,
                 100.0 * sk.sliding_share,
-                sk.frames
+                sk.frames,
+                plants.left.len(),
+                plants.right.len()
             );
         }
-        rows.push(json!({"clip": m.name, "skate": sk}));
+        rows.push(json!({"clip": m.name, "skate": sk, "plants": plants}));
     }
     if a.json {
         println!(
