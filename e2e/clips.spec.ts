@@ -57,6 +57,28 @@ test('a default clip plays: the pose changes over time', async ({ page }) => {
   await expect.poll(() => page.evaluate(() => window.__walkreach!.current.frame)).toBe(10);
 });
 
+test('footprints mark where the feet are planted: two for idle, one a step for a walk; the switch hides them', async ({ page }) => {
+  await openPage(page);
+  const count = () => page.evaluate(() => window.__walkreach!.footprints);
+  const pick = async (name: string) => {
+    await page.getByTestId('clip-list').locator('button.clip', { hasText: name }).first().click();
+    await expect.poll(() => page.evaluate(() => window.__walkreach!.current.clip)).toBe(name);
+  };
+  await pick('idle');
+  // Standing: each foot one plant.
+  await expect.poll(count).toBe(2);
+  await pick('walk_normal');
+  // 6 s at about 0.93 strides a second: five to seven steps a foot.
+  const steps = await count();
+  expect(steps).toBeGreaterThanOrEqual(10);
+  expect(steps).toBeLessThanOrEqual(15);
+  await page.getByTestId('footprints').uncheck();
+  await expect.poll(count).toBe(0);
+  await page.getByTestId('footprints').check();
+  await expect.poll(count).toBe(steps);
+  expect(await errors(page)).toEqual([]);
+});
+
 test('dropping 16.asf with 16_15.amc adds a clip of 471 frames', async ({ page }) => {
   test.skip(!hasCmu, NO_CMU);
   await openPage(page);

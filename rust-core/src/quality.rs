@@ -187,6 +187,38 @@ fn foot_plants(p: &Poses, points: &[usize; 3], o: &PlantParams) -> Vec<std::ops:
     runs
 }
 
+/// Where a plant left its mark: the foot's heel (the ankle) and toe tip on the floor (x, z) at
+/// the plant's middle frame, for drawing footprints.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Footprint {
+    pub left: bool,
+    pub frames: std::ops::Range<usize>,
+    pub heel: [f64; 2],
+    pub toe: [f64; 2],
+}
+
+/// The footprints of `plants` found in `p`, left foot's first.
+pub fn footprints(p: &Poses, feet: &FootPoints, plants: &Plants) -> Vec<Footprint> {
+    let at = |f: usize, j: usize| {
+        let v = p.positions[f * p.joints + j];
+        [v.x as f64, v.z as f64]
+    };
+    [(true, &plants.left, &feet.left), (false, &plants.right, &feet.right)]
+        .into_iter()
+        .flat_map(|(left, runs, points)| {
+            runs.iter().map(move |r| {
+                let mid = (r.start + r.end - 1) / 2;
+                Footprint {
+                    left,
+                    frames: r.clone(),
+                    heel: at(mid, points[0]),
+                    toe: at(mid, points[2]),
+                }
+            })
+        })
+        .collect()
+}
+
 /// How much a motion's feet skate (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Skate {

@@ -7,7 +7,7 @@
  * one worker instance and are renewed when the core restarts.
  */
 
-import type { ClipInfo, PoseBuffer, SkeletonInfo } from './core/types';
+import type { ClipInfo, Footprint, PoseBuffer, SkeletonInfo } from './core/types';
 import type { SkeletonRef, TextFile } from './protocol';
 
 /** Where a clip came from: the built-in library (public/clips/) or files the user added. */
@@ -28,6 +28,7 @@ export interface ClipEntry {
   info: ClipInfo;
   skeletonKey: number;
   poses: PoseBuffer;
+  footprints: Footprint[];
   fps: number;
   source: ClipSource;
   description: string;

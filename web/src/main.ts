@@ -57,6 +57,7 @@ const ui = {
   scrub: byId<HTMLInputElement>('scrub'),
   readout: byId<HTMLOutputElement>('frame-readout'),
   speed: byId<HTMLSelectElement>('speed'),
+  footprints: byId<HTMLInputElement>('footprints'),
   app: document.querySelector<HTMLElement>('.app') ?? document.body,
   inspector: byId<HTMLElement>('inspector'),
   inspectorToggle: byId<HTMLButtonElement>('inspector-toggle'),
@@ -204,6 +205,7 @@ function commit(
       info: clip.info,
       skeletonKey: skeleton.key,
       poses: clip.poses,
+      footprints: clip.footprints,
       fps: request.fps,
       source,
       description: descriptions[i] ?? '',
@@ -418,6 +420,7 @@ function show(clip: Playable, skeleton: SkeletonEntry, play: boolean, view: Clip
   player.load(clip, skeleton.info.joints.length);
   const { path, height } = player.rootPath();
   viewer.setClip(path, height, view);
+  viewer.setFootprints(clip.footprints ?? null);
   setPlaying(play);
   ui.scrub.max = String(Math.max(0, clip.info.frames - 1));
   ui.scrub.disabled = false;
@@ -473,6 +476,7 @@ ui.scrub.addEventListener('input', () => {
   player.seek(Number(ui.scrub.value));
   shownFrame = -1;
 });
+ui.footprints.addEventListener('change', () => viewer.setFootprintsVisible(ui.footprints.checked));
 ui.speed.addEventListener('change', () => {
   player.speed = Number(ui.speed.value) || 1;
 });
@@ -645,6 +649,9 @@ expose({
   openWalk: () => setWalkOpen(true),
   closeWalk: () => setWalkOpen(false),
   floorToScreen: (x: number, z: number) => viewer.floorToScreen(x, z),
+  get footprints() {
+    return viewer.footprintCount;
+  },
   drawPath: (points, options = {}) => {
     setWalkOpen(true);
     return walkTool.drawPath(points, options.smooth ?? false);

@@ -4,7 +4,7 @@
  * stopping on its last frame), and the interpolated joint positions for the cursor.
  */
 
-import { POSE_STRIDE, type PoseBuffer } from './core/types';
+import { POSE_STRIDE, type Footprint, type PoseBuffer } from './core/types';
 
 /** Anything the player can play: a library clip (`ClipEntry`) or a transition's motion. */
 export interface Playable {
@@ -16,6 +16,8 @@ export interface Playable {
   info: { frames: number; duration: number };
   /** false: play once and stop on the last frame (a walk arrives). Default: loop. */
   loop?: boolean;
+  /** Where its feet are planted (drawn on the floor). */
+  footprints?: Footprint[];
 }
 
 /** Longest step the cursor takes in one update (a background tab or a stall does not jump far). */

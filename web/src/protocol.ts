@@ -23,6 +23,7 @@
 
 import type {
   ClipInfo,
+  Footprint,
   GraphJson,
   GraphParamsIn,
   PairMinimum,
@@ -88,6 +89,8 @@ export interface AddedClip {
   info: ClipInfo;
   /** frames × joints × 7 floats; see `PoseBuffer` in core/types.ts. Transferred. */
   poses: Float32Array;
+  /** Where its feet are planted. */
+  footprints: Footprint[];
 }
 
 export type FromWorker =

@@ -91,6 +91,8 @@ export interface WalkreachTestHooks {
   /** Where floor point (x, 0, z) is on screen now, in client (CSS) pixels, for page.mouse;
    *  null when it is behind the camera. */
   floorToScreen(x: number, z: number): { x: number; y: number } | null;
+  /** Footprints drawn on the floor now (0 when the Footprints switch is off). */
+  readonly footprints: number;
   /** Sets the target path as if drawn (opening the planner) and plans it; resolves once
    *  planning has settled. Points are [x, z] metres: polyline corners, or with `smooth` a
    *  freehand stroke (smoothed like one). Fewer than two distinct points: refused in words,

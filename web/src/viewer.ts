@@ -9,7 +9,7 @@
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { TransformControls } from 'three/addons/controls/TransformControls.js';
-import type { SkeletonInfo } from './core/types';
+import type { Footprint, SkeletonInfo } from './core/types';
 import { Mannequin } from './mannequin';
 import type { FloorPoint } from './walk/path';
 
@@ -22,6 +22,9 @@ const AHEAD = 1.3;
 const CAMERA_RISE = 0.6;
 
 const FLOOR_SIZE = 200;
+/** A footprint: its width, and how far behind the ankle the heel reaches (m). */
+const FOOTPRINT_WIDTH = 0.09;
+const FOOTPRINT_HEEL = 0.05;
 /** Metres covered by one tile of the grid texture: five 1 m cells, a darker line every 5 m. */
 const GRID_TILE = 5;
 
@@ -80,6 +83,13 @@ export class Viewer {
   private readonly sun = new THREE.DirectionalLight(0xffffff, 2.2);
   private mannequin: Mannequin | null = null;
   private trail: THREE.Line | null = null;
+  /** Footprints of the motion shown (where its feet are planted), and whether they are drawn. */
+  private readonly footprints = new THREE.Group();
+  private readonly footprintGeometry = new THREE.PlaneGeometry(1, 1).rotateX(-Math.PI / 2);
+  private readonly footprintMaterials = {
+    left: new THREE.MeshBasicMaterial({ color: 0x3f6fb0, transparent: true, opacity: 0.45, depthWrite: false }),
+    right: new THREE.MeshBasicMaterial({ color: 0xc0702a, transparent: true, opacity: 0.45, depthWrite: false }),
+  };
   /** Where the camera wants to look: the character's root over the ground, at a steady height. */
   private readonly focus = new THREE.Vector3(0, 0.9, 0);
   private readonly scratch = new THREE.Vector3();
@@ -132,6 +142,8 @@ export class Viewer {
     floor.rotation.x = -Math.PI / 2;
     floor.receiveShadow = true;
     this.scene.add(floor);
+    this.footprints.name = 'footprints';
+    this.scene.add(this.footprints);
 
     this.camera.position.set(2.9, 1.6, 3.2);
     this.controls = new OrbitControls(this.camera, this.renderer.domElement);
@@ -313,6 +325,40 @@ export class Viewer {
     if (!this.follow) return;
     this.focus.x = positions[0] ?? 0;
     this.focus.z = positions[2] ?? 0;
+  }
+
+  /**
+   * Draws footprints where the motion's feet are planted (left blue, right orange), from the
+   * heel a little behind the ankle to the toe tip; none for null.
+   */
+  setFootprints(prints: readonly Footprint[] | null): void {
+    this.footprints.clear();
+    for (const p of prints ?? []) {
+      const [hx, hz] = p.heel;
+      const [tx, tz] = p.toe;
+      const length = Math.hypot(tx - hx, tz - hz);
+      if (!(length > 1e-3)) continue;
+      const ux = (tx - hx) / length;
+      const uz = (tz - hz) / length;
+      const mesh = new THREE.Mesh(this.footprintGeometry, p.left ? this.footprintMaterials.left : this.footprintMaterials.right);
+      const full = length + FOOTPRINT_HEEL;
+      mesh.scale.set(FOOTPRINT_WIDTH, 1, full);
+      // The plane's length runs along local z: turn it onto the heel→toe direction.
+      mesh.rotation.y = Math.atan2(ux, uz);
+      mesh.position.set(tx - (ux * full) / 2, 0.003, tz - (uz * full) / 2);
+      mesh.renderOrder = 1;
+      this.footprints.add(mesh);
+    }
+  }
+
+  /** Shows or hides the footprints. */
+  setFootprintsVisible(visible: boolean): void {
+    this.footprints.visible = visible;
+  }
+
+  /** How many footprints are drawn now (0 when hidden), for tests. */
+  get footprintCount(): number {
+    return this.footprints.visible ? this.footprints.children.length : 0;
   }
 
   /** Tints the mannequin (null: its own colours). */

@@ -422,6 +422,12 @@ impl Library {
     pub fn clip_pose_buffer(&self, clip: u32) -> Result<Vec<f32>, JsError> {
         Ok(self.clip(clip)?.poses.to_buffer())
     }
+
+    /// The clip's footprints: [`footprints_json`].
+    pub fn clip_footprints(&self, clip: u32) -> Result<String, JsError> {
+        let c = self.clip(clip)?;
+        footprints_json(&self.skeletons[c.skeleton], &c.poses)
+    }
 }
 
 #[wasm_bindgen]
@@ -631,6 +637,13 @@ impl Library {
         Ok(fk::forward(&self.skeletons[b.skeleton], w).to_buffer())
     }
 
+    /// The last planned walk's footprints: [`footprints_json`].
+    pub fn walk_footprints(&self) -> Result<String, JsError> {
+        let (b, w) = self.walk()?;
+        let s = &self.skeletons[b.skeleton];
+        footprints_json(s, &fk::forward(s, w))
+    }
+
     /// The last planned walk as AMC text on the graph's skeleton (at the working rate, which
     /// the file cannot say: the page names it beside the download).
     pub fn walk_amc(&self, name: &str) -> Result<String, JsError> {
@@ -753,6 +766,20 @@ impl WalkOptions {
     fn parse(params_json: &str) -> Result<WalkOptions, JsError> {
         serde_json::from_str(params_json).map_err(|e| JsError::new(&format!("walk options: {e}")))
     }
+}
+
+/// Where the feet of `poses` are planted (walkreach::quality): `[{"left", "frames": {"start",
+/// "end"}, "heel": [x, z], "toe": [x, z]}]`, or `[]` on a skeleton without foot bones.
+fn footprints_json(s: &Skeleton, poses: &Poses) -> Result<String, JsError> {
+    use walkreach::quality;
+    let prints = match quality::FootPoints::of(s) {
+        Ok(feet) => {
+            let plants = quality::plants(poses, &feet, &quality::PlantParams::default());
+            quality::footprints(poses, &feet, &plants)
+        }
+        Err(_) => Vec::new(),
+    };
+    serde_json::to_string(&prints).map_err(js_err)
 }
 
 /// A path as the page sends it: x0, z0, x1, z1, … (metres).

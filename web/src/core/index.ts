@@ -28,6 +28,7 @@ import init, {
 } from '../wasm/pkg/walkreach_wasm.js';
 import type {
   ClipInfo,
+  Footprint,
   GraphJson,
   GraphParamsIn,
   PairMinimum,
@@ -41,6 +42,7 @@ import { messageOf } from '../util';
 
 export type {
   ClipInfo,
+  Footprint,
   GraphJson,
   GraphParamsIn,
   PairMinimum,
@@ -97,12 +99,13 @@ export class Core {
     fileName: string,
     text: string,
     fps: number,
-  ): { id: number; info: ClipInfo; poses: PoseBuffer } {
+  ): { id: number; info: ClipInfo; poses: PoseBuffer; footprints: Footprint[] } {
     return this.call(() => {
       const id = this.library.add_clip(skeleton, fileName, text, fps);
       const info = JSON.parse(this.library.clip_info(id)) as ClipInfo;
       const poses = this.library.clip_pose_buffer(id);
-      return { id, info, poses };
+      const footprints = JSON.parse(this.library.clip_footprints(id)) as Footprint[];
+      return { id, info, poses, footprints };
     });
   }
 
@@ -159,6 +162,7 @@ export class Core {
   ): { plan: WalkPlan; poses: PoseBuffer } {
     return this.call(() => {
       const plan = JSON.parse(this.library.plan_walk(points, JSON.stringify(params), progress)) as WalkPlan;
+      plan.footprints = JSON.parse(this.library.walk_footprints()) as Footprint[];
       return { plan, poses: this.library.walk_poses() };
     });
   }
@@ -211,6 +215,7 @@ export class Core {
   planFinish(job: PlanJob): { plan: WalkPlan; poses: PoseBuffer } {
     return this.call(() => {
       const plan = JSON.parse(this.library.plan_finish(job)) as WalkPlan;
+      plan.footprints = JSON.parse(this.library.walk_footprints()) as Footprint[];
       return { plan, poses: this.library.walk_poses() };
     });
   }

@@ -259,7 +259,18 @@ export type WalkEdge =
   | { kind: 'transition'; transition: number; from: number; i: number; to: number; j: number; rms_cm: number };
 
 /** `Library.plan_walk` parsed. */
+/** Where a foot was planted (walkreach::quality): its heel and toe tip on the floor (x, z) at
+ *  the plant's middle frame, and the frames it stands. */
+export interface Footprint {
+  left: boolean;
+  frames: { start: number; end: number };
+  heel: [number, number];
+  toe: [number, number];
+}
+
 export interface WalkPlan {
+  /** The walk's footprints (added by the core boundary from `walk_footprints`). */
+  footprints: Footprint[];
   /** Present for a walk-and-reach. */
   reach?: ReachPlan;
   edges: WalkEdge[];

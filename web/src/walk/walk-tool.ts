@@ -752,6 +752,7 @@ export class WalkTool {
             fps,
             info: { frames, duration: frames / fps },
             loop: false,
+            footprints: result.plan.footprints,
           },
         };
         this.dawdling = result.plan.reach ? null : this.standingClipsIfDawdling(result.plan);
