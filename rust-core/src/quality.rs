@@ -203,20 +203,23 @@ pub fn footprints(p: &Poses, feet: &FootPoints, plants: &Plants) -> Vec<Footprin
         let v = p.positions[f * p.joints + j];
         [v.x as f64, v.z as f64]
     };
-    [(true, &plants.left, &feet.left), (false, &plants.right, &feet.right)]
-        .into_iter()
-        .flat_map(|(left, runs, points)| {
-            runs.iter().map(move |r| {
-                let mid = (r.start + r.end - 1) / 2;
-                Footprint {
-                    left,
-                    frames: r.clone(),
-                    heel: at(mid, points[0]),
-                    toe: at(mid, points[2]),
-                }
-            })
+    [
+        (true, &plants.left, &feet.left),
+        (false, &plants.right, &feet.right),
+    ]
+    .into_iter()
+    .flat_map(|(left, runs, points)| {
+        runs.iter().map(move |r| {
+            let mid = (r.start + r.end - 1) / 2;
+            Footprint {
+                left,
+                frames: r.clone(),
+                heel: at(mid, points[0]),
+                toe: at(mid, points[2]),
+            }
         })
-        .collect()
+    })
+    .collect()
 }
 
 /// How much a motion's feet skate (see the module docs).
