@@ -18,7 +18,9 @@
 //!    frames within reach is tried, the slowest converged one kept (reaching on the move),
 //!    with a note; if none converges, the result says why.
 //! 4. The whole-body motion: the walk up to the placement, then the body holds that frame while
-//!    the chain's AMC angles ease (smoothstep) from the walk's to the solution's over `ease_s`,
+//!    the chain's AMC angles ease from the walk's to the solution's on a minimum-jerk profile
+//!    (Flash & Hogan 1985: s ↦ 10s³ − 15s⁴ + 6s⁵, whose speed is bell-shaped) over
+//!    [`reach_duration`] of the hand's distance to the target (or `ease_s` if set),
 //!    hold for `hold_s`, and, if asked, ease back. Angles are interpolated dof by dof, so every
 //!    frame stays inside the ASF's box limits wherever both ends are. `auto` takes the hand
 //!    with the smaller error at the placement.
@@ -70,8 +72,9 @@ pub struct ReachParams {
     pub from: (f64, f64),
     /// A direct approach ends this far (m, on the floor) short of the target.
     pub standoff_m: f64,
-    /// Ease-in (and ease-out) time of the reach (s).
-    pub ease_s: f64,
+    /// Ease-in (and ease-out) time of the reach (s); `None`: [`reach_duration`] of the hand's
+    /// distance to the target.
+    pub ease_s: Option<f64>,
     /// How long the hand holds the target (s).
     pub hold_s: f64,
     /// Ease the arm back to the walk's pose at the end.
@@ -98,7 +101,7 @@ impl Default for ReachParams {
             hand: Hand::Auto,
             from: (0.0, 0.0),
             standoff_m: 0.6,
-            ease_s: 0.7,
+            ease_s: None,
             hold_s: 0.5,
             give_back: false,
         }
@@ -413,9 +416,17 @@ pub fn direct_approach(
     Ok(FloorPath::new(&[from, (from.0 + dx * k, from.1 + dz * k)])?)
 }
 
-fn smoothstep(x: f64) -> f64 {
-    let x = x.clamp(0.0, 1.0);
-    x * x * (3.0 - 2.0 * x)
+/// The minimum-jerk profile of a point-to-point movement (Flash & Hogan 1985): the share of the
+/// way covered at time share s.
+fn minimum_jerk(s: f64) -> f64 {
+    let s = s.clamp(0.0, 1.0);
+    s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
+}
+
+/// How long a reach of `distance` (m, hand to target) takes: 0.5 s for a short one, 0.6 s more
+/// a metre, at most 1 s (issue 11: about 0.5–1 s depending on distance).
+pub fn reach_duration(distance: f64) -> f64 {
+    (0.5 + 0.6 * distance).clamp(0.5, 1.0)
 }
 
 /// Plans a walk along `path` (or a direct approach) and a reach of the target at the end of it.
@@ -446,7 +457,10 @@ pub fn plan_reach(
             depth: -target.y,
         });
     }
-    for (name, v, hi) in [("ease", p.ease_s, 5.0), ("hold", p.hold_s, 30.0)] {
+    for (name, v, hi) in [
+        ("ease", p.ease_s.unwrap_or(0.0), 5.0),
+        ("hold", p.hold_s, 30.0),
+    ] {
         if !(v.is_finite() && (0.0..=hi).contains(&v)) {
             return Err(ReachError::BadParameter {
                 what: format!("the {name} time must be between 0 and {hi} s, not {v}"),
@@ -613,7 +627,22 @@ pub fn plan_reach(
             decompose(c.inverse() * base[b.bone + 1] * c, &bone.dofs)
         })
         .collect();
-    let ease = ((p.ease_s * fps).round() as usize).max(1);
+    let hand_from = {
+        let frame = LocalPoses {
+            fps,
+            frames: 1,
+            joints: j,
+            root: vec![motion.root[at]],
+            local: base.clone(),
+        };
+        crate::fk::forward(skeleton, &frame)
+            .position(0, solution.joints[solution.joints.len() - 1])
+            .as_dvec3()
+    };
+    let ease_s = p
+        .ease_s
+        .unwrap_or_else(|| reach_duration(hand_from.distance(solution.target)));
+    let ease = ((ease_s * fps).round() as usize).max(1);
     let hold = (p.hold_s * fps).round() as usize;
     let push = |motion: &mut LocalPoses, w: f64| {
         let mut frame = base.clone();
@@ -636,7 +665,7 @@ pub fn plan_reach(
         motion.frames += 1;
     };
     for i in 1..=ease {
-        push(&mut motion, smoothstep(i as f64 / ease as f64));
+        push(&mut motion, minimum_jerk(i as f64 / ease as f64));
     }
     let hold_from = motion.frames - 1;
     for _ in 0..hold {
@@ -645,7 +674,7 @@ pub fn plan_reach(
     let hold_to = motion.frames;
     if p.give_back {
         for i in 1..=ease {
-            push(&mut motion, 1.0 - smoothstep(i as f64 / ease as f64));
+            push(&mut motion, 1.0 - minimum_jerk(i as f64 / ease as f64));
         }
     }
     let message = format!(

@@ -230,3 +230,66 @@ fn where_the_library_can_stop_the_walk_stops_to_reach() {
 fn tables(pg: &PlanGraph) -> walkreach::plan::Reach {
     walkreach::plan::Reach::new(pg, ReachParams::default().plan.horizon_frames())
 }
+
+/// The hand reaches on a bell-shaped speed profile (minimum jerk: its speed rises to one peak
+/// and falls), for 0.5–1 s, longer when the hand has farther to go (issue 11).
+#[test]
+fn the_hand_speeds_up_once_and_slows_down_once_taking_longer_for_farther_targets() {
+    let (s, an, mg) = library();
+    let mut seen = Vec::new();
+    for target in [
+        DVec3::new(0.4, 1.0, 3.0),
+        DVec3::new(3.0, 1.0, 2.0),
+        DVec3::new(-2.0, 1.4, 2.5),
+        DVec3::new(1.5, 0.8, -2.0),
+        DVec3::new(2.5, 1.5, 0.5),
+    ] {
+        let r = reach_direct(&s, &an, &mg, target);
+        assert_eq!(r.result, ReachResult::Reached, "{target}: {}", r.message);
+        let sol = r.solution.as_ref().unwrap();
+        let hand = sol.joints[sol.joints.len() - 1];
+        let at = r.placement.unwrap();
+        let p = fk::forward(&s, &r.motion);
+        let h = |f: usize| p.position(f, hand).as_dvec3();
+        let speeds: Vec<f64> = (at..r.hold_from).map(|f| h(f).distance(h(f + 1))).collect();
+        let seconds = speeds.len() as f64 / r.motion.fps;
+        let distance = h(at).distance(target);
+        assert!(
+            (0.5..=1.0 + 1e-9).contains(&seconds),
+            "{target}: {seconds} s"
+        );
+        assert!(
+            (seconds - reach::reach_duration(distance)).abs() <= 0.5 / r.motion.fps,
+            "{target}: {seconds} s for {distance} m"
+        );
+        let peak = (0..speeds.len())
+            .max_by(|&a, &b| speeds[a].total_cmp(&speeds[b]))
+            .unwrap();
+        assert!(
+            peak > 0 && peak + 1 < speeds.len(),
+            "{target}: peak at {peak} of {}",
+            speeds.len()
+        );
+        // Up to the peak and down after it (to a hundredth of a millimetre a frame).
+        for k in 1..speeds.len() {
+            let (a, b) = (speeds[k - 1], speeds[k]);
+            if k <= peak {
+                assert!(
+                    b >= a - 1e-5,
+                    "{target}: speed falls before the peak at {k}: {speeds:?}"
+                );
+            } else {
+                assert!(
+                    b <= a + 1e-5,
+                    "{target}: speed rises after the peak at {k}: {speeds:?}"
+                );
+            }
+        }
+        seen.push((distance, seconds));
+    }
+    // Farther reaches take no less time.
+    seen.sort_by(|a, b| a.0.total_cmp(&b.0));
+    for w in seen.windows(2) {
+        assert!(w[1].1 >= w[0].1, "{seen:?}");
+    }
+}
