@@ -68,6 +68,13 @@ def suite_summary(name, rep):
           f"median {statistics.median(xs):.0f}×, worst {xs[0]:.1f}×; plan ms median "
           f"{statistics.median(ms):.0f}, worst {ms[-1]:.0f}; the last 2 m: max {end_max:.1f} cm at worst; "
           f"mean of the means {statistics.mean(p['default']['mean_cm'] for p in runs):.1f} cm.\n")
+    skates = [p["default"]["skate"] for p in runs if p["default"].get("skate")]
+    if skates:
+        speed = sorted(k["contact_speed_cm_s"] for k in skates)
+        slide = sorted(100 * k["sliding_share"] for k in skates)
+        print(f"Feet (issue 11): weighted contact speed median {statistics.median(speed):.2f} cm/s, worst "
+              f"{speed[-1]:.2f}; planted-and-sliding frames median {statistics.median(slide):.1f} %, worst "
+              f"{slide[-1]:.1f} %.\n")
     gaps = sorted(cap_stop(p["default"])[1] for p in runs if cap_stop(p["default"])[0])
     if gaps:
         print(f"{len(gaps)} of the {len(runs)} plans had a horizon stopped at the task cap; the gap the "

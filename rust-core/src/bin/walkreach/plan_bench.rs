@@ -82,14 +82,17 @@ struct Run {
     threads: usize,
     /// What the search promised (with the horizons stopped at the task cap).
     guarantee: plan::Guarantee,
+    /// How much the walk's feet skate (walkreach::quality), if the skeleton has feet.
+    skate: Option<walkreach::quality::Skate>,
     notes: Vec<String>,
     /// Edges, for comparing walks across runs.
     edges: Vec<usize>,
 }
 
 impl Run {
-    fn of(p: &Plan, ms: f64, fps: f64) -> Run {
+    fn of(p: &Plan, ms: f64, fps: f64, skate: Option<walkreach::quality::Skate>) -> Run {
         Run {
+            skate,
             f: p.f,
             mean_cm: p.mean_deviation_cm,
             max_cm: p.max_deviation_cm,
@@ -114,7 +117,8 @@ pub fn run(
     b: &PlanBenchArgs,
 ) -> Result<std::process::ExitCode, Failure> {
     let mut clock = Clock(std::time::Instant::now());
-    let (_, an, mg) = load_graph(clips, g, &mut clock)?;
+    let (s, an, mg) = load_graph(clips, g, &mut clock)?;
+    let feet = walkreach::quality::FootJoints::of(&s).ok();
     let graph_ms = clock.now_ms();
     let pg = search.graph(&an, &mg);
     let many = search.params(g.params().fps, plan::DEFAULT_HORIZON_S);
@@ -151,7 +155,11 @@ pub fn run(
                 first.get_or_insert(r);
             }
             let r = first.expect("one run at least");
-            Ok(Run::of(&r, median(times), fps))
+            let skate = feet.map(|feet| {
+                let motion = plan::synthesize(&an, &mg, &pg, &r);
+                walkreach::quality::skate(&walkreach::fk::forward(&s, &motion), &feet)
+            });
+            Ok(Run::of(&r, median(times), fps, skate))
         };
         let runs = if kind == "named" {
             b.runs
