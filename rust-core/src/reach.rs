@@ -20,7 +20,9 @@
 //! 4. The whole-body motion: the walk up to the placement, then the body holds that frame while
 //!    the chain's AMC angles ease from the walk's to the solution's on a minimum-jerk profile
 //!    (Flash & Hogan 1985: s ↦ 10s³ − 15s⁴ + 6s⁵, whose speed is bell-shaped) over
-//!    [`reach_duration`] of the hand's distance to the target (or `ease_s` if set),
+//!    [`reach_duration`] of the hand's distance to the target (or `ease_s` if set); the head
+//!    turns to the target first ([`GAZE_S`], the hand setting off [`GAZE_LEAD_S`] after it),
+//!    the turn spread over lowerneck, upperneck and head within their limits,
 //!    hold for `hold_s`, and, if asked, ease back. Angles are interpolated dof by dof, so every
 //!    frame stays inside the ASF's box limits wherever both ends are. `auto` takes the hand
 //!    with the smaller error at the placement.
@@ -416,6 +418,96 @@ pub fn direct_approach(
     Ok(FloorPath::new(&[from, (from.0 + dx * k, from.1 + dz * k)])?)
 }
 
+/// How long the head takes to turn to the target, and how much sooner than the hand it sets
+/// off (s): people look at what they reach for first.
+pub const GAZE_S: f64 = 0.4;
+pub const GAZE_LEAD_S: f64 = 0.15;
+/// The most the neck turns the head (radians).
+const GAZE_MAX: f64 = 70.0 * std::f64::consts::PI / 180.0;
+
+/// The floor direction a walk's root was last going (over its last half metre or so), as a 3D
+/// unit vector; +z for a root that never moved.
+fn travel_direction(root: &[DVec3]) -> DVec3 {
+    let last = *root.last().expect("a frame");
+    for p in root.iter().rev() {
+        let d = DVec3::new(last.x - p.x, 0.0, last.z - p.z);
+        if d.length() > 0.3 {
+            return d.normalize();
+        }
+    }
+    DVec3::Z
+}
+
+/// The neck bones' dof angles that turn the head from facing `facing` (the walk's heading)
+/// toward `target`, spread evenly over lowerneck, upperneck and head, within their limits:
+/// (bone, angles in `base`, angles to turn to). `reached`: the frame's locals with the reach
+/// applied (the spine's bend moves the head too). Empty on a skeleton without those bones.
+fn gaze(
+    skeleton: &Skeleton,
+    base: &[glam::DQuat],
+    reached: &[glam::DQuat],
+    root: DVec3,
+    facing: DVec3,
+    target: DVec3,
+    fps: f64,
+) -> Vec<(usize, Vec<f64>, Vec<f64>)> {
+    let bones: Vec<usize> = ["lowerneck", "upperneck", "head"]
+        .iter()
+        .filter_map(|n| skeleton.joint_index(n).map(|j| j - 1))
+        .collect();
+    if bones.len() != 3 {
+        return Vec::new();
+    }
+    let one = LocalPoses {
+        fps,
+        frames: 1,
+        joints: reached.len(),
+        root: vec![root],
+        local: reached.to_vec(),
+    };
+    let poses = crate::fk::forward(skeleton, &one);
+    let before = crate::fk::forward(
+        skeleton,
+        &LocalPoses {
+            local: base.to_vec(),
+            ..one.clone()
+        },
+    );
+    let at = |j: usize| poses.position(0, j).as_dvec3();
+    // The head faced the walk's heading; the reach's spine has turned it since.
+    let head = bones[2] + 1;
+    let facing =
+        (poses.rotations[head].as_dquat() * before.rotations[head].as_dquat().inverse()) * facing;
+    let (neck_top, head_top) = (at(bones[1] + 1), at(bones[2] + 1));
+    let eye = neck_top + 0.5 * (head_top - neck_top);
+    let Some(look) = (target - eye).try_normalize() else {
+        return Vec::new();
+    };
+    let turn = glam::DQuat::from_rotation_arc(facing, look);
+    let (axis, angle) = turn.to_axis_angle();
+    let turn = glam::DQuat::from_axis_angle(axis, angle.min(GAZE_MAX));
+    let step = glam::DQuat::IDENTITY.slerp(turn, 1.0 / 3.0);
+    let angles = |bone: usize, local: glam::DQuat| {
+        let b = &skeleton.bones[bone];
+        let c = b.axis_rotation;
+        decompose(c.inverse() * local * c, &b.dofs)
+    };
+    bones
+        .into_iter()
+        .map(|bone| {
+            let b = &skeleton.bones[bone];
+            let parent = poses.rotations[b.parent].as_dquat();
+            let local = (parent.inverse() * step * parent * reached[bone + 1]).normalize();
+            let to: Vec<f64> = angles(bone, local)
+                .into_iter()
+                .zip(&b.limits)
+                .map(|(a, &(lo, hi))| a.clamp(lo, hi))
+                .collect();
+            (bone, angles(bone, base[bone + 1]), to)
+        })
+        .collect()
+}
+
 /// The minimum-jerk profile of a point-to-point movement (Flash & Hogan 1985): the share of the
 /// way covered at time share s.
 fn minimum_jerk(s: f64) -> f64 {
@@ -644,8 +736,40 @@ pub fn plan_reach(
         .unwrap_or_else(|| reach_duration(hand_from.distance(solution.target)));
     let ease = ((ease_s * fps).round() as usize).max(1);
     let hold = (p.hold_s * fps).round() as usize;
-    let push = |motion: &mut LocalPoses, w: f64| {
+    // The gaze leads: the head turns to the target over GAZE_S, the hand sets off GAZE_LEAD_S
+    // after it.
+    let facing = travel_direction(&motion.root[..=at]);
+    let mut reached = base.clone();
+    for b in &solution.bones {
+        reached[b.bone + 1] = b.local;
+    }
+    let neck = gaze(
+        skeleton,
+        &base,
+        &reached,
+        motion.root[at],
+        facing,
+        solution.target,
+        fps,
+    );
+    let gaze_frames = ((GAZE_S * fps).round() as usize).max(1);
+    let lead = if neck.is_empty() {
+        0
+    } else {
+        (GAZE_LEAD_S * fps).round() as usize
+    };
+    let push = |motion: &mut LocalPoses, w: f64, wg: f64| {
         let mut frame = base.clone();
+        for (bone, a0, a1) in &neck {
+            let b = &skeleton.bones[*bone];
+            let vals: Vec<f64> = a0
+                .iter()
+                .zip(a1)
+                .map(|(x0, x1)| x0 + (x1 - x0) * wg)
+                .collect();
+            let m = compose(b.dofs.iter().copied().zip(vals.iter().copied()));
+            frame[bone + 1] = b.axis_rotation * m * b.axis_rotation.inverse();
+        }
         for (b, a0) in solution.bones.iter().zip(&start) {
             let bone = &skeleton.bones[b.bone];
             let vals: Vec<f64> = a0
@@ -664,17 +788,19 @@ pub fn plan_reach(
         motion.root.push(motion.root[at]);
         motion.frames += 1;
     };
-    for i in 1..=ease {
-        push(&mut motion, minimum_jerk(i as f64 / ease as f64));
+    for i in 1..=lead + ease {
+        let w = minimum_jerk(i.saturating_sub(lead) as f64 / ease as f64);
+        push(&mut motion, w, minimum_jerk(i as f64 / gaze_frames as f64));
     }
     let hold_from = motion.frames - 1;
     for _ in 0..hold {
-        push(&mut motion, 1.0);
+        push(&mut motion, 1.0, 1.0);
     }
     let hold_to = motion.frames;
     if p.give_back {
         for i in 1..=ease {
-            push(&mut motion, 1.0 - minimum_jerk(i as f64 / ease as f64));
+            let w = 1.0 - minimum_jerk(i as f64 / ease as f64);
+            push(&mut motion, w, w);
         }
     }
     let message = format!(

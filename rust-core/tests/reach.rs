@@ -231,8 +231,9 @@ fn tables(pg: &PlanGraph) -> walkreach::plan::Reach {
     walkreach::plan::Reach::new(pg, ReachParams::default().plan.horizon_frames())
 }
 
-/// The hand reaches on a bell-shaped speed profile (minimum jerk: its speed rises to one peak
-/// and falls), for 0.5–1 s, longer when the hand has farther to go (issue 11).
+/// The head turns to the target first; then the hand reaches on a bell-shaped speed profile
+/// (minimum jerk: its speed rises to one peak and falls), for 0.5–1 s, longer when the hand
+/// has farther to go (issue 11).
 #[test]
 fn the_hand_speeds_up_once_and_slows_down_once_taking_longer_for_farther_targets() {
     let (s, an, mg) = library();
@@ -251,7 +252,50 @@ fn the_hand_speeds_up_once_and_slows_down_once_taking_longer_for_farther_targets
         let at = r.placement.unwrap();
         let p = fk::forward(&s, &r.motion);
         let h = |f: usize| p.position(f, hand).as_dvec3();
-        let speeds: Vec<f64> = (at..r.hold_from).map(|f| h(f).distance(h(f + 1))).collect();
+        // The gaze's lead: the head turns, the hand waits.
+        let lead = (reach::GAZE_LEAD_S * r.motion.fps).round() as usize;
+        assert!(lead > 0);
+        for f in at..at + lead {
+            assert!(
+                h(f).distance(h(f + 1)) < 1e-9,
+                "{target}: the hand moves at {f}, before the gaze"
+            );
+        }
+        let head = s.joint_index("head").unwrap();
+        let neck = s.joint_index("upperneck").unwrap();
+        let turned = |f: usize| {
+            let q0 = p.rotations[at * p.joints + head].as_dquat();
+            let q = p.rotations[f * p.joints + head].as_dquat();
+            (q * q0.inverse()).to_axis_angle().1
+        };
+        assert!(
+            turned(at + lead) > 0.0,
+            "{target}: the head has not begun to turn"
+        );
+        // At the hold the head faces the target: the walk's heading, turned as the head turned,
+        // points within 20° of it (the neck turns at most 70°).
+        let heading = {
+            let d = r.motion.root[at] - r.motion.root[at.saturating_sub(20)];
+            DVec3::new(d.x, 0.0, d.z).normalize()
+        };
+        let q0 = p.rotations[at * p.joints + head].as_dquat();
+        let q1 = p.rotations[r.hold_from * p.joints + head].as_dquat();
+        let eye = 0.5
+            * (p.position(r.hold_from, neck).as_dvec3() + p.position(r.hold_from, head).as_dvec3());
+        let look = (target - eye).normalize();
+        let face = (q1 * q0.inverse()) * heading;
+        let off = face.angle_between(look).to_degrees();
+        let needed = heading.angle_between(look).to_degrees();
+        eprintln!("{target}: the head faces {off:.0}° off the target ({needed:.0}° needed)");
+        if needed < 70.0 {
+            assert!(
+                off < 20.0,
+                "{target}: the head faces {off:.0}° off the target ({needed:.0}° needed)"
+            );
+        }
+        let speeds: Vec<f64> = (at + lead..r.hold_from)
+            .map(|f| h(f).distance(h(f + 1)))
+            .collect();
         let seconds = speeds.len() as f64 / r.motion.fps;
         let distance = h(at).distance(target);
         assert!(
