@@ -77,8 +77,7 @@ pub fn local_poses(skeleton: &Skeleton, motion: &Motion) -> LocalPoses {
         local.push(c_root * compose(rots) * c_root.inverse());
         for (b, bone) in skeleton.bones.iter().enumerate() {
             let vals = &row[offsets[b]..offsets[b] + bone.dofs.len()];
-            let m = compose(bone.dofs.iter().copied().zip(vals.iter().copied()));
-            local.push(bone.axis_rotation * m * bone.axis_rotation.inverse());
+            local.push(bone.local_rotation(vals));
         }
     }
     LocalPoses {
@@ -216,8 +215,7 @@ pub fn to_motion(skeleton: &Skeleton, lp: &LocalPoses, name: &str) -> Motion {
             if bone.dofs.is_empty() {
                 continue;
             }
-            let c = bone.axis_rotation;
-            let angles = decompose(c.inverse() * local[b + 1] * c, &bone.dofs);
+            let angles = bone.dof_angles(local[b + 1]);
             row[offsets[b]..offsets[b] + bone.dofs.len()].copy_from_slice(&angles);
         }
     }

@@ -27,12 +27,12 @@
 //!    frame stays inside the ASF's box limits wherever both ends are. `auto` takes the hand
 //!    with the smaller error at the placement.
 
-use crate::fk::LocalPoses;
+use crate::fk::{LocalPoses, Poses};
 use crate::graph::distance::FloorTransform;
 use crate::graph::{append_placed, Analysis, MotionGraph, Observer};
 use crate::ik::{self, ArmChain, IkError, IkOptions, ReachSolution, ReachStatus, Side};
 use crate::plan::{self, FloorPath, Plan, PlanError, PlanGraph, PlanParams};
-use crate::skeleton::{compose, decompose, Skeleton};
+use crate::skeleton::Skeleton;
 use glam::DVec3;
 use serde::Serialize;
 use std::collections::HashMap;
@@ -441,15 +441,14 @@ fn travel_direction(root: &[DVec3]) -> DVec3 {
 /// The neck bones' dof angles that turn the head from facing `facing` (the walk's heading)
 /// toward `target`, spread evenly over lowerneck, upperneck and head, within their limits:
 /// (bone, angles in `base`, angles to turn to). `reached`: the frame's locals with the reach
-/// applied (the spine's bend moves the head too). Empty on a skeleton without those bones.
+/// applied (the spine's bend moves the head too); `before` and `poses`: the two frames' world
+/// poses. Empty on a skeleton without those bones.
 fn gaze(
     skeleton: &Skeleton,
-    base: &[glam::DQuat],
-    reached: &[glam::DQuat],
-    root: DVec3,
+    (base, before): (&[glam::DQuat], &Poses),
+    (reached, poses): (&[glam::DQuat], &Poses),
     facing: DVec3,
     target: DVec3,
-    fps: f64,
 ) -> Vec<(usize, Vec<f64>, Vec<f64>)> {
     let bones: Vec<usize> = ["lowerneck", "upperneck", "head"]
         .iter()
@@ -458,21 +457,6 @@ fn gaze(
     if bones.len() != 3 {
         return Vec::new();
     }
-    let one = LocalPoses {
-        fps,
-        frames: 1,
-        joints: reached.len(),
-        root: vec![root],
-        local: reached.to_vec(),
-    };
-    let poses = crate::fk::forward(skeleton, &one);
-    let before = crate::fk::forward(
-        skeleton,
-        &LocalPoses {
-            local: base.to_vec(),
-            ..one.clone()
-        },
-    );
     let at = |j: usize| poses.position(0, j).as_dvec3();
     // The head faced the walk's heading; the reach's spine has turned it since.
     let head = bones[2] + 1;
@@ -487,24 +471,28 @@ fn gaze(
     let (axis, angle) = turn.to_axis_angle();
     let turn = glam::DQuat::from_axis_angle(axis, angle.min(GAZE_MAX));
     let step = glam::DQuat::IDENTITY.slerp(turn, 1.0 / 3.0);
-    let angles = |bone: usize, local: glam::DQuat| {
-        let b = &skeleton.bones[bone];
-        let c = b.axis_rotation;
-        decompose(c.inverse() * local * c, &b.dofs)
-    };
     bones
         .into_iter()
         .map(|bone| {
             let b = &skeleton.bones[bone];
             let parent = poses.rotations[b.parent].as_dquat();
             let local = (parent.inverse() * step * parent * reached[bone + 1]).normalize();
-            let to: Vec<f64> = angles(bone, local)
+            let to: Vec<f64> = b
+                .dof_angles(local)
                 .into_iter()
                 .zip(&b.limits)
                 .map(|(a, &(lo, hi))| a.clamp(lo, hi))
                 .collect();
-            (bone, angles(bone, base[bone + 1]), to)
+            (bone, b.dof_angles(base[bone + 1]), to)
         })
+        .collect()
+}
+
+/// Dof angles `w` of the way from `a0` to `a1`, dof by dof.
+fn blend_angles(a0: &[f64], a1: &[f64], w: f64) -> Vec<f64> {
+    a0.iter()
+        .zip(a1)
+        .map(|(x0, x1)| x0 + (x1 - x0) * w)
         .collect()
 }
 
@@ -713,24 +701,26 @@ pub fn plan_reach(
     let start: Vec<Vec<f64>> = solution
         .bones
         .iter()
-        .map(|b| {
-            let bone = &skeleton.bones[b.bone];
-            let c = bone.axis_rotation;
-            decompose(c.inverse() * base[b.bone + 1] * c, &bone.dofs)
-        })
+        .map(|b| skeleton.bones[b.bone].dof_angles(base[b.bone + 1]))
         .collect();
-    let hand_from = {
-        let frame = LocalPoses {
-            fps,
-            frames: 1,
-            joints: j,
-            root: vec![motion.root[at]],
-            local: base.clone(),
-        };
-        crate::fk::forward(skeleton, &frame)
-            .position(0, solution.joints[solution.joints.len() - 1])
-            .as_dvec3()
+    // The placement frame's world pose, as walked and as reached.
+    let root_at = motion.root[at];
+    let pose_of = |local: &[glam::DQuat]| {
+        crate::fk::forward(
+            skeleton,
+            &LocalPoses {
+                fps,
+                frames: 1,
+                joints: j,
+                root: vec![root_at],
+                local: local.to_vec(),
+            },
+        )
     };
+    let walked = pose_of(&base);
+    let hand_from = walked
+        .position(0, solution.joints[solution.joints.len() - 1])
+        .as_dvec3();
     let ease_s = p
         .ease_s
         .unwrap_or_else(|| reach_duration(hand_from.distance(solution.target)));
@@ -745,12 +735,10 @@ pub fn plan_reach(
     }
     let neck = gaze(
         skeleton,
-        &base,
-        &reached,
-        motion.root[at],
+        (&base, &walked),
+        (&reached, &pose_of(&reached)),
         facing,
         solution.target,
-        fps,
     );
     let gaze_frames = ((GAZE_S * fps).round() as usize).max(1);
     let lead = if neck.is_empty() {
@@ -761,27 +749,13 @@ pub fn plan_reach(
     let push = |motion: &mut LocalPoses, w: f64, wg: f64| {
         let mut frame = base.clone();
         for (bone, a0, a1) in &neck {
-            let b = &skeleton.bones[*bone];
-            let vals: Vec<f64> = a0
-                .iter()
-                .zip(a1)
-                .map(|(x0, x1)| x0 + (x1 - x0) * wg)
-                .collect();
-            let m = compose(b.dofs.iter().copied().zip(vals.iter().copied()));
-            frame[bone + 1] = b.axis_rotation * m * b.axis_rotation.inverse();
+            frame[bone + 1] = skeleton.bones[*bone].local_rotation(&blend_angles(a0, a1, wg));
         }
         for (b, a0) in solution.bones.iter().zip(&start) {
-            let bone = &skeleton.bones[b.bone];
-            let vals: Vec<f64> = a0
-                .iter()
-                .zip(&b.amc)
-                .map(|(x0, x1)| x0 + (x1 - x0) * w)
-                .collect();
-            let m = compose(bone.dofs.iter().copied().zip(vals.iter().copied()));
             frame[b.bone + 1] = if w >= 1.0 {
                 b.local
             } else {
-                bone.axis_rotation * m * bone.axis_rotation.inverse()
+                skeleton.bones[b.bone].local_rotation(&blend_angles(a0, &b.amc, w))
             };
         }
         motion.local.extend(frame);

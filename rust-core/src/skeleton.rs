@@ -116,6 +116,22 @@ pub struct Bone {
     pub parent: usize,
 }
 
+impl Bone {
+    /// The bone's local rotation L = C·M·C⁻¹ (in the global rest frame) for dof angles
+    /// (radians, in [`Bone::dofs`] order): what AMC values mean.
+    pub fn local_rotation(&self, angles: &[f64]) -> DQuat {
+        let m = compose(self.dofs.iter().copied().zip(angles.iter().copied()));
+        self.axis_rotation * m * self.axis_rotation.inverse()
+    }
+
+    /// The dof angles of a local rotation ([`Bone::local_rotation`]'s inverse, as
+    /// [`decompose`] gives it).
+    pub fn dof_angles(&self, local: DQuat) -> Vec<f64> {
+        let c = self.axis_rotation;
+        decompose(c.inverse() * local * c, &self.dofs)
+    }
+}
+
 /// The root's specification.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Root {

@@ -355,8 +355,7 @@ pub fn solution(
             let amc = if k < ARM_SOLVED_BONES {
                 chain.angles()[k][..bone.dofs.len()].to_vec()
             } else {
-                let c = bone.axis_rotation;
-                crate::skeleton::decompose(c.inverse() * chain.locals()[k] * c, &bone.dofs)
+                bone.dof_angles(chain.locals()[k])
             };
             ReachBone {
                 bone: b,
