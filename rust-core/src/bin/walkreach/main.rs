@@ -662,11 +662,7 @@ fn fk_cmd(
     let m = parse_amc(&file_name(amc), &read(amc)?, &s, source_fps)?;
     let mut lp = fk::local_poses(&s, &m);
     if let Some(f) = fps {
-        if !(f.is_finite() && f > 0.0 && f <= source_fps) {
-            return Err(Failure(format!(
-                "--fps must be above 0 and at most the source rate ({source_fps}), not {f}"
-            )));
-        }
+        check_fps(f, source_fps)?;
         lp = fk::resample(&lp, f);
     }
     let poses = fk::forward(&s, &lp);
@@ -967,6 +963,24 @@ fn read_floor_path(p: &Path) -> Result<walkreach::plan::FloorPath, Failure> {
         .map_err(|e| Failure(format!("{}: {e}", p.display())))
 }
 
+/// An output rate `--fps` for clips captured at `source_fps`: above 0, at most the source rate.
+fn check_fps(fps: f64, source_fps: f64) -> Result<(), Failure> {
+    if fps.is_finite() && fps > 0.0 && fps <= source_fps {
+        Ok(())
+    } else {
+        Err(Failure(format!(
+            "--fps must be above 0 and at most the source rate ({source_fps}), not {fps}"
+        )))
+    }
+}
+
+/// How much a planned walk's feet skate (`motion`: its synthesized local poses on `s`), if
+/// the skeleton has feet.
+fn walk_skate(s: &Skeleton, motion: &fk::LocalPoses) -> Option<walkreach::quality::Skate> {
+    let feet = walkreach::quality::FootJoints::of(s).ok()?;
+    Some(walkreach::quality::skate(&fk::forward(s, motion), &feet))
+}
+
 fn plan_cmd(
     clips: &ClipArgs,
     path: &Path,
@@ -988,9 +1002,7 @@ fn plan_cmd(
     let t_tables = clock.now_ms() - t_graph;
     let result = plan::plan_with(&pg, &reach, &floor, &params, None, &mut clock)?;
     let motion = plan::synthesize(&an, &mg, &pg, &result);
-    let skate = walkreach::quality::FootJoints::of(&s)
-        .ok()
-        .map(|feet| walkreach::quality::skate(&fk::forward(&s, &motion), &feet));
+    let skate = walk_skate(&s, &motion);
     if let Some(out) = out {
         let m = fk::to_motion(
             &s,

@@ -5,7 +5,8 @@
 //! README's tables.
 
 use super::{
-    load_graph, median, read_path, ClipArgs, Clock, Failure, GraphArgs, Machine, PlanArgs,
+    load_graph, median, read_path, walk_skate, ClipArgs, Clock, Failure, GraphArgs, Machine,
+    PlanArgs,
 };
 use serde::Serialize;
 use std::path::PathBuf;
@@ -118,7 +119,6 @@ pub fn run(
 ) -> Result<std::process::ExitCode, Failure> {
     let mut clock = Clock(std::time::Instant::now());
     let (s, an, mg) = load_graph(clips, g, &mut clock)?;
-    let feet = walkreach::quality::FootJoints::of(&s).ok();
     let graph_ms = clock.now_ms();
     let pg = search.graph(&an, &mg);
     let many = search.params(g.params().fps, plan::DEFAULT_HORIZON_S);
@@ -155,10 +155,7 @@ pub fn run(
                 first.get_or_insert(r);
             }
             let r = first.expect("one run at least");
-            let skate = feet.map(|feet| {
-                let motion = plan::synthesize(&an, &mg, &pg, &r);
-                walkreach::quality::skate(&walkreach::fk::forward(&s, &motion), &feet)
-            });
+            let skate = walk_skate(&s, &plan::synthesize(&an, &mg, &pg, &r));
             Ok(Run::of(&r, median(times), fps, skate))
         };
         let runs = if kind == "named" {

@@ -1,6 +1,6 @@
 //! `walkreach skate`: how much each clip's feet skate (walkreach::quality), at the working rate.
 
-use super::{load_clips, Failure};
+use super::{check_fps, load_clips, Failure};
 use serde_json::json;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -24,12 +24,7 @@ pub struct SkateArgs {
 }
 
 pub fn run(a: &SkateArgs) -> Result<ExitCode, Failure> {
-    if !(a.fps.is_finite() && a.fps > 0.0 && a.fps <= a.source_fps) {
-        return Err(Failure(format!(
-            "--fps must be above 0 and at most the source rate ({}), not {}",
-            a.source_fps, a.fps
-        )));
-    }
+    check_fps(a.fps, a.source_fps)?;
     let (s, ms) = load_clips(&a.asf, &a.amc, a.source_fps)?;
     let in_file = |e: quality::QualityError| Failure(format!("{}: {e}", a.asf.display()));
     let feet = quality::FootJoints::of(&s).map_err(in_file)?;
