@@ -158,6 +158,11 @@ impl HorizonRun {
         self.dive.as_ref().map_or(f64::INFINITY, |d| d.0)
     }
 
+    /// The best f known, a task's or a dive's (∞ before either).
+    fn known(&self) -> f64 {
+        self.u().min(self.d())
+    }
+
     /// Where the horizon was stopped at the task cap: how far the walk returned may be above
     /// the best walk of the horizon, in m of mean deviation over its frames (see the module
     /// docs).
@@ -167,7 +172,7 @@ impl HorizonRun {
 
     /// [`HorizonRun::capped_gap`] in f (summed over the horizon's frames).
     pub fn capped_slack(&self) -> Option<f64> {
-        let u = self.u().min(self.d());
+        let u = self.known();
         self.capped_at
             .map(|k| (u - k).max(u - self.tolerance.cut(u, self.frames)))
     }
@@ -232,7 +237,7 @@ impl HorizonRun {
                 // The first task capped has the least key of all that were.
                 let key = self.frontier[self.next].key - self.base;
                 self.capped_at.get_or_insert(key);
-                if self.u().min(self.d()).is_finite() {
+                if self.known().is_finite() {
                     self.next += 1;
                     self.over = true;
                     return;
