@@ -131,32 +131,41 @@ pub fn plants(p: &Poses, feet: &FootPoints, o: &PlantParams) -> Plants {
     }
 }
 
+/// Joint `j`'s height at frame `f` (m).
+fn height(p: &Poses, f: usize, j: usize) -> f64 {
+    p.positions[f * p.joints + j].y as f64
+}
+
+/// The lowest height any of `joints` reaches over the motion (m).
+fn lowest(p: &Poses, joints: &[usize]) -> f64 {
+    (0..p.frames)
+        .flat_map(|f| joints.iter().map(move |&j| height(p, f, j)))
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Joint `j`'s horizontal speed stepping from frame `a` to frame `b` (m/s).
+fn floor_speed(p: &Poses, j: usize, a: usize, b: usize) -> f64 {
+    let (u, v) = (p.positions[a * p.joints + j], p.positions[b * p.joints + j]);
+    ((v.x - u.x) as f64).hypot((v.z - u.z) as f64) * p.fps
+}
+
 fn foot_plants(p: &Poses, points: &[usize; 3], o: &PlantParams) -> Vec<std::ops::Range<usize>> {
     let n = p.frames;
     if n < 2 {
         return Vec::new();
     }
-    let at = |f: usize, j: usize| p.positions[f * p.joints + j];
     // Each point's speed at frame f: the step to the next frame (the last frame: from the one
     // before).
     let speed = |f: usize, j: usize| {
         let (a, b) = if f + 1 < n { (f, f + 1) } else { (f - 1, f) };
-        let (u, v) = (at(a, j), at(b, j));
-        ((v.x - u.x) as f64).hypot((v.z - u.z) as f64) * p.fps
+        floor_speed(p, j, a, b)
     };
-    let floors: Vec<f64> = points
-        .iter()
-        .map(|&j| {
-            (0..n)
-                .map(|f| at(f, j).y as f64)
-                .fold(f64::INFINITY, f64::min)
-        })
-        .collect();
+    let floors: Vec<f64> = points.iter().map(|&j| lowest(p, &[j])).collect();
     let mut contact = [false; 3];
     let mut planted = Vec::with_capacity(n);
     for f in 0..n {
         for (k, &j) in points.iter().enumerate() {
-            let (h, v) = (at(f, j).y as f64 - floors[k], speed(f, j));
+            let (h, v) = (height(p, f, j) - floors[k], speed(f, j));
             contact[k] = if contact[k] {
                 h <= o.off_height_m && v <= o.off_speed_m_s
             } else {
@@ -243,18 +252,13 @@ pub fn skate(p: &Poses, feet: &FootJoints) -> Skate {
             frames: 0,
         };
     }
-    let at = |f: usize, j: usize| p.positions[f * p.joints + j];
-    let floor = (0..n)
-        .flat_map(|f| feet.0.iter().map(move |&j| (f, j)))
-        .map(|(f, j)| at(f, j).y as f64)
-        .fold(f64::INFINITY, f64::min);
+    let floor = lowest(p, &feet.0);
     let (mut weighted, mut sliding) = (0.0, 0usize);
     for f in 0..n - 1 {
         let mut slides = false;
         for &j in &feet.0 {
-            let (a, b) = (at(f, j), at(f + 1, j));
-            let h = a.y as f64 - floor;
-            let v = ((b.x - a.x) as f64).hypot((b.z - a.z) as f64) * p.fps;
+            let h = height(p, f, j) - floor;
+            let v = floor_speed(p, j, f, f + 1);
             if h < CONTACT_HEIGHT_M {
                 weighted += v * (2.0 - (h / CONTACT_HEIGHT_M).exp2());
             }
