@@ -160,11 +160,14 @@ export class Core {
     params: WalkParamsIn,
     progress: (stage: string, fraction: number) => void,
   ): { plan: WalkPlan; poses: PoseBuffer } {
-    return this.call(() => {
-      const plan = JSON.parse(this.library.plan_walk(points, JSON.stringify(params), progress)) as WalkPlan;
-      plan.footprints = JSON.parse(this.library.walk_footprints()) as Footprint[];
-      return { plan, poses: this.library.walk_poses() };
-    });
+    return this.call(() => this.lastWalk(this.library.plan_walk(points, JSON.stringify(params), progress)));
+  }
+
+  /** The walk the core just planned, from its reply: the plan with its footprints, and its poses. */
+  private lastWalk(reply: string): { plan: WalkPlan; poses: PoseBuffer } {
+    const plan = JSON.parse(reply) as WalkPlan;
+    plan.footprints = JSON.parse(this.library.walk_footprints()) as Footprint[];
+    return { plan, poses: this.library.walk_poses() };
   }
 
   /**
@@ -213,11 +216,7 @@ export class Core {
 
   /** The walk, as `planWalk` returns it; consumes the job. */
   planFinish(job: PlanJob): { plan: WalkPlan; poses: PoseBuffer } {
-    return this.call(() => {
-      const plan = JSON.parse(this.library.plan_finish(job)) as WalkPlan;
-      plan.footprints = JSON.parse(this.library.walk_footprints()) as Footprint[];
-      return { plan, poses: this.library.walk_poses() };
-    });
+    return this.call(() => this.lastWalk(this.library.plan_finish(job)));
   }
 
   /** Frees a job that will not be finished. */
