@@ -2,19 +2,12 @@
 // panel says how much less they skate than the walk as the motion graph plays it), and the
 // "Hold planted feet" switch shows the walk before and after. Assertions read
 // `window.__walkreach.walk` (web/src/testing.ts).
-import type { Page } from '@playwright/test';
-import { expect, openWithGraph, test } from './fixtures';
+import { CORNER, expect, openWithGraph, test, walkState } from './fixtures';
 
 test.describe.configure({ timeout: 90_000 });
 
-const walk = (page: Page) => page.evaluate(() => window.__walkreach!.walk);
+const walk = walkState;
 
-/** 3 m ahead, then 3 m to the right: a walk that blends clips at the corner. */
-const CORNER: [number, number][] = [
-  [0, 0],
-  [0, 3],
-  [-3, 3],
-];
 
 test('the walk holds its planted feet; the switch shows it as the graph plays it', async ({ page }) => {
   await openWithGraph(page);

@@ -50,6 +50,15 @@ export async function openWithGraph(page: Page): Promise<void> {
 }
 
 export const clips = (page: Page) => page.evaluate(() => window.__walkreach!.clips);
+/** The planner's state (`window.__walkreach.walk`). */
+export const walkState = (page: Page) => page.evaluate(() => window.__walkreach!.walk);
+
+/** 3 m ahead, then 3 m to the right: a walk that blends clips at the corner. */
+export const CORNER: [number, number][] = [
+  [0, 0],
+  [0, 3],
+  [-3, 3],
+];
 export const errors = (page: Page) => page.evaluate(() => window.__walkreach!.errors);
 
 /** Simulates dropping text files on the page: a real DataTransfer carrying File objects. */

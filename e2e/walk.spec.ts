@@ -4,7 +4,7 @@
 // walk as an AMC download; a graph with standing clips (the walk dawdles, the panel says why);
 // a core panic while planning. Assertions read `window.__walkreach.walk` (web/src/testing.ts).
 import type { Page } from '@playwright/test';
-import { expect, openPage, test } from './fixtures';
+import { expect, openPage, test, walkState } from './fixtures';
 
 type P = [number, number];
 
@@ -14,7 +14,7 @@ test.describe.configure({ timeout: 90_000 });
 /** The clips of the default library that stand still for part of their time. */
 const STANDING = ['idle', 'start', 'stop'];
 
-const walk = (page: Page) => page.evaluate(() => window.__walkreach!.walk);
+const walk = walkState;
 const graphState = (page: Page) =>
   page.evaluate(() => {
     const g = window.__walkreach!.graph;
@@ -105,7 +105,8 @@ test('a path drawn with the mouse gives a walk that follows it, and the characte
   expect(r.mean_deviation_cm).toBeLessThanOrEqual(15);
   expect(r.stats.expanded).toBeGreaterThan(0);
   expect(r.stats.committed_steps).toBeGreaterThan(0);
-  expect(r.frames).toBe(w.frames);
+  // The motion shown: the plan's frames, or to the double support nearest the path's end.
+  expect(r.motion_frames).toBe(w.frames);
   expect(w.stale).toBe(false);
   // The numbers are on screen.
   const stats = page.getByTestId('walk-stats');
@@ -124,9 +125,9 @@ test('a path drawn with the mouse gives a walk that follows it, and the characte
   // The character walks it once, from the path's start, and stops at its end.
   // (Where it stood when the plan came back: near the start, as far on as the frames shown allow.)
   expect(near(w.rootNow!, target[0]!)).toBeLessThan(0.2 + (w.frame / r.fps) * 2);
-  // It arrives within the issue's tolerance of the path (50 cm): the walk ends once its arc
-  // length reaches the path's (its last frame scored against the end point, so no farther than
-  // the max deviation) or where it comes to a stand within 50 cm of the end.
+  // It arrives within the issue's tolerance of the path (50 cm): standing at the end (the
+  // library can stop), or, where no stand fits, with both feet down near where its arc length
+  // reaches the path's.
   const arrival = 0.5;
   await expect
     .poll(async () => near((await walk(page))!.rootNow!, w.path.at(-1)!), { timeout: 30_000, intervals: [250] })
@@ -235,8 +236,13 @@ test('the search settings switch to exact branch and bound; both show f, expansi
 
 test('the task cap is the core\'s by default; a small one stops horizons and the guarantee says by how much', async ({ page }) => {
   await openWithGraph(page);
+  // (Walking to the path's end: a walk that arrives searches its approach again, and to the
+  // end, when a tiny cap finds no stand, so it would expand more, not less.)
+  await page.getByTestId('walk-toggle').click();
+  await page.getByTestId('arrive').uncheck();
   await page.evaluate(() => window.__walkreach!.drawPath([[0, 0], [0, 4], [4, 4]]));
   const first = (await walk(page))!.result!;
+  expect(first.ending?.kind).toBe('double_support');
   await page.locator('.walk-settings summary').click();
   // The page's setting is what the core planned with.
   expect(first.stats.guarantee.task_cap).toBe(Number(await page.getByTestId('walk-task-cap').inputValue()));
@@ -260,7 +266,7 @@ test('one worker or several plan the same walk, bit for bit; the panel says how 
   await openWithGraph(page);
   await page.getByTestId('walk-toggle').click();
   await page.locator('.walk-settings summary').click();
-  const plans: { workers: number; edges: unknown; f: number; threads: number; expanded: number }[] = [];
+  const plans: { workers: number; edges: unknown; f: number; threads: number; expanded: number; notes: string[]; ending: unknown }[] = [];
   for (const workers of [1, 2, 4]) {
     await page.getByTestId('walk-workers').fill(String(workers));
     await page.getByTestId('walk-workers').dispatchEvent('change');
@@ -268,13 +274,14 @@ test('one worker or several plan the same walk, bit for bit; the panel says how 
     await expect.poll(async () => (await walk(page))!.result?.stats.threads, { timeout: 30_000 }).toBe(workers);
     await expect.poll(async () => (await walk(page))!.planning).toBe(false);
     const r = (await walk(page))!.result!;
-    expect(r.notes).toEqual([]);
-    plans.push({ workers, edges: r.edges, f: r.f, threads: r.stats.threads, expanded: r.stats.expanded });
+    plans.push({ workers, edges: r.edges, f: r.f, threads: r.stats.threads, expanded: r.stats.expanded, notes: r.notes, ending: r.ending });
     await expect(page.getByTestId('walk-search')).toContainText(workers === 1 ? '1 worker' : `${workers} workers`);
   }
   for (const p of plans.slice(1)) {
     expect(p.edges, `${p.workers} workers`).toEqual(plans[0]!.edges);
     expect(p.f, `${p.workers} workers`).toBe(plans[0]!.f);
+    expect(p.notes, `${p.workers} workers`).toEqual(plans[0]!.notes);
+    expect(p.ending, `${p.workers} workers`).toEqual(plans[0]!.ending);
   }
   // Workers that search ahead under an older cut line do some work in vain, never less.
   expect(plans[2]!.expanded).toBeGreaterThanOrEqual(plans[0]!.expanded);

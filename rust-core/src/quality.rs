@@ -123,6 +123,18 @@ pub struct Plants {
     pub right: Vec<std::ops::Range<usize>>,
 }
 
+impl Plants {
+    /// Keeps the plants (and the parts of them) within the first `frames` frames.
+    pub fn truncate(&mut self, frames: usize) {
+        for runs in [&mut self.left, &mut self.right] {
+            runs.retain(|r| r.start < frames);
+            for r in runs.iter_mut() {
+                r.end = r.end.min(frames);
+            }
+        }
+    }
+}
+
 /// The foot plants of `p` (see the module docs).
 pub fn plants(p: &Poses, feet: &FootPoints, o: &PlantParams) -> Plants {
     Plants {
@@ -248,6 +260,45 @@ pub struct Skate {
     /// Frames measured (the motion's frames less one).
     pub frames: usize,
 }
+
+/// Per frame of `p`, whether both feet are on the floor (double support): each has a point
+/// (heel, i.e. the ankle; ball; toe tip) within [`DOUBLE_SUPPORT_HEIGHT_M`] of the lowest that
+/// point reached over the [`FLOOR_WINDOW_S`] up to that frame. Each point its own floor: at
+/// heel strike only the ankle is as low as it gets (the toes are up), at toe-off only the
+/// toe tip; and per stretch of motion, as capture often has one foot's markers higher than
+/// the other's, and a walk through a motion graph joins clips whose floors differ by
+/// centimetres. (Only frames up to the frame: a frame's verdict does not change when the
+/// motion is cut after it.)
+pub fn double_support(p: &Poses, feet: &FootPoints) -> Vec<bool> {
+    let w = (FLOOR_WINDOW_S * p.fps).round() as usize;
+    let near_lowest = |j: usize| -> Vec<bool> {
+        (0..p.frames)
+            .map(|f| {
+                let floor = (f.saturating_sub(w)..=f)
+                    .map(|k| height(p, k, j))
+                    .fold(f64::INFINITY, f64::min);
+                height(p, f, j) - floor < DOUBLE_SUPPORT_HEIGHT_M
+            })
+            .collect()
+    };
+    let down = |side: &[usize; 3]| -> Vec<bool> {
+        let points: Vec<Vec<bool>> = side.iter().map(|&j| near_lowest(j)).collect();
+        (0..p.frames).map(|f| points.iter().any(|v| v[f])).collect()
+    };
+    let (l, r) = (down(&feet.left), down(&feet.right));
+    l.iter().zip(&r).map(|(a, b)| *a && *b).collect()
+}
+
+/// How near its lowest a foot point is on the floor, for [`double_support`] (m). Double
+/// support takes about a fifth of a normal walk's gait cycle, more when slower (Perry,
+/// "Gait Analysis", ch. 1); at 1 cm the default library's walk_slow, walk_normal and
+/// walk_fast measure 28, 20 and 16 % of their frames, CMU 16_11 … 16_16 33–36 %; at
+/// 2.5 cm (the contact band of the skate measure) 50, 43, 41 and up to 72 %.
+pub const DOUBLE_SUPPORT_HEIGHT_M: f64 = 0.01;
+
+/// The stretch of motion up to a frame (s) whose lowest foot height is the floor for
+/// [`double_support`]: longer than a stride, shorter than a clip.
+pub const FLOOR_WINDOW_S: f64 = 1.0;
 
 /// The foot-skating measures of `p` at its foot joints `feet`.
 pub fn skate(p: &Poses, feet: &FootJoints) -> Skate {

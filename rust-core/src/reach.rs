@@ -403,13 +403,13 @@ impl plan::Goal for ReachGoal<'_> {
         }
     }
 
-    fn may_stop(&self, _: &PlanGraph, e: usize, place: &FloorTransform) -> bool {
+    fn may_stop(&self, _: &PlanGraph, e: usize, place: &FloorTransform, _: f64) -> bool {
         self.root_at(e, place).is_some_and(|r| {
             r.distance(self.target) <= self.longest && !inside_body(r, self.target)
         })
     }
 
-    fn reached(&self, g: &PlanGraph, e: usize, place: &FloorTransform) -> bool {
+    fn reached(&self, g: &PlanGraph, e: usize, place: &FloorTransform, _: f64) -> bool {
         if g.edges[e].end_step >= self.stand && self.stand > 0.0 {
             return false;
         }
@@ -831,7 +831,12 @@ pub fn plan_reach(
         } else {
             continued(&path, PAST_M)?
         };
-        walk = plan::plan_with(pg, reach, &past, &p.plan, None, obs)?;
+        // (Reaching on the move, the walk goes on past the target: it need not arrive.)
+        let on = PlanParams {
+            arrive: false,
+            ..p.plan.clone()
+        };
+        walk = plan::plan_with(pg, reach, &past, &on, None, obs)?;
         walked_path = past;
         notes.extend(walk.notes.iter().cloned());
         motion = synthesize(&walk);

@@ -3,60 +3,13 @@
 
 mod common;
 
-use common::{cmu_or_skip, cmu_walks, default_library, graph_of};
-use walkreach::footskate::{CleanParams, FootCleanup};
-use walkreach::graph::{Analysis, MotionGraph, Silent};
-use walkreach::plan::{self, suite, FloorPath, PlanGraph, PlanParams, Synthesized};
+use common::{cmu_or_skip, cmu_walks, default_library, paths, WalkLibrary};
+use walkreach::graph::Silent;
+use walkreach::plan::{self, suite, FloorPath, PlanParams, Synthesized};
 use walkreach::quality::{FootPoints, Skate};
 use walkreach::{fk, LocalPoses, Skeleton};
 
-/// The README's four paths and `n` seeded ones.
-fn paths(n: usize) -> Vec<(String, Vec<(f64, f64)>)> {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../tools/paths");
-    let mut out: Vec<(String, Vec<(f64, f64)>)> = ["line", "corner", "s", "circle"]
-        .iter()
-        .map(|name| {
-            let v: serde_json::Value =
-                serde_json::from_str(&common::read(&dir, &format!("{name}.json"))).unwrap();
-            let pts = v["points"]
-                .as_array()
-                .unwrap()
-                .iter()
-                .map(|p| (p[0].as_f64().unwrap(), p[1].as_f64().unwrap()))
-                .collect();
-            (name.to_string(), pts)
-        })
-        .collect();
-    out.extend(
-        suite::suite(n, 1)
-            .into_iter()
-            .map(|sp| (sp.name, sp.points)),
-    );
-    out
-}
-
-struct Library {
-    s: Skeleton,
-    an: Analysis,
-    mg: MotionGraph,
-    pg: PlanGraph,
-    feet: FootCleanup,
-}
-
-impl Library {
-    fn of(s: Skeleton, ms: &[walkreach::Motion]) -> Library {
-        let (an, mg) = graph_of(&s, ms);
-        let pg = PlanGraph::new(&an, &mg);
-        let feet = FootCleanup::new(&s, &an, CleanParams::default()).unwrap();
-        Library {
-            s,
-            an,
-            mg,
-            pg,
-            feet,
-        }
-    }
-
+impl WalkLibrary {
     fn walk(&self, pts: &[(f64, f64)], held: bool) -> (plan::Plan, Synthesized) {
         let path = FloorPath::new(pts).unwrap();
         let p = PlanParams {
@@ -96,7 +49,7 @@ fn limit_excess(s: &Skeleton, lp: &LocalPoses, raw: &LocalPoses) -> f64 {
     let (m, r) = (fk::to_motion(s, lp, "w"), fk::to_motion(s, raw, "r"));
     let offsets = s.channel_offsets();
     let mut worst = 0.0f64;
-    for f in 0..m.frames {
+    for f in 0..m.frames.min(r.frames) {
         for (b, bone) in s.bones.iter().enumerate() {
             for (k, &(lo, hi)) in bone.limits.iter().enumerate().take(bone.dofs.len()) {
                 let at = offsets[b] + k;
@@ -195,7 +148,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 /// Walks every path with the feet held and not: checks what must hold of every walk, and
 /// returns the held walks' skate.
-fn check_library(name: &str, lib: &Library, n: usize) -> Summary {
+fn check_library(name: &str, lib: &WalkLibrary, n: usize) -> Summary {
     let source_jump = lib
         .an
         .clips
@@ -217,11 +170,15 @@ fn check_library(name: &str, lib: &Library, n: usize) -> Summary {
             100.0 * rsk.sliding_share,
             w.cleanup.unwrap()
         );
-        assert_eq!(
-            rsk,
-            as_played.skate.unwrap(),
-            "{path}: the same walk measured twice"
-        );
+        // (A walk that ends at a double support ends where the motion shown has one: held
+        // feet may put it a frame or two from where the graph's do.)
+        if w.motion.frames == as_played.motion.frames {
+            assert_eq!(
+                rsk,
+                as_played.skate.unwrap(),
+                "{path}: the same walk measured twice"
+            );
+        }
         // Held feet slide in no more frames than the graph's, on every path (beyond one frame
         // in fifty, on captured walks that hardly slide as played).
         assert!(
@@ -230,7 +187,6 @@ fn check_library(name: &str, lib: &Library, n: usize) -> Summary {
         );
         raw.push(rsk);
         // The root's path on the floor, which the planner fitted, is kept to the bit.
-        assert_eq!(w.motion.frames, as_played.motion.frames);
         for (a, b) in w.motion.root.iter().zip(&as_played.motion.root) {
             assert_eq!(
                 (a.x, a.z),
@@ -243,7 +199,12 @@ fn check_library(name: &str, lib: &Library, n: usize) -> Summary {
                 b.y - a.y
             );
         }
-        assert_eq!(plan.frames, w.motion.frames);
+        // The motion ends where the plan does, or at the double support nearest it.
+        let shift = match w.ending {
+            plan::Ending::DoubleSupport { shift } => shift,
+            _ => 0,
+        };
+        assert_eq!(plan.frames as i64 + shift, w.motion.frames as i64);
         // Limits, and no joint jumping more in a frame than the clips ever do.
         let excess = limit_excess(&lib.s, &w.motion, &as_played.motion);
         assert!(
@@ -269,8 +230,10 @@ fn check_library(name: &str, lib: &Library, n: usize) -> Summary {
             step < 0.001,
             "{name} {path}: a flat planted foot steps {step} m"
         );
+        let mut plants = w.plants.clone().unwrap();
+        plants.truncate(as_played.motion.frames);
         let raw_with_plants = Synthesized {
-            plants: w.plants.clone(),
+            plants: Some(plants),
             ..as_played.clone()
         };
         if flat_plant_step(&lib.s, &raw_with_plants) > 0.001 {
@@ -292,7 +255,7 @@ fn check_library(name: &str, lib: &Library, n: usize) -> Summary {
 #[test]
 fn held_feet_on_the_default_library() {
     let (s, ms) = default_library();
-    let lib = Library::of(s, &ms);
+    let lib = WalkLibrary::of(s, &ms);
     let sum = check_library("default", &lib, 20);
     println!(
         "default library, held: {}; as played: {}",
@@ -324,7 +287,7 @@ fn held_feet_on_cmu_walks() {
         return;
     };
     let (s, ms) = cmu_walks(&dir, 11..=32);
-    let lib = Library::of(s, &ms);
+    let lib = WalkLibrary::of(s, &ms);
     let sum = check_library("cmu", &lib, 10);
     println!("CMU 16_11–32, held: {}; as played: {}", sum.held, sum.raw);
     // Captured walks blend with less skate; held, the worst walk skates less and the feet slide
@@ -352,7 +315,7 @@ fn held_feet_on_cmu_walks() {
 #[test]
 fn cleanup_is_deterministic() {
     let (s, ms) = default_library();
-    let lib = Library::of(s, &ms);
+    let lib = WalkLibrary::of(s, &ms);
     let pts = suite::path(suite::Kind::ALL[1], 5).points;
     assert_eq!(lib.walk(&pts, true).1, lib.walk(&pts, true).1);
 }

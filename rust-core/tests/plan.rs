@@ -30,7 +30,7 @@ impl NearPoint {
 }
 
 impl plan::Goal for NearPoint {
-    fn reached(&self, g: &PlanGraph, e: usize, place: &FloorTransform) -> bool {
+    fn reached(&self, g: &PlanGraph, e: usize, place: &FloorTransform, _: f64) -> bool {
         let p = NearPoint::end(g, e, place);
         if plan::dist(p, self.at) > self.radius {
             return false;
@@ -41,7 +41,7 @@ impl plan::Goal for NearPoint {
         }
         true
     }
-    fn may_stop(&self, g: &PlanGraph, e: usize, place: &FloorTransform) -> bool {
+    fn may_stop(&self, g: &PlanGraph, e: usize, place: &FloorTransform, _: f64) -> bool {
         plan::dist(NearPoint::end(g, e, place), self.at) <= self.radius
     }
     fn region(&self) -> plan::GoalRegion {
@@ -384,9 +384,39 @@ fn eq_2_alone_would_stand_still_the_pace_floor_walks() {
     let p = plan::plan(&g, &path, &exact, &mut Silent).unwrap();
     assert!(p.arc_length < 0.5, "eq. 2 alone walked {} m", p.arc_length);
     // With the pace floor the walk sets off at once: 2 m at 4 cm a frame is 50 frames.
-    let p = plan::plan(&g, &path, &PlanParams::default(), &mut Silent).unwrap();
+    let to_the_end = PlanParams {
+        arrive: false,
+        ..PlanParams::default()
+    };
+    let p = plan::plan(&g, &path, &to_the_end, &mut Silent).unwrap();
     assert!(p.arc_length >= 2.0, "{}", p.arc_length);
     assert!(p.frames <= 51, "{} frames", p.frames);
+    // Arriving, it walks the 2 m and then stands (the standing loop's 10 frames), at the end.
+    let p = plan::plan(&g, &path, &PlanParams::default(), &mut Silent).unwrap();
+    let a = p.arrived.expect("the walk arrives");
+    assert!(a.stand.distance < 0.04 + 1e-9, "{:?}", a.stand);
+    assert_eq!(p.frames, 60);
+    assert_eq!(p.edges.last(), Some(&0), "{:?}", p.edges);
+}
+
+/// A walk arrives only facing the way the path ends: where no stand does, it is planned to
+/// the path's end, with a note. Toy edges all head along +z.
+#[test]
+fn a_walk_arrives_only_facing_the_way_the_path_ends() {
+    let g = stand_or_walk();
+    // Ends heading +z, then turned 90° (the last 0.5 m along +x).
+    for (pts, arrives) in [
+        (vec![(0.0, 0.0), (0.0, 2.0)], true),
+        (vec![(0.0, 0.0), (0.0, 2.0), (0.6, 2.0)], false),
+    ] {
+        let path = FloorPath::new(&pts).unwrap();
+        let p = plan::plan(&g, &path, &PlanParams::default(), &mut Silent).unwrap();
+        assert_eq!(p.arrived.is_some(), arrives, "{pts:?}: {:?}", p.notes);
+        if !arrives {
+            assert_eq!(p.notes, vec![plan::NO_STAND.to_string()]);
+            assert!(p.arc_length >= 2.0);
+        }
+    }
 }
 
 /// The default library (made by the project's synthesizer) has idle, start and stop clips:

@@ -228,8 +228,11 @@ fn worker_bytes_that_are_not_a_plan_are_refused() {
 fn the_reach_bound_changes_expansions_not_walks() {
     let (s, ms) = default_library();
     let g = graph(&s, &ms);
+    // (To the path's end: without the bound, exact search toward an arrival runs into its
+    // expansion cap.)
     let p = PlanParams {
         horizon_s: 2.0,
+        arrive: false,
         ..PlanParams::default().exact()
     };
     let reach = Reach::new(&g, p.horizon_frames());

@@ -317,7 +317,7 @@ pub(super) struct Ends {
     /// length less [`STOP_NEAR_END`]; ∞ if no edge ends standing or toward a goal).
     stand_end: f64,
     /// Per node: the fewest frames to the end of an edge that ends standing (u32::MAX: none).
-    soonest_stand: Vec<u32>,
+    pub(super) soonest_stand: Vec<u32>,
     /// Toward a goal: where it can be reached.
     goal: Option<GoalRegion>,
 }
@@ -377,7 +377,7 @@ impl Ends {
     }
 
     /// How far a walk whose root is at `p` must go before it can end at the goal (0 without one).
-    fn to_goal(&self, p: (f64, f64)) -> f64 {
+    pub(super) fn to_goal(&self, p: (f64, f64)) -> f64 {
         self.goal
             .map_or(0.0, |g| super::dist(p, g.centre) - g.radius)
     }

@@ -17,6 +17,8 @@ pub struct PlanEdge {
     pub track: Vec<(f64, f64)>,
     /// Heading (atan2(dx, dz) of the root's forward axis) at the first frame.
     pub heading: f64,
+    /// The heading at the last frame (in the track's coordinates, as `heading`).
+    pub end_heading: f64,
     pub after: FloorTransform,
     /// The motion-graph edges this stands for, in order (empty in hand-built test graphs,
     /// and in a graph sent to a worker that only searches).
@@ -33,7 +35,8 @@ pub struct PlanEdge {
 }
 
 impl PlanEdge {
-    /// An edge with its lengths measured.
+    /// An edge with its lengths measured, its end heading that of what follows it when that
+    /// starts at heading 0 (set it with [`PlanEdge::ending_at`] where the track's frames say).
     pub fn new(
         from: usize,
         to: usize,
@@ -47,6 +50,7 @@ impl PlanEdge {
             to,
             track,
             heading,
+            end_heading: heading + after.theta,
             after,
             source,
             length: 0.0,
@@ -54,6 +58,14 @@ impl PlanEdge {
             steps: Vec::new(),
         }
         .measure()
+    }
+
+    /// The edge with its last frame's heading `end_heading`.
+    pub fn ending_at(self, end_heading: f64) -> PlanEdge {
+        PlanEdge {
+            end_heading,
+            ..self
+        }
     }
 
     /// Fills `length`, `end_step` and `steps` from the track.
@@ -76,6 +88,7 @@ impl PlanEdge {
         self.track
             .extend(next.track.iter().map(|&(x, z)| place.apply(x, z)));
         self.after = next.after.then(&place);
+        self.end_heading = next.end_heading + place.theta;
         self.source.extend(next.source.iter().copied());
         self.to = next.to;
     }
@@ -173,15 +186,19 @@ impl PlanGraph {
             let f = mg.edge_frames(analysis, e);
             let track = f.root.iter().map(|p| (p.x, p.z)).collect();
             let heading = heading_of(f.local[0]);
+            let end_heading = heading_of(f.local[(f.frames - 1) * f.joints]);
             out[a.index()].push(edges.len());
-            edges.push(PlanEdge::new(
-                a.index(),
-                b.index(),
-                track,
-                heading,
-                mg.edge_transform(e),
-                vec![e],
-            ));
+            edges.push(
+                PlanEdge::new(
+                    a.index(),
+                    b.index(),
+                    track,
+                    heading,
+                    mg.edge_transform(e),
+                    vec![e],
+                )
+                .ending_at(end_heading),
+            );
         }
         let is_clip =
             |e: &PlanEdge| matches!(mg.graph[e.source[0]], crate::graph::Edge::Clip { .. });

@@ -37,6 +37,7 @@
 //! needs (each edge's root track on the floor and the floor transform it applies), so tests can
 //! also build small graphs by hand.
 
+mod arrival;
 mod bound;
 mod exec;
 mod graph;
@@ -48,10 +49,15 @@ mod synthesis;
 mod target;
 mod walk;
 
+pub use arrival::{
+    settle, turn_between, Arrival, Arrived, Stand, ARRIVE_FACING_DEG, ARRIVE_RADIUS_M, SETTLE_S,
+    SETTLE_SPEED,
+};
 pub use graph::{heading_of, PlanEdge, PlanGraph};
 pub use path::{dist, FloorPath, MAX_PATH_M};
 pub use synthesis::{
-    evaluate, frame_fits, synthesize, synthesize_walk, walk_edges, FrameFit, Synthesized, END_M,
+    evaluate, frame_fits, synthesize, synthesize_walk, walk_edges, Ending, FrameFit, Synthesized,
+    DOUBLE_SUPPORT_WITHIN_S, END_M,
 };
 pub use target::{Goal, GoalRegion, Target, SET_OFF, STANDING_SPEED, STOP_NEAR_END};
 
@@ -116,6 +122,9 @@ pub struct PlanParams {
     /// its horizon with a weaker guarantee, stated in [`Guarantee`] (0: no cap; exact branch
     /// and bound has none). See [`DEFAULT_TASK_CAP`].
     pub task_cap: u64,
+    /// Where the library can stand, a plain walk ends standing at the path's end, facing the
+    /// way it ends ([`Arrival`]); false: it ends where its arc length reaches the path's.
+    pub arrive: bool,
 }
 
 impl PlanParams {
@@ -165,6 +174,7 @@ impl Default for PlanParams {
             threads: 1,
             reach_bound: true,
             task_cap: DEFAULT_TASK_CAP,
+            arrive: true,
         }
     }
 }
@@ -292,6 +302,10 @@ pub struct Plan {
     /// Whether the walk ends at its [`Goal`] (false for a plain walk, which ends at the
     /// path's end).
     pub reached_goal: bool,
+    /// A plain walk that arrived ([`Arrival`]): where to, and how its last edge stands. `None`:
+    /// it ends where its arc length reaches the path's length (arriving was not asked, the
+    /// graph cannot stand, or no walk arrives: the notes say which).
+    pub arrived: Option<Arrived>,
 }
 
 /// Plans a walk along `path` on `g`. The observer's clock enforces `max_ms`.
@@ -323,6 +337,10 @@ pub fn plan_to(
 /// [`plan_to`] with the graph's reachable sets already made ([`Reach::new`] for
 /// [`PlanParams::horizon_frames`], once per graph: tables for a shorter horizon give a weaker
 /// bound, never a wrong walk).
+///
+/// A plain walk (no `goal`) arrives ([`Arrival`]) where the options ask it to and the graph
+/// can stand; if no walk arrives, it is planned again to the path's end, with a note
+/// ([`NO_STAND`]). It is planned as a [`Session`] whose waves run on `p.threads` threads.
 pub fn plan_with(
     g: &PlanGraph,
     reach: &Reach,
@@ -332,23 +350,65 @@ pub fn plan_with(
     obs: &mut dyn Observer,
 ) -> Result<Plan, PlanError> {
     check(g, p)?;
-    let target = Target::of(path, p, goal);
+    let Some(goal) = goal else {
+        let pool = exec::Threads::new(p.threads);
+        let exec: &dyn Executor = match &pool {
+            Some(pool) => pool,
+            None => &Serial,
+        };
+        let waves = PlanParams {
+            threads: exec.width(),
+            ..p.clone()
+        };
+        let mut session = Session::new(g, path.clone(), &waves, obs)?;
+        while let Some(wave) = session.next(g, reach, obs) {
+            let worker = session.worker();
+            let found = exec.run(wave.len(), &|i| worker.run(g, reach, &wave, i));
+            session.feed(found);
+        }
+        return Ok(session.finish(g, reach, obs));
+    };
+    let target = Target::of(path, p, Some(goal));
     let ready = Ready::new(g, &target);
     let mut search = Search::new(g, &target, reach, &ready, p.tolerance());
     search.reach_bound = p.reach_bound;
     search.task_cap = p.task_cap();
-    let threads = if goal.is_some() { 1 } else { p.threads };
+    let threads = if goal.pure() { p.threads } else { 1 };
     let pool = exec::Threads::new(threads);
     let exec: &dyn Executor = match &pool {
         Some(pool) => pool,
         None => &Serial,
     };
-    let mut run = Run::new(p, path, goal.is_some(), obs.now_ms());
+    let mut run = Run::new(p, path, true, obs.now_ms());
     while let Some(wave) = run.next(&search, exec.width(), obs) {
         let found = exec.run(wave.len(), &|i| run.run_task(&search, wave.start + i));
         run.feed(found);
     }
     Ok(run.finish(&search, exec.width(), obs))
+}
+
+/// The note of a walk that could have arrived standing and did not.
+pub const NO_STAND: &str =
+    "no walk found that comes to a stand at the path's end, facing the way it \
+     ends, within 10 cm mean and 50 cm max deviation: the walk was planned again to end where it \
+     reaches the path's end";
+
+impl Plan {
+    /// How the walk's last edge ends against `a`.
+    pub fn arrival_stand(&self, g: &PlanGraph, a: &Arrival) -> Stand {
+        let mut place = self.start;
+        for &e in &self.edges[..self.edges.len().saturating_sub(1)] {
+            place = g.edges[e].after.then(&place);
+        }
+        match self.edges.last() {
+            Some(&e) => a.stand_of(g, e, &place),
+            None => Stand {
+                distance: f64::INFINITY,
+                turned: std::f64::consts::PI,
+                standing: false,
+            },
+        }
+    }
 }
 
 /// Checks a plan's options, and that `g` has a walk to search.

@@ -10,6 +10,9 @@ pub fn dist(a: (f64, f64), b: (f64, f64)) -> f64 {
     (dx * dx + dz * dz).sqrt()
 }
 
+/// The stretch of path (m) whose direction is the path's end heading.
+pub const END_HEADING_M: f64 = 0.5;
+
 /// Paths longer than this are refused (a planner for rooms and yards, not cities).
 pub const MAX_PATH_M: f64 = 1000.0;
 /// A polyline on the floor, parameterised by arc length.
@@ -99,5 +102,25 @@ impl FloorPath {
     pub fn start_heading(&self) -> f64 {
         let (a, b) = (self.points[0], self.points[1]);
         (b.0 - a.0).atan2(b.1 - a.1)
+    }
+
+    /// The direction the path ends in, as a heading atan2(dx, dz): from its point
+    /// [`END_HEADING_M`] before the end to the end (so a drawn stroke's last few
+    /// centimetres do not decide it; the last segment's direction where that is longer).
+    pub fn end_heading(&self) -> f64 {
+        let b = self.end();
+        let n = self.points.len();
+        let last = dist(self.points[n - 2], b);
+        let a = if last >= END_HEADING_M {
+            self.points[n - 2]
+        } else {
+            self.at((self.length() - END_HEADING_M).max(0.0))
+        };
+        (b.0 - a.0).atan2(b.1 - a.1)
+    }
+
+    /// The path's last point.
+    pub fn end(&self) -> (f64, f64) {
+        self.points[self.points.len() - 1]
     }
 }

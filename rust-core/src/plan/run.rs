@@ -5,11 +5,12 @@
 //! pool) and come back with the results. Both give the same walk: what a wave's tasks find is
 //! committed in task order, whoever ran them.
 
+use super::arrival::{APPROACH_MORE_S, APPROACH_TRIES, ARRIVE_MAX_CM, ARRIVE_MEAN_CM};
 use super::search::{Budget, Found, HorizonRun, Ready, Search, Task};
 use super::walk::{start_place, start_state, step, Horizon, State};
 use super::{
-    evaluate, FloorPath, Guarantee, Plan, PlanError, PlanGraph, PlanParams, Reach, SearchStats,
-    Target, GOAL_OVERSHOOT_M,
+    evaluate, Arrival, FloorPath, Goal, Guarantee, Plan, PlanError, PlanGraph, PlanParams, Reach,
+    SearchStats, Target, GOAL_OVERSHOOT_M,
 };
 use crate::graph::distance::FloorTransform;
 use crate::graph::Observer;
@@ -27,6 +28,13 @@ pub(super) struct Run {
     max_ms: f64,
     fps: f64,
     toward_goal: bool,
+    /// Toward an arrival: once the path's end is within this many metres of the walk's arc,
+    /// each horizon looks this many frames further ([`super::arrival::APPROACH_S`]).
+    approach: Option<(f64, usize)>,
+    /// Where the approach began (the walk committed then), to search it again from there
+    /// with a longer look ahead; and how many times it has been.
+    approach_from: Option<Box<ApproachStart>>,
+    approach_tries: usize,
     t0: f64,
     stats: SearchStats,
     notes: Vec<String>,
@@ -66,6 +74,9 @@ impl Run {
             max_ms: p.max_ms,
             fps: p.fps,
             toward_goal,
+            approach: None,
+            approach_from: None,
+            approach_tries: 0,
             t0,
             stats: SearchStats {
                 guarantee: Guarantee {
@@ -90,6 +101,64 @@ impl Run {
             done: false,
             budget: Budget::new(p.max_expansions),
         }
+    }
+
+    /// Plans the approach to an arrival: see [`super::arrival::APPROACH_S`].
+    pub fn approaching(&mut self, p: &PlanParams) {
+        let (within, extra) = super::arrival::approach(p);
+        self.approach = Some((within, extra));
+    }
+
+    /// Searches the approach again from where it began, looking `more` frames further, if it
+    /// was searched fewer than `tries` times: false if not (or there was no approach).
+    pub fn approach_again(&mut self, more: usize, tries: usize) -> bool {
+        let (Some(from), Some((within, extra))) = (&self.approach_from, self.approach) else {
+            return false;
+        };
+        if self.approach_tries + 1 >= tries {
+            return false;
+        }
+        self.approach_tries += 1;
+        self.approach = Some((within, extra + more));
+        self.edges.truncate(from.edges);
+        self.state = from.state;
+        self.seed = from.seed.clone();
+        self.notes.truncate(from.notes);
+        self.reached_goal = false;
+        self.current = None;
+        self.done = false;
+        true
+    }
+
+    /// Goes on from an earlier search of the same plan that ended with `before`: its counts
+    /// add to this one's, its expansions to this one's budget.
+    pub fn carry(&mut self, before: SearchStats) {
+        self.stats.expanded += before.expanded;
+        self.stats.cut += before.cut;
+        self.stats.committed_steps += before.committed_steps;
+        let g = &mut self.stats.guarantee;
+        g.capped += before.guarantee.capped;
+        g.capped_cm = g.capped_cm.max(before.guarantee.capped_cm);
+        self.budget = Budget::new(self.max_expansions.saturating_sub(before.expanded));
+    }
+
+    /// Whether the plan stopped at a cap on its expansions or time.
+    pub fn capped(&self) -> bool {
+        self.capped
+    }
+
+    /// Whether the walk has reached its goal (once [`Run::next`] has returned `None`).
+    pub fn reached_goal(&self) -> bool {
+        self.reached_goal
+    }
+
+    /// A plain walk's search (no goal) begun afresh after this one: this one's counts and
+    /// clock carried on, its notes (about a walk given up) replaced by `note`.
+    pub fn again_plain(&self, p: &PlanParams, path: &FloorPath, note: &str) -> Run {
+        let mut run = Run::new(p, path, false, self.t0);
+        run.carry(self.stats);
+        run.notes = vec![note.into()];
+        run
     }
 
     /// The next wave: up to `width` tasks of the horizon in progress (by index, see
@@ -177,10 +246,25 @@ impl Run {
                 "search capped ({} expansions, {elapsed:.0} ms): the walk stops short of the path's end",
                 self.stats.expanded,
             ));
+            self.capped = true;
             self.done = true;
             return;
         }
-        let h = Horizon::frames(counted + self.horizon);
+        let extra = match self.approach {
+            Some((within, extra)) if path.length() - arc <= within => {
+                if self.approach_from.is_none() {
+                    self.approach_from = Some(Box::new(ApproachStart {
+                        edges: self.edges.len(),
+                        state: self.state,
+                        seed: self.seed.clone(),
+                        notes: self.notes.len(),
+                    }));
+                }
+                extra
+            }
+            _ => 0,
+        };
+        let h = Horizon::frames(counted + self.horizon + extra);
         let from = self.state.map(|st| (st, self.seed.as_slice()));
         self.current = Some(s.begin(from, h, &mut self.stats));
     }
@@ -258,14 +342,17 @@ impl Run {
         self.state = Some(st);
     }
 
-    /// The plan (once [`Run::next`] has returned `None`), its searches having run on
-    /// `threads` threads.
-    pub fn finish(self, s: &Search, threads: usize, obs: &mut dyn Observer) -> Plan {
-        let mut stats = self.stats;
-        stats.ms = obs.now_ms() - self.t0;
-        stats.threads = threads;
-        let mut plan = Plan {
-            edges: self.edges,
+    /// Whether the walk's fit is within `mean_cm` and `max_cm` of deviation.
+    pub fn fits(&self, s: &Search, mean_cm: f64, max_cm: f64) -> bool {
+        let mut plan = self.plan(SearchStats::default());
+        evaluate(s.g, s.t, &mut plan);
+        plan.mean_deviation_cm <= mean_cm && plan.max_deviation_cm <= max_cm
+    }
+
+    /// The walk so far as a plan (not yet evaluated), with `stats`.
+    fn plan(&self, stats: SearchStats) -> Plan {
+        Plan {
+            edges: self.edges.clone(),
             start: self.start,
             f: 0.0,
             mean_deviation_cm: 0.0,
@@ -275,25 +362,49 @@ impl Run {
             arc_length: 0.0,
             frames: 0,
             stats,
-            notes: self.notes,
+            notes: self.notes.clone(),
             reached_goal: self.reached_goal,
-        };
+            arrived: None,
+        }
+    }
+
+    /// The plan (once [`Run::next`] has returned `None`), its searches having run on
+    /// `threads` threads.
+    pub fn finish(self, s: &Search, threads: usize, obs: &mut dyn Observer) -> Plan {
+        let mut stats = self.stats;
+        stats.ms = obs.now_ms() - self.t0;
+        stats.threads = threads;
+        let mut plan = self.plan(stats);
         evaluate(s.g, s.t, &mut plan);
         plan
     }
 }
 
-/// A plain walk (no goal) planned a wave of tasks at a time, the tasks run by the caller:
-/// ask [`Session::next`] for a [`Wave`], have each of its tasks run by a [`Worker`] (any
-/// number of them, anywhere: the page's worker pool), [`Session::feed`] the results back in
-/// task order, until `next` says the plan is complete; then [`Session::finish`]. The walk is
-/// the one [`super::plan_with`] finds, whatever the wave width (the same path, options and
-/// graph; only a plan stopped by its caps may differ).
+/// Where a [`Run`]'s approach to an arrival began.
+#[derive(Debug)]
+struct ApproachStart {
+    edges: usize,
+    state: Option<State>,
+    seed: Vec<usize>,
+    notes: usize,
+}
+
+/// A plain walk (no goal but its [`Arrival`]) planned a wave of tasks at a time, the tasks run
+/// by the caller: ask [`Session::next`] for a [`Wave`], have each of its tasks run by a
+/// [`Worker`] (any number of them, anywhere: the page's worker pool), [`Session::feed`] the
+/// results back in task order, until `next` says the plan is complete; then
+/// [`Session::finish`]. The walk is the one [`super::plan_with`] finds, whatever the wave
+/// width (the same path, options and graph; only a plan stopped by its caps may differ).
+///
+/// Where the walk is to arrive, the session searches toward the arrival first; if no walk
+/// arrives, it searches again for a walk to the path's end ([`super::NO_STAND`]).
 #[derive(Debug)]
 pub struct Session {
     worker: Worker,
     run: Run,
     width: usize,
+    /// The search in progress is toward the worker's arrival.
+    arriving: bool,
 }
 
 /// One wave of a [`Session`]: the tasks to search and what they are searched against.
@@ -305,6 +416,8 @@ pub struct Wave {
     pub(super) line: f64,
     /// Expansions the plan may still make.
     pub(super) budget: u64,
+    /// The tasks search toward the path's arrival (else to its end).
+    pub(super) arrive: bool,
 }
 
 impl Wave {
@@ -323,6 +436,9 @@ impl Wave {
 pub struct Worker {
     path: FloorPath,
     params: PlanParams,
+    /// Where the walk arrives, if it is to, and what the search derives toward it.
+    arrival: Option<(Arrival, Ready)>,
+    /// What the search derives toward the path's end.
     ready: Ready,
 }
 
@@ -331,16 +447,19 @@ impl Worker {
     pub fn new(g: &PlanGraph, path: FloorPath, params: PlanParams) -> Result<Worker, PlanError> {
         super::check(g, &params)?;
         let ready = Ready::new(g, &Target::of(&path, &params, None));
+        let arrival = Arrival::of(g, &path, &params)
+            .map(|a| (a, Ready::new(g, &Target::of(&path, &params, Some(&a)))));
         Ok(Worker {
             path,
             params,
+            arrival,
             ready,
         })
     }
 
     /// Task `i` of `wave` searched here.
     pub fn run(&self, g: &PlanGraph, reach: &Reach, wave: &Wave, i: usize) -> Found {
-        self.with_search(g, reach, |s| {
+        self.with_search(g, reach, wave.arrive, |s| {
             s.task(
                 &wave.tasks[i],
                 wave.h,
@@ -351,9 +470,20 @@ impl Worker {
         })
     }
 
-    fn with_search<R>(&self, g: &PlanGraph, reach: &Reach, f: impl FnOnce(&Search) -> R) -> R {
-        let t = Target::of(&self.path, &self.params, None);
-        let mut s = Search::new(g, &t, reach, &self.ready, self.params.tolerance());
+    /// `f` of the search toward the arrival (if `arrive` and there is one) or the path's end.
+    fn with_search<R>(
+        &self,
+        g: &PlanGraph,
+        reach: &Reach,
+        arrive: bool,
+        f: impl FnOnce(&Search) -> R,
+    ) -> R {
+        let (goal, ready): (Option<&dyn Goal>, &Ready) = match &self.arrival {
+            Some((a, ready)) if arrive => (Some(a), ready),
+            _ => (None, &self.ready),
+        };
+        let t = Target::of(&self.path, &self.params, goal);
+        let mut s = Search::new(g, &t, reach, ready, self.params.tolerance());
         s.reach_bound = self.params.reach_bound;
         s.task_cap = self.params.task_cap();
         f(&s)
@@ -370,31 +500,59 @@ impl Session {
         obs: &mut dyn Observer,
     ) -> Result<Session, PlanError> {
         let worker = Worker::new(g, path, p.clone())?;
-        let run = Run::new(p, &worker.path, false, obs.now_ms());
+        let arriving = worker.arrival.is_some();
+        let mut run = Run::new(p, &worker.path, arriving, obs.now_ms());
+        if arriving {
+            run.approaching(p);
+        }
         Ok(Session {
             worker,
             run,
             width: p.threads.max(1),
+            arriving,
         })
     }
 
     /// The next wave of tasks, or `None` once the plan is complete.
     pub fn next(&mut self, g: &PlanGraph, reach: &Reach, obs: &mut dyn Observer) -> Option<Wave> {
-        let (run, width) = (&mut self.run, self.width);
-        let range = self
-            .worker
-            .with_search(g, reach, |s| run.next(s, width, obs))?;
-        let (h, base, line) = self.run.horizon();
-        Some(Wave {
-            tasks: range.map(|i| self.run.task(i).clone()).collect(),
-            h,
-            base,
-            line,
-            budget: self
-                .run
-                .max_expansions
-                .saturating_sub(self.run.stats.expanded),
-        })
+        loop {
+            let (run, width) = (&mut self.run, self.width);
+            let range = self
+                .worker
+                .with_search(g, reach, self.arriving, |s| run.next(s, width, obs));
+            let Some(range) = range else {
+                if self.arriving && !self.run.capped() {
+                    let fits = self.run.reached_goal()
+                        && self.worker.with_search(g, reach, true, |s| {
+                            self.run.fits(s, ARRIVE_MEAN_CM, ARRIVE_MAX_CM)
+                        });
+                    let more = (APPROACH_MORE_S * self.worker.params.fps).round() as usize;
+                    if !fits && self.run.approach_again(more, APPROACH_TRIES) {
+                        continue;
+                    }
+                    if !fits {
+                        // No walk arrives within the fit targets: a walk to the path's end.
+                        let w = &self.worker;
+                        self.run = self.run.again_plain(&w.params, &w.path, super::NO_STAND);
+                        self.arriving = false;
+                        continue;
+                    }
+                }
+                return None;
+            };
+            let (h, base, line) = self.run.horizon();
+            return Some(Wave {
+                tasks: range.map(|i| self.run.task(i).clone()).collect(),
+                h,
+                base,
+                line,
+                budget: self
+                    .run
+                    .max_expansions
+                    .saturating_sub(self.run.stats.expanded),
+                arrive: self.arriving,
+            });
+        }
     }
 
     /// What the last wave's tasks found, in task order.
@@ -410,8 +568,19 @@ impl Session {
     /// The plan, once [`Session::next`] has returned `None`.
     pub fn finish(self, g: &PlanGraph, reach: &Reach, obs: &mut dyn Observer) -> Plan {
         let (run, width) = (self.run, self.width);
-        self.worker
-            .with_search(g, reach, |s| run.finish(s, width, obs))
+        let mut plan = self
+            .worker
+            .with_search(g, reach, self.arriving, |s| run.finish(s, width, obs));
+        if let (Some((a, _)), true) = (&self.worker.arrival, self.arriving) {
+            if plan.reached_goal {
+                plan.arrived = Some(super::Arrived {
+                    arrival: *a,
+                    stand: plan.arrival_stand(g, a),
+                });
+            }
+            plan.reached_goal = false;
+        }
+        plan
     }
 }
 

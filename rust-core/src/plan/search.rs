@@ -54,8 +54,12 @@ pub const TASKS: usize = 32;
 /// best with no cut line at all: on the default library's line that was 12,393 of the horizon's
 /// 13,825 expansions, for a walk a later task then beat by 40 %. 16 dives took 28 % of the
 /// line's instructions off, 19 % of the corner's (70 % and 14 % on all 49 CMU subject-16
-/// clips); 64 took off less. Not toward a goal, whose placements are tried as walks reach them.
+/// clips); 64 took off less. Not toward the manipulation planner's goal, whose placements are
+/// tried (FABRIK) as walks reach them; toward an arrival, with stand dives besides.
 pub const DIVES: usize = 16;
+
+/// A stand dive ([`Search::stand_dives`]) gives up after this many edges past its turn.
+const STAND_DIVE_EDGES: usize = 12;
 
 /// How much worse than the best walk of a horizon the default search may settle for.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -472,7 +476,7 @@ impl<'a> Search<'a> {
             sort(&mut frontier);
         }
         // The first horizon's dives: its most promising tasks finished greedily (see `DIVES`).
-        let dives = if from.is_none() && self.t.goal.is_none() {
+        let dives = if from.is_none() && self.t.goal.is_none_or(|g| g.pure()) {
             DIVES
         } else {
             0
@@ -488,8 +492,94 @@ impl<'a> Search<'a> {
                 }
             }
         }
+        // Toward a stand (an arrival): each task's greedy walk, with at each of its edge ends a
+        // turn to the quickest stand from there; a walk that stands at the goal bounds the
+        // horizon at once (such walks end early, so their f is low, but the task cap stops a
+        // depth-first search long before it tries them).
+        if self.t.goal.is_some_and(|g| g.pure() && g.region().standing) {
+            for t in &frontier {
+                let (w, end, tried) = self.stand_dives(t.state, h);
+                stats.expanded += tried;
+                if let Some((w, end)) = w.zip(end) {
+                    let v = end.f - base;
+                    if v < run.d() {
+                        let mut walk = t.walk.clone();
+                        walk.extend(w);
+                        run.dive = Some((v, walk, end));
+                    }
+                }
+            }
+        }
         run.frontier = frontier;
         run
+    }
+
+    /// From `st0`: the greedy walk (as [`Search::seeded`] finishes one), turning at each of its
+    /// edge ends to the quickest stand (by [`Ends`]' fewest frames to a standing end) that the
+    /// goal accepts; the least f of those that stand at the goal within `h`, and the edges
+    /// played.
+    fn stand_dives(&self, st0: State, h: Horizon) -> (Option<Vec<usize>>, Option<State>, u64) {
+        let (g, t) = (self.g, self.t);
+        let soonest = &self.ready.ends.soonest_stand;
+        let mut tried = 0u64;
+        let mut best: Option<(Vec<usize>, State)> = None;
+        let mut st = st0;
+        let mut greedy: Vec<usize> = Vec::new();
+        let max_step = self.ready.max_step;
+        // Whether a walk at `s` could still get to the goal's region within the horizon.
+        // (Both the floor distance to the region and the path left: a closed path ends where
+        // it starts.)
+        let in_reach = |s: &State| {
+            let can = max_step * h.frames.saturating_sub(s.frames) as f64;
+            self.ready.ends.to_goal(s.last) <= can && t.path.length() - s.ahead <= can
+        };
+        while !h.reached(&st) && in_reach(&st) {
+            // The quickest stand from here.
+            let (mut s, mut w) = (st, greedy.clone());
+            while !h.reached(&s) && w.len() < greedy.len() + STAND_DIVE_EDGES {
+                let Some(e) = g.out[s.node]
+                    .iter()
+                    .copied()
+                    .filter(|&e| t.allows(g, &s, e))
+                    .min_by_key(|&e| {
+                        let edge = &g.edges[e];
+                        let rest = if edge.end_step < t.stand {
+                            0
+                        } else {
+                            soonest[edge.to]
+                        };
+                        (rest.saturating_add(edge.track.len() as u32), e)
+                    })
+                else {
+                    break;
+                };
+                s = step(g, t, &s, e, h);
+                w.push(e);
+                tried += 1;
+            }
+            if s.done && best.as_ref().is_none_or(|b| s.f < b.1.f) {
+                best = Some((w, s));
+            }
+            // One greedy edge on.
+            let Some((_, n, e)) = g.out[st.node]
+                .iter()
+                .filter(|&&e| t.allows(g, &st, e))
+                .map(|&e| {
+                    let n = step(g, t, &st, e, h);
+                    (self.promise(&n, h), n, e)
+                })
+                .min_by(|a, b| a.0.total_cmp(&b.0).then(a.2.cmp(&b.2)))
+            else {
+                break;
+            };
+            tried += 1;
+            st = n;
+            greedy.push(e);
+        }
+        match best {
+            Some((w, s)) => (Some(w), Some(s), tried),
+            None => (None, None, tried),
+        }
     }
 
     /// The previous horizon's walk beyond what it committed (`seed`), played on from `st` and
@@ -594,15 +684,15 @@ impl<'a> Search<'a> {
                 continue;
             }
             if line.is_finite() {
-                // (Toward a goal a walk may end at its next edge's end: the simple bound, which
-                // counts frames to the horizon, does not hold; the table bound knows.)
-                let lb = if t.goal.is_some() {
-                    0.0
-                } else {
-                    let d = dist(child.last, path.at_from(child.ahead, child.seg).0);
-                    let left = h.frames - child.frames;
-                    remaining_bound(d, left, path.length() - child.arc, max_step, shrink)
+                // (Toward a goal, frames count until the walk is in the goal's region, no
+                // sooner than it could get there.)
+                let d = dist(child.last, path.at_from(child.ahead, child.seg).0);
+                let left = h.frames - child.frames;
+                let remaining = match t.goal {
+                    Some(_) => self.ready.ends.to_goal(child.last),
+                    None => path.length() - child.arc,
                 };
+                let lb = remaining_bound(d, left, remaining, max_step, shrink);
                 let enough = line - (child.f - base);
                 if lb >= enough || self.bound(&child, h, enough) >= enough {
                     found.cut += 1;

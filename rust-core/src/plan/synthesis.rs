@@ -7,6 +7,7 @@ use crate::graph::{Analysis, MotionGraph};
 use crate::quality::{self, Plants, Skate};
 use crate::{LocalPoses, Skeleton};
 use petgraph::graph::EdgeIndex;
+use serde::Serialize;
 
 /// The end of the path whose fit [`Plan`] reports apart: the frames compared with its last
 /// this many metres (the end of a path is part of the path).
@@ -89,11 +90,43 @@ pub fn walk_edges(g: &PlanGraph, plan: &Plan) -> Vec<EdgeIndex> {
 /// the path's end (or comes to a stand near it), as the graph plays it (feet not held).
 pub fn synthesize(analysis: &Analysis, mg: &MotionGraph, g: &PlanGraph, plan: &Plan) -> LocalPoses {
     let mut m = mg.play_from(analysis, &walk_edges(g, plan), plan.start);
-    m.frames = m.frames.min(plan.frames);
-    m.root.truncate(m.frames);
-    m.local.truncate(m.frames * m.joints);
+    cut(&mut m, plan.frames);
     m
 }
+
+/// Keeps the first `frames` frames of `m`.
+fn cut(m: &mut LocalPoses, frames: usize) {
+    m.frames = m.frames.min(frames);
+    m.root.truncate(m.frames);
+    m.local.truncate(m.frames * m.joints);
+}
+
+/// How a planned walk's motion ends.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Ending {
+    /// Standing at the path's end, facing `turned_deg` from the way it ends: the plan arrived
+    /// ([`super::Arrival`]), and the walk's last `settle_s` were shifted `moved_m` onto the end
+    /// ([`super::settle`]).
+    Standing {
+        moved_m: f64,
+        turned_deg: f64,
+        settle_s: f64,
+    },
+    /// At the double support (both feet planted) nearest where the walk reaches the path's
+    /// end: `shift` frames after it (before it if negative).
+    DoubleSupport { shift: i64 },
+    /// At the walk's goal (the manipulation planner's placement, [`super::Goal`]).
+    Goal,
+    /// Where the walk reaches the path's end (no double support within
+    /// [`DOUBLE_SUPPORT_WITHIN_S`], or a skeleton without feet).
+    PathEnd,
+}
+
+/// A walk that does not arrive standing ends at a double support at most this far (s) from
+/// where it reaches the path's end (a stride's double supports are half a cycle apart, about
+/// 0.5 s at a slow walk).
+pub const DOUBLE_SUPPORT_WITHIN_S: f64 = 0.6;
 
 /// A planned walk's motion, its feet held where they land or as the graph plays it, and how
 /// much they skate either way.
@@ -108,10 +141,13 @@ pub struct Synthesized {
     pub raw_skate: Option<Skate>,
     /// What the cleanup did (`None`: not held).
     pub cleanup: Option<CleanReport>,
+    /// How the motion ends.
+    pub ending: Ending,
 }
 
 /// [`synthesize`], then (given `feet`) the footskate cleanup of its plants carried from the
-/// graph's clips; measured before and after.
+/// graph's clips; measured before and after. A walk that did not arrive standing ends at the
+/// nearest double support ([`Ending`]).
 pub fn synthesize_walk(
     analysis: &Analysis,
     mg: &MotionGraph,
@@ -120,29 +156,85 @@ pub fn synthesize_walk(
     skeleton: &Skeleton,
     feet: Option<&FootCleanup>,
 ) -> Synthesized {
-    let raw = synthesize(analysis, mg, g, plan);
+    let edges = walk_edges(g, plan);
+    let mut raw = mg.play_from(analysis, &edges, plan.start);
+    let within = (DOUBLE_SUPPORT_WITHIN_S * raw.fps).round() as usize;
+    // How the motion ends; `None`: at a double support near the path's end (looked for
+    // `within` frames either side).
+    let ending = match plan.arrived {
+        _ if plan.reached_goal => {
+            cut(&mut raw, plan.frames);
+            Some(Ending::Goal)
+        }
+        Some(a) => {
+            cut(&mut raw, plan.frames);
+            let (moved, settle_s) = super::settle(&mut raw, &a.arrival);
+            Some(Ending::Standing {
+                moved_m: moved,
+                turned_deg: a.stand.turned.to_degrees(),
+                settle_s,
+            })
+        }
+        None => {
+            cut(&mut raw, plan.frames + within);
+            None
+        }
+    };
+    let (mut motion, mut plants, cleanup) = match feet {
+        Some(feet) => {
+            // The plants carried from the clips, over the frames kept.
+            let plants = feet.walk_plants(analysis, mg, &edges, raw.frames);
+            let c = feet.clean(skeleton, &raw, &plants);
+            (c.motion, Some(c.plants), Some(c.report))
+        }
+        None => (raw.clone(), None, None),
+    };
+    let ending = ending.unwrap_or_else(|| {
+        // Found on the motion shown (held feet stand a few millimetres from where the graph
+        // puts them).
+        let both = quality::FootPoints::of(skeleton)
+            .ok()
+            .map(|points| quality::double_support(&crate::fk::forward(skeleton, &motion), &points));
+        let (frames, ending) = match both
+            .as_ref()
+            .and_then(|b| nearest_double_support(b, plan.frames, within))
+        {
+            Some(last) => (
+                last + 1,
+                Ending::DoubleSupport {
+                    shift: last as i64 + 1 - plan.frames as i64,
+                },
+            ),
+            None => (plan.frames, Ending::PathEnd),
+        };
+        cut(&mut raw, frames);
+        cut(&mut motion, frames);
+        if let Some(p) = &mut plants {
+            p.truncate(frames);
+        }
+        ending
+    });
     let joints = quality::FootJoints::of(skeleton).ok();
     let skate_of =
         |m: &LocalPoses| joints.map(|j| quality::skate(&crate::fk::forward(skeleton, m), &j));
-    let raw_skate = skate_of(&raw);
-    match feet {
-        Some(feet) => {
-            let plants = feet.walk_plants(analysis, mg, &walk_edges(g, plan), raw.frames);
-            let c = feet.clean(skeleton, &raw, &plants);
-            Synthesized {
-                skate: skate_of(&c.motion),
-                raw_skate,
-                motion: c.motion,
-                plants: Some(c.plants),
-                cleanup: Some(c.report),
-            }
-        }
-        None => Synthesized {
-            motion: raw,
-            plants: None,
-            skate: raw_skate,
-            raw_skate,
-            cleanup: None,
-        },
+    Synthesized {
+        skate: skate_of(&motion),
+        raw_skate: skate_of(&raw),
+        motion,
+        plants,
+        cleanup,
+        ending,
     }
+}
+
+/// The frame nearest `frames − 1` (the walk's last frame at the path's end), at most `within`
+/// frames from it, where `both` says both feet are on the floor (the later of two equally
+/// near).
+fn nearest_double_support(both: &[bool], frames: usize, within: usize) -> Option<usize> {
+    let end = frames.checked_sub(1)?;
+    (0..=within).find_map(|d| {
+        [end + d, end.wrapping_sub(d)]
+            .into_iter()
+            .find(|&f| both.get(f).copied().unwrap_or(false))
+    })
 }

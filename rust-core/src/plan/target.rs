@@ -39,12 +39,14 @@ pub struct Target<'a> {
 /// stop it sets off again rather than stand on. (Methods take `&self`: a goal that keeps
 /// records does so in a cell.)
 pub trait Goal: std::fmt::Debug + Sync {
-    /// Whether a walk that has just played all of edge `edge`, placed by `place`, is complete
-    /// there (for the manipulation planner: FABRIK converged at that placement). Called with
-    /// the same arguments again when the walk is replayed.
-    fn reached(&self, g: &PlanGraph, edge: usize, place: &FloorTransform) -> bool;
-    /// Whether a walk may come to a stand at the end of edge `edge` placed by `place`.
-    fn may_stop(&self, g: &PlanGraph, edge: usize, place: &FloorTransform) -> bool;
+    /// Whether a walk that has just played all of edge `edge`, placed by `place`, its last
+    /// frame compared with the path's point at arc length `along` (s* of [`Target`]), is
+    /// complete there (for the manipulation planner: FABRIK converged at that placement).
+    /// Called with the same arguments again when the walk is replayed.
+    fn reached(&self, g: &PlanGraph, edge: usize, place: &FloorTransform, along: f64) -> bool;
+    /// Whether a walk may come to a stand at the end of edge `edge` placed by `place`, where
+    /// `along` is at least the s* its last frame will be compared at.
+    fn may_stop(&self, g: &PlanGraph, edge: usize, place: &FloorTransform, along: f64) -> bool;
     /// Where on the floor a walk can be complete: within `radius` (m) of `centre`, and only at
     /// the end of an edge that ends standing if `standing` (so the search's bound knows how soon
     /// a walk could end). The default: anywhere.
@@ -54,6 +56,18 @@ pub trait Goal: std::fmt::Debug + Sync {
             radius: f64::INFINITY,
             standing: false,
         }
+    }
+    /// What a walk complete at the end of edge `edge` placed by `place` still owes (added to
+    /// its f where the search compares walks; ≥ 0, so every bound stays a lower bound): the
+    /// default, nothing.
+    fn owed(&self, _g: &PlanGraph, _edge: usize, _place: &FloorTransform) -> f64 {
+        0.0
+    }
+    /// Whether the goal's answers depend on nothing but their arguments and cost little: the
+    /// search may then ask them from any thread and in greedy dives. The default: no (the
+    /// manipulation planner's goal runs FABRIK and keeps records).
+    fn pure(&self) -> bool {
+        false
     }
 }
 
@@ -108,7 +122,14 @@ impl<'a> Target<'a> {
             None => self.path.length() - st.arc <= edge.length + STOP_NEAR_END,
             // Toward a goal, a walk stops only where the goal allows, and does not stand on
             // where it stopped (a placement that failed): it sets off again.
-            Some(goal) => !st.standing && goal.may_stop(g, e, &st.place),
+            Some(goal) => {
+                // s* grows each frame by the larger of the root's step and the pace floor.
+                let along = st.ahead.max(st.arc)
+                    + edge.length
+                    + self.pace * edge.track.len() as f64
+                    + MAX_JUNCTION_M;
+                !st.standing && goal.may_stop(g, e, &st.place, along)
+            }
         }
     }
 
@@ -118,6 +139,9 @@ impl<'a> Target<'a> {
         arc.max(ahead + self.pace)
     }
 }
+/// A bound on the floor step from one edge's last frame into the next's first (m), for
+/// [`Goal::may_stop`]'s `along` (the step is not known before the edge is placed).
+const MAX_JUNCTION_M: f64 = 0.1;
 /// Root floor speeds below this (m/s) count as standing.
 pub const STANDING_SPEED: f64 = 0.25;
 /// A walk counts as set off once its root has travelled this far (m).

@@ -77,7 +77,12 @@ pub(super) fn step_placed(
     s.standing = edge.end_step < t.stand;
     if whole {
         match t.goal {
-            Some(goal) => s.done = goal.reached(g, e, &st.place),
+            Some(goal) => {
+                s.done = goal.reached(g, e, &st.place, s.ahead);
+                if s.done {
+                    s.f += goal.owed(g, e, &st.place);
+                }
+            }
             None => s.done |= t.stops_here(edge, s.arc),
         }
     }

@@ -192,3 +192,53 @@ pub fn exhaustive_first_horizon(
     }
     best
 }
+
+/// The README's four paths and `n` seeded ones.
+pub fn paths(n: usize) -> Vec<(String, Vec<(f64, f64)>)> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../tools/paths");
+    let mut out: Vec<(String, Vec<(f64, f64)>)> = ["line", "corner", "s", "circle"]
+        .iter()
+        .map(|name| {
+            let v: serde_json::Value =
+                serde_json::from_str(&read(&dir, &format!("{name}.json"))).unwrap();
+            let pts = v["points"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|p| (p[0].as_f64().unwrap(), p[1].as_f64().unwrap()))
+                .collect();
+            (name.to_string(), pts)
+        })
+        .collect();
+    out.extend(
+        walkreach::plan::suite::suite(n, 1)
+            .into_iter()
+            .map(|sp| (sp.name, sp.points)),
+    );
+    out
+}
+
+/// A library's graph, its search graph and what holding its feet needs.
+pub struct WalkLibrary {
+    pub s: walkreach::Skeleton,
+    pub an: walkreach::graph::Analysis,
+    pub mg: walkreach::graph::MotionGraph,
+    pub pg: walkreach::plan::PlanGraph,
+    pub feet: walkreach::footskate::FootCleanup,
+}
+
+impl WalkLibrary {
+    pub fn of(s: walkreach::Skeleton, ms: &[walkreach::Motion]) -> WalkLibrary {
+        use walkreach::footskate::{CleanParams, FootCleanup};
+        let (an, mg) = graph_of(&s, ms);
+        let pg = walkreach::plan::PlanGraph::new(&an, &mg);
+        let feet = FootCleanup::new(&s, &an, CleanParams::default()).unwrap();
+        WalkLibrary {
+            s,
+            an,
+            mg,
+            pg,
+            feet,
+        }
+    }
+}

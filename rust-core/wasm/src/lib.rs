@@ -143,6 +143,8 @@ struct WalkOptions {
     task_cap: Option<u64>,
     /// Hold the feet where they land (footskate cleanup); default on.
     plant_feet: Option<bool>,
+    /// End standing at the path's end where the library can stand; default on.
+    arrive: Option<bool>,
     reach: Option<serde_json::Value>,
 }
 
@@ -171,6 +173,11 @@ struct WalkReport<'a> {
     raw_skate: Option<Skate>,
     /// What the footskate cleanup did, if it ran.
     cleanup: Option<CleanReport>,
+    /// How the motion ends (`None` for a walk-and-reach, whose reach says).
+    ending: Option<walkreach::plan::Ending>,
+    /// Frames of the motion shown (a walk that ends at a double support may end a few
+    /// frames before or after `frames`, where it reaches the path's end).
+    motion_frames: usize,
 }
 
 impl<'a> WalkReport<'a> {
@@ -201,6 +208,8 @@ impl<'a> WalkReport<'a> {
             skate: None,
             raw_skate: None,
             cleanup: None,
+            ending: None,
+            motion_frames: plan.frames,
         }
     }
 }
@@ -302,6 +311,7 @@ fn reach_json(
     };
     let walk = WalkReport {
         frames: res.motion.frames,
+        motion_frames: res.motion.frames,
         notes: &res.notes,
         ..WalkReport::of(mg, pg, w, res.path.length(), an.params.fps, tables_ms)
     };
@@ -790,6 +800,7 @@ impl WalkOptions {
         p.min_speed = self.min_speed.unwrap_or(p.min_speed);
         p.tolerance_cm = self.tolerance_cm.unwrap_or(p.tolerance_cm);
         p.task_cap = self.task_cap.unwrap_or(p.task_cap);
+        p.arrive = self.arrive.unwrap_or(p.arrive);
         if self.exact {
             p = p.exact();
         }
@@ -877,6 +888,8 @@ impl Built {
             skate: w.skate,
             raw_skate: w.raw_skate,
             cleanup: w.cleanup,
+            ending: Some(w.ending),
+            motion_frames: w.motion.frames,
             ..WalkReport::of(
                 mg,
                 &sg.graph,

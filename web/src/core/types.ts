@@ -186,6 +186,8 @@ export interface WalkParamsIn {
   task_cap?: number;
   /** Hold the feet where they land (footskate cleanup; default true). */
   plant_feet?: boolean;
+  /** End standing at the path's end where the library can stand (default true). */
+  arrive?: boolean;
   /** Walk, then reach this target (the path may then be empty: a direct approach). */
   reach?: ReachParamsIn;
   /** Workers that plan a plain walk (the core worker and its helpers; 0 or absent: one per
@@ -323,7 +325,25 @@ export interface WalkPlan {
   raw_skate: Skate | null;
   /** What the footskate cleanup did; null when it did not run. */
   cleanup: { max_offset_m: number; max_root_drop_m: number; limited: number; short: number } | null;
+  /** How the motion ends (walkreach::plan::Ending); null for a walk-and-reach. */
+  ending: Ending | null;
+  /** Frames of the motion shown: a walk that ends at a double support ends a few frames
+   *  before or after `frames`, where it reaches the path's end. */
+  motion_frames: number;
 }
+
+/** How a planned walk's motion ends (walkreach::plan::Ending). */
+export type Ending =
+  /** Standing at the path's end, facing `turned_deg` from the way it ends; the walk's last
+   *  `settle_s` were shifted `moved_m` onto the end. */
+  | { kind: 'standing'; moved_m: number; turned_deg: number; settle_s: number }
+  /** At the double support nearest where the walk reaches the path's end, `shift` frames
+   *  after it (before it if negative). */
+  | { kind: 'double_support'; shift: number }
+  /** At the walk-and-reach's placement. */
+  | { kind: 'goal' }
+  /** Where the walk reaches the path's end (no double support near it). */
+  | { kind: 'path_end' };
 
 /** Foot skating (walkreach::quality::Skate). */
 export interface Skate {

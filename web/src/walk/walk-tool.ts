@@ -22,7 +22,7 @@
  */
 
 import { CrashError, type CoreClient } from '../core-client';
-import type { ReachParamsIn, Skate, WalkParamsIn, WalkPlan } from '../core/types';
+import type { Ending, ReachParamsIn, Skate, WalkParamsIn, WalkPlan } from '../core/types';
 import { POSE_STRIDE } from '../core/types';
 import type { ClipEntry, SkeletonEntry } from '../library';
 import type { PlanDebug } from '../protocol';
@@ -190,6 +190,7 @@ export class WalkTool {
     exact: byId<HTMLInputElement>('walk-exact'),
     workers: byId<HTMLInputElement>('walk-workers'),
     plantFeet: byId<HTMLInputElement>('walk-plant-feet'),
+    arrive: byId<HTMLInputElement>('walk-arrive'),
   };
   private readonly layer = new PathLayer();
   private open = false;
@@ -238,7 +239,7 @@ export class WalkTool {
     ui.plan.addEventListener('click', () => this.requestPlan(true));
     ui.download.addEventListener('click', () => void this.download());
     ui.adviceButton.addEventListener('click', () => void this.planWithoutStanding());
-    for (const input of [ui.horizon, ui.commit, ui.tolerance, ui.taskCap, ui.exact, ui.workers, ui.plantFeet]) {
+    for (const input of [ui.horizon, ui.commit, ui.tolerance, ui.taskCap, ui.exact, ui.workers, ui.plantFeet, ui.arrive]) {
       input.addEventListener('change', () => {
         ui.tolerance.disabled = ui.exact.checked;
         ui.taskCap.disabled = ui.exact.checked;
@@ -652,6 +653,7 @@ export class WalkTool {
       task_cap: Number(this.ui.taskCap.value),
       workers: Number(this.ui.workers.value),
       plant_feet: this.ui.plantFeet.checked,
+      arrive: this.ui.arrive.checked,
     };
     // Sent as typed: the core checks them and says what is wrong. A walk to a target keeps the
     // core's own (shorter) horizon.
@@ -943,6 +945,7 @@ export class WalkTool {
         'How much the feet skate: the weighted contact speed (Zhang et al. 2018: each foot joint\'s floor speed, weighted by how near the floor it is) and the share of frames in which a foot on the floor slides faster than 10 cm/s' +
           (r.cleanup ? `. The cleanup moved a foot by up to ${(100 * r.cleanup.max_offset_m).toFixed(1)} cm and lowered the hips by up to ${(100 * r.cleanup.max_root_drop_m).toFixed(1)} cm` : '')]);
     }
+    if (r.ending) rows.push(endRow(r.ending, r.fps));
     ui.stats.replaceChildren(
       ...rows.flatMap(([label, value, testid, title]) => {
         const dt = document.createElement('dt');
@@ -962,5 +965,23 @@ export class WalkTool {
         return li;
       }),
     );
+  }
+}
+
+/** The panel's End row: how the walk's motion ends. */
+function endRow(e: Ending, fps: number): [string, string, string, string] {
+  switch (e.kind) {
+    case 'standing':
+      return ['End', 'standing at the path\'s end', 'walk-end',
+        `The search planned the approach to a stand (a clip that stops) near the path's end, facing ${e.turned_deg.toFixed(0)}° from the way it ends; the walk's last ${e.settle_s.toFixed(1)} s were then shifted ${(100 * e.moved_m).toFixed(0)} cm onto the end, the feet held where they land`];
+    case 'double_support': {
+      const s = Math.abs(e.shift) / fps;
+      return ['End', `both feet on the floor, ${s.toFixed(2)} s ${e.shift < 0 ? 'before' : 'after'} the path's end`, 'walk-end',
+        "The walk does not stand at the end (arriving is off, the library has no clip that stops, or no stand fits the path: the notes say which), so it ends at the double support nearest where it reaches the path's end, not mid-stride"];
+    }
+    case 'goal':
+      return ['End', 'at the reach', 'walk-end', 'The walk ends where the hand reaches'];
+    case 'path_end':
+      return ['End', "where the walk reaches the path's end", 'walk-end', 'No double support was found near the end'];
   }
 }

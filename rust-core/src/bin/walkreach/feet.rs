@@ -3,7 +3,7 @@
 
 use walkreach::footskate::{CleanParams, FootCleanup};
 use walkreach::graph::{Analysis, MotionGraph};
-use walkreach::plan::{self, Plan, PlanGraph, Synthesized};
+use walkreach::plan::{self, Ending, Plan, PlanGraph, Synthesized};
 use walkreach::Skeleton;
 
 /// What holding the feet needs of a graph: `None` if `raw` (or the skeleton has no legs to
@@ -47,4 +47,26 @@ pub fn line(w: &Synthesized) -> Option<String> {
         );
     }
     Some(line)
+}
+
+/// The plan's end line: how the walk's motion ends.
+pub fn end_line(w: &Synthesized, fps: f64) -> String {
+    match w.ending {
+        Ending::Standing {
+            moved_m,
+            turned_deg,
+            settle_s,
+        } => format!(
+            "end: standing at the path's end, facing {turned_deg:.0}° from the way it ends (its \
+             last {settle_s:.1} s shifted {:.0} cm onto it)",
+            moved_m * 100.0
+        ),
+        Ending::DoubleSupport { shift } => format!(
+            "end: both feet on the floor, {:.2} s {} the walk reaches the path's end",
+            shift.unsigned_abs() as f64 / fps,
+            if shift < 0 { "before" } else { "after" }
+        ),
+        Ending::Goal => "end: at the goal".into(),
+        Ending::PathEnd => "end: where the walk reaches the path's end".into(),
+    }
 }

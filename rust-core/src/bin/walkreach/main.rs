@@ -253,6 +253,10 @@ struct PlanArgs {
     /// footskate cleanup).
     #[arg(long)]
     raw_feet: bool,
+    /// End where the walk's arc length reaches the path's, not standing at its end (the
+    /// default where the library can stand).
+    #[arg(long)]
+    no_arrive: bool,
 }
 
 impl PlanArgs {
@@ -268,6 +272,7 @@ impl PlanArgs {
             tolerance_share: self.tolerance_share,
             threads: self.threads,
             task_cap: self.task_cap,
+            arrive: !self.no_arrive,
             ..walkreach::plan::PlanParams::default()
         };
         if self.exact {
@@ -1040,7 +1045,8 @@ fn plan_cmd(
                 "arc_length_m": result.arc_length, "path_length_m": floor.length(), "frames": result.frames, "fps": p.fps,
                 "timings_ms": {"graph": t_graph, "tables": t_tables, "plan": result.stats.ms}, "stats": result.stats,
                 "guarantee": result.stats.guarantee.to_string(), "notes": result.notes, "skate": feet.skate,
-                "raw_skate": feet.raw_skate, "cleanup": feet.cleanup,
+                "raw_skate": feet.raw_skate, "cleanup": feet.cleanup, "ending": feet.ending,
+                "motion_frames": motion.frames,
             }))?
         );
     } else {
@@ -1077,6 +1083,7 @@ fn plan_cmd(
         if let Some(line) = feet::line(&feet) {
             eprintln!("{line}");
         }
+        eprintln!("{}", feet::end_line(&feet, p.fps));
         if let Some(out) = out {
             eprintln!(
                 "wrote {} ({} frames at {} fps)",
