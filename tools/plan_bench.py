@@ -16,7 +16,14 @@ MEAN_CM, MAX_CM = 10.0, 50.0
 
 
 def fits(run):
-    return run["mean_cm"] <= MEAN_CM and run["max_cm"] <= MAX_CM and not run["notes"]
+    # A walk that could not arrive standing and walked to the path's end instead is not a
+    # search that fell short: only the other notes (caps) count against it.
+    notes = run.get("search_notes", run["notes"])
+    return run["mean_cm"] <= MEAN_CM and run["max_cm"] <= MAX_CM and not notes
+
+
+def arrived(run):
+    return (run.get("ending") or {}).get("kind") == "standing"
 
 
 def x(run):
@@ -68,6 +75,12 @@ def suite_summary(name, rep):
           f"median {statistics.median(xs):.0f}×, worst {xs[0]:.1f}×; plan ms median "
           f"{statistics.median(ms):.0f}, worst {ms[-1]:.0f}; the last 2 m: max {end_max:.1f} cm at worst; "
           f"mean of the means {statistics.mean(p['default']['mean_cm'] for p in runs):.1f} cm.\n")
+    if any("ending" in p["default"] for p in runs):
+        stood = sum(1 for p in runs if arrived(p["default"]))
+        stood_ok = sum(1 for p in ok if arrived(p["default"]))
+        print(f"Arrival (issue 11): {stood} of {len(runs)} walks end standing at the path's end "
+              f"({stood_ok} of the {len(ok)} within the fit targets); the others end with both feet "
+              f"on the floor near it.\n")
     skates = [p["default"]["skate"] for p in runs if p["default"].get("skate")]
     if skates:
         speed = sorted(k["contact_speed_cm_s"] for k in skates)

@@ -87,6 +87,11 @@ struct Run {
     skate: Option<walkreach::quality::Skate>,
     raw_skate: Option<walkreach::quality::Skate>,
     notes: Vec<String>,
+    /// The notes but the one that says the walk could not arrive ([`plan::NO_STAND`]): what
+    /// says the search fell short (caps).
+    search_notes: Vec<String>,
+    /// How the walk's motion ends.
+    ending: plan::Ending,
     /// Edges, for comparing walks across runs.
     edges: Vec<usize>,
 }
@@ -108,6 +113,13 @@ impl Run {
             threads: p.stats.threads,
             guarantee: p.stats.guarantee,
             notes: p.notes.clone(),
+            search_notes: p
+                .notes
+                .iter()
+                .filter(|n| n.as_str() != plan::NO_STAND)
+                .cloned()
+                .collect(),
+            ending: feet.ending,
             edges: p.edges.clone(),
         }
     }
