@@ -3,7 +3,7 @@
 // at a double support near the end. Assertions read `window.__walkreach.walk`
 // (web/src/testing.ts).
 import type { Page } from '@playwright/test';
-import { CORNER, expect, openWithGraph, test, walkState } from './fixtures';
+import { CORNER, expect, openWithGraph, switchAndReplan, test, walkState } from './fixtures';
 
 test.describe.configure({ timeout: 120_000 });
 
@@ -36,13 +36,7 @@ test('the walk arrives standing at the path end; the switch ends it at a double 
   expect(Math.hypot(root[0] - END[0], root[1] - END[1])).toBeLessThan(0.01);
 
   // Off: the same library walks to the path's end and stops at a double support there.
-  const switchBox = page.getByTestId('arrive');
-  await expect(switchBox).toBeChecked();
-  const plans = (await walk(page))!.plans;
-  await switchBox.uncheck();
-  await expect.poll(async () => (await walk(page))!.plans, { timeout: 30_000 }).toBeGreaterThan(plans);
-  await expect.poll(async () => (await walk(page))!.planning).toBe(false);
-  const plain = (await walk(page))!.result!;
+  const plain = await switchAndReplan(page, 'arrive', false);
   expect(plain.ending?.kind).toBe('double_support');
   await expect(end).toContainText('both feet on the floor');
   const shift = plain.ending!.kind === 'double_support' ? plain.ending!.shift : NaN;

@@ -2,7 +2,7 @@
 // panel says how much less they skate than the walk as the motion graph plays it), and the
 // "Hold planted feet" switch shows the walk before and after. Assertions read
 // `window.__walkreach.walk` (web/src/testing.ts).
-import { CORNER, expect, openWithGraph, test, walkState } from './fixtures';
+import { CORNER, expect, openWithGraph, switchAndReplan, test, walkState } from './fixtures';
 
 test.describe.configure({ timeout: 90_000 });
 
@@ -23,13 +23,7 @@ test('the walk holds its planted feet; the switch shows it as the graph plays it
   const heldPoses = await page.evaluate(() => window.__walkreach!.walk!.poseChecksum);
 
   // Off: the same walk (the search is the same), its feet as the graph plays them.
-  const switchBox = page.getByTestId('plant-feet');
-  await expect(switchBox).toBeChecked();
-  const plans = (await walk(page))!.plans;
-  await switchBox.uncheck();
-  await expect.poll(async () => (await walk(page))!.plans, { timeout: 30_000 }).toBeGreaterThan(plans);
-  await expect.poll(async () => (await walk(page))!.planning).toBe(false);
-  const raw = (await walk(page))!.result!;
+  const raw = await switchAndReplan(page, 'plant-feet', false);
   expect(raw.cleanup).toBeNull();
   expect(raw.edges).toEqual(held.edges);
   expect(raw.skate).toEqual(held.raw_skate);
@@ -38,10 +32,8 @@ test('the walk holds its planted feet; the switch shows it as the graph plays it
   expect(await page.evaluate(() => window.__walkreach!.walk!.poseChecksum)).not.toEqual(heldPoses);
 
   // On again: held again, bit for bit.
-  await switchBox.check();
-  await expect.poll(async () => (await walk(page))!.plans, { timeout: 30_000 }).toBeGreaterThan(plans + 1);
-  await expect.poll(async () => (await walk(page))!.planning).toBe(false);
-  expect((await walk(page))!.result!.cleanup).not.toBeNull();
-  expect((await walk(page))!.result!.skate).toEqual(held.skate);
+  const again = await switchAndReplan(page, 'plant-feet', true);
+  expect(again.cleanup).not.toBeNull();
+  expect(again.skate).toEqual(held.skate);
   expect(await page.evaluate(() => window.__walkreach!.walk!.poseChecksum)).toEqual(heldPoses);
 });

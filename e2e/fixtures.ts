@@ -53,6 +53,19 @@ export const clips = (page: Page) => page.evaluate(() => window.__walkreach!.cli
 /** The planner's state (`window.__walkreach.walk`). */
 export const walkState = (page: Page) => page.evaluate(() => window.__walkreach!.walk);
 
+/** Sets the planner's switch `testid` to `on` (it must be the other way now) and waits until
+ *  the walk it re-plans is shown; that walk's plan. */
+export async function switchAndReplan(page: Page, testid: string, on: boolean) {
+  const box = page.getByTestId(testid);
+  if (on) await expect(box).not.toBeChecked();
+  else await expect(box).toBeChecked();
+  const plans = (await walkState(page))!.plans;
+  await box.setChecked(on);
+  await expect.poll(async () => (await walkState(page))!.plans, { timeout: 30_000 }).toBeGreaterThan(plans);
+  await expect.poll(async () => (await walkState(page))!.planning).toBe(false);
+  return (await walkState(page))!.result!;
+}
+
 /** 3 m ahead, then 3 m to the right: a walk that blends clips at the corner. */
 export const CORNER: [number, number][] = [
   [0, 0],

@@ -180,21 +180,18 @@ pub fn synthesize_walk(
             None
         }
     };
-    let (mut motion, mut plants, cleanup) = match feet {
-        Some(feet) => {
-            // The plants carried from the clips, over the frames kept.
-            let plants = feet.walk_plants(analysis, mg, &edges, raw.frames);
-            let c = feet.clean(skeleton, &raw, &plants);
-            (c.motion, Some(c.plants), Some(c.report))
-        }
-        None => (raw.clone(), None, None),
-    };
+    let mut held = feet.map(|feet| {
+        // The plants carried from the clips, over the frames kept.
+        let plants = feet.walk_plants(analysis, mg, &edges, raw.frames);
+        feet.clean(skeleton, &raw, &plants)
+    });
     let ending = ending.unwrap_or_else(|| {
         // Found on the motion shown (held feet stand a few millimetres from where the graph
         // puts them).
+        let shown = held.as_ref().map_or(&raw, |c| &c.motion);
         let both = quality::FootPoints::of(skeleton)
             .ok()
-            .map(|points| quality::double_support(&crate::fk::forward(skeleton, &motion), &points));
+            .map(|points| quality::double_support(&crate::fk::forward(skeleton, shown), &points));
         let (frames, ending) = match both
             .as_ref()
             .and_then(|b| nearest_double_support(b, plan.frames, within))
@@ -208,22 +205,33 @@ pub fn synthesize_walk(
             None => (plan.frames, Ending::PathEnd),
         };
         cut(&mut raw, frames);
-        cut(&mut motion, frames);
-        if let Some(p) = &mut plants {
-            p.truncate(frames);
+        if let Some(c) = &mut held {
+            cut(&mut c.motion, frames);
+            c.plants.truncate(frames);
         }
         ending
     });
     let joints = quality::FootJoints::of(skeleton).ok();
     let skate_of =
         |m: &LocalPoses| joints.map(|j| quality::skate(&crate::fk::forward(skeleton, m), &j));
-    Synthesized {
-        skate: skate_of(&motion),
-        raw_skate: skate_of(&raw),
-        motion,
-        plants,
-        cleanup,
-        ending,
+    let raw_skate = skate_of(&raw);
+    match held {
+        Some(c) => Synthesized {
+            skate: skate_of(&c.motion),
+            raw_skate,
+            motion: c.motion,
+            plants: Some(c.plants),
+            cleanup: Some(c.report),
+            ending,
+        },
+        None => Synthesized {
+            motion: raw,
+            plants: None,
+            skate: raw_skate,
+            raw_skate,
+            cleanup: None,
+            ending,
+        },
     }
 }
 
