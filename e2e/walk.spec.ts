@@ -199,12 +199,18 @@ test('dragging the path re-plans while the drag goes on; the walk let go is the 
     await page.mouse.move(s.x, s.y);
     await page.waitForTimeout(250);
   }
-  // Walks came back and were shown while the button was still down.
+  // Walks came back and were shown while the button was still down: previews that do not
+  // stop to stand (arriving is on, as by default).
+  await expect(page.getByTestId('arrive')).toBeChecked();
   await expect.poll(async () => (await walk(page))!.livePlans, { timeout: 20_000 }).toBeGreaterThan(0);
   expect((await walk(page))!.drawing).toBe(true);
+  expect((await walk(page))!.liveStands).toBe(0);
+  expect((await walk(page))!.result!.ending!.kind).not.toBe('standing');
   await page.mouse.up();
   await expect.poll(async () => { const w = (await walk(page))!; return !w.planning && !w.stale; }, { timeout: 30_000 }).toBe(true);
   const dragged = (await walk(page))!;
+  // The plan of the path let go arrives.
+  expect(dragged.result!.ending!.kind).toBe('standing');
   expect(dragged.path.some((p) => near(p, [0.96, 2.9]) < 0.1)).toBe(true);
   // Planning the path on the floor afresh gives the walk shown, edge for edge.
   await page.evaluate(() => window.__walkreach!.planWalk());

@@ -25,7 +25,8 @@ export interface WalkHooks extends WalkStateView {
   //   character's root [x, z] now (interpolated);  progress: 0…1 of the path covered while
   //   planning, else null;  roundTripMs: the last plan's page-observed round trip;  drawing: a
   //   stroke, an edit or a polyline is in progress;  livePlans: walks shown while a drag of the
-  //   path went on (planned for its shape then, or of a moment before when the hand moved on).
+  //   path went on (planned for its shape then, or of a moment before when the hand moved on);
+  //   liveStands: those of them that arrived standing (none: plans during a drag skip it).
 }
 
 /** The motion graph as the inspector shows it (see inspector/inspector.ts). */

@@ -106,6 +106,9 @@ export interface WalkStateView {
    *  moment before when the hand moved on meanwhile; the plan of the path let go is shown
    *  after). */
   livePlans: number;
+  /** Walks planned while a drag went on that arrived standing (none should: those plans skip
+   *  the arrival). */
+  liveStands: number;
   /** A checksum of the walk's pose buffer (the sum of its floats, in order), to tell two
    *  motions apart; 0 before a walk. */
   poseChecksum: number;
@@ -206,6 +209,7 @@ export class WalkTool {
   /** A newer path came while a plan ran: plan again when it returns (the newest path wins). */
   private dirty = false;
   private livePlans = 0;
+  private liveStands = 0;
   private timer: number | null = null;
   private plans = 0;
   private error: string | null = null;
@@ -312,6 +316,7 @@ export class WalkTool {
       path: this.sentPath().map((p) => [p[0], p[1]] as FloorPoint),
       stale: this.isStale(),
       livePlans: this.livePlans,
+      liveStands: this.liveStands,
       playing: shown.shown && shown.playing,
       frame: shown.shown ? shown.frame : 0,
       frames: this.walk?.playable.info.frames ?? 0,
@@ -645,7 +650,10 @@ export class WalkTool {
     this.timer = null;
   }
 
-  private params(): WalkParamsIn {
+  /** The search settings as the panel has them; `live`: for a plan while a drag goes on, which
+   *  does not arrive standing (the approach to a stand costs two to three times the plain walk:
+   *  see the README), so that the walk keeps up with the hand; the plan once it is let go does. */
+  private params(live: boolean): WalkParamsIn {
     const commit = Number(this.ui.commit.value);
     const search = {
       exact: this.ui.exact.checked,
@@ -653,7 +661,7 @@ export class WalkTool {
       task_cap: Number(this.ui.taskCap.value),
       workers: Number(this.ui.workers.value),
       plant_feet: this.ui.plantFeet.checked,
-      arrive: this.ui.arrive.checked,
+      arrive: this.ui.arrive.checked && !live,
     };
     // Sent as typed: the core checks them and says what is wrong. A walk to a target keeps the
     // core's own (shorter) horizon.
@@ -715,6 +723,7 @@ export class WalkTool {
     const debug = this.debugNext;
     this.debugNext = null;
     const version = this.version;
+    const live = this.gesture?.kind === 'edit';
     this.render();
     this.host.enqueue(async () => {
       try {
@@ -724,7 +733,7 @@ export class WalkTool {
         }
         const result = await this.host.client.planWalk(
           points,
-          this.params(),
+          this.params(live),
           (_stage, fraction) => {
             this.progress = fraction;
             this.renderStatus();
@@ -742,6 +751,7 @@ export class WalkTool {
         const dragging = this.gesture?.kind === 'edit';
         if ((this.dirty || version !== this.version) && !dragging) return;
         if (dragging) this.livePlans += 1;
+        if (live && result.plan.ending?.kind === 'standing') this.liveStands += 1;
         this.plans += 1;
         this.error = null;
         this.result = result.plan;
