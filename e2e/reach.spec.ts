@@ -69,3 +69,21 @@ test('FABRIK step by step: forward passes put the hand on the target, backward p
   expect(trace.at(-1)!.error_mm).toBeLessThan(1);
   await page.screenshot({ path: 'test-results/reach-teach.png' });
 });
+
+test('candidate placements refused for leaning are drawn apart from those that count', async ({ page }) => {
+  await openWithGraph(page);
+  // A low target near the start: some placements converge only by bending the thorax past the
+  // core's limit, and are refused.
+  await page.evaluate(() => window.__walkreach!.reachFor([0.3, 0.7, 2.5]));
+  const r = (await reach(page))!;
+  expect(r.result!.result, r.result!.message).toBe('Reached');
+  const c = r.result!.candidates;
+  const refused = c.filter((x) => x.status === 'Converged' && !x.accepted).length;
+  expect(refused).toBeGreaterThan(0);
+  expect(r.dots).toEqual({
+    accepted: c.filter((x) => x.accepted).length,
+    refused,
+    failed: c.filter((x) => x.status !== 'Converged').length,
+  });
+  await expect(page.getByTestId('reach-stats')).toContainText(`${refused} of them refused for leaning`);
+});

@@ -212,6 +212,10 @@ export interface ReachCandidate {
   status: 'Converged' | 'Unreachable' | 'Stalled' | 'Capped' | 'InvalidTarget';
   error_m: number;
   iterations: number;
+  /** How far the solution turns the thorax from the placement's pose (degrees). */
+  lean_deg: number;
+  /** Whether the placement counts: converged, leaning at most the core's limit (30°). */
+  accepted: boolean;
 }
 
 /** The `reach` part of a walk-and-reach plan (`Library.plan_walk` with `reach`). */

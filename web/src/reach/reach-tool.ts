@@ -3,7 +3,7 @@
  * (a translate gizmo) or types; "Walk and reach" plans a walk to it — along the drawn path if
  * there is one, else straight toward it — and FABRIK places the hand at the walk's candidate
  * placements until one converges. Shown on the floor: the approach, every candidate placement
- * FABRIK was tried at (green: converged, red: failed), the chosen one, and the reach range (where
+ * FABRIK was tried at (green: converged, amber: converged but refused for leaning, red: failed), the chosen one, and the reach range (where
  * the chain root must stand for the target to be within Σd). The arm chain is highlighted in the
  * solved pose.
  *
@@ -12,7 +12,7 @@
  */
 
 import * as THREE from 'three';
-import type { ReachParamsIn, ReachPlan, WalkPlan } from '../core/types';
+import type { ReachCandidate, ReachParamsIn, ReachPlan, WalkPlan } from '../core/types';
 import { POSE_STRIDE } from '../core/types';
 import type { Viewer } from '../viewer';
 import type { WalkTool } from '../walk/walk-tool';
@@ -30,9 +30,21 @@ export interface ReachStateView {
   handErrorMm: number | null;
   /** The teaching view: the FABRIK step shown (index into result.trace), or null when off. */
   step: number | null;
+  /** The candidate dots drawn now, by colour: accepted (green), converged but refused for
+   *  leaning (amber), failed (red). */
+  dots: Record<DotKind, number>;
 }
 
-const COLORS = { ok: 0x3fb950, fail: 0xf85149, chosen: 0xffd33d, chain: 0x58a6ff, target: 0xff9f1c };
+type DotKind = 'accepted' | 'refused' | 'failed';
+
+/** How a candidate placement is drawn: green where it counts, amber where FABRIK converged
+ *  but only by turning the thorax more than the core allows (refused), red where it failed. */
+function dotKind(c: ReachCandidate): DotKind {
+  if (c.accepted) return 'accepted';
+  return c.status === 'Converged' ? 'refused' : 'failed';
+}
+
+const COLORS = { ok: 0x3fb950, refused: 0xd29922, fail: 0xf85149, chosen: 0xffd33d, chain: 0x58a6ff, target: 0xff9f1c };
 
 function el<K extends keyof HTMLElementTagNameMap>(tag: K, props: Partial<HTMLElementTagNameMap[K]> = {}): HTMLElementTagNameMap[K] {
   return Object.assign(document.createElement(tag), props);
@@ -43,6 +55,7 @@ export class ReachTool {
   private target: [number, number, number] = [0.5, 1.0, 3.0];
   private hand: ReachParamsIn['hand'] = 'auto';
   private result: ReachPlan | null = null;
+  private dots: Record<DotKind, number> = { accepted: 0, refused: 0, failed: 0 };
   private handFinal: [number, number, number] | null = null;
   private fps = 30;
   /** The FABRIK step the teaching view shows, or null. */
@@ -140,6 +153,7 @@ export class ReachTool {
     const message = el('p', { className: 'reach-message' });
     message.dataset['testid'] = 'reach-message';
     const stats = el('dl', { className: 'walk-stats' });
+    stats.dataset['testid'] = 'reach-stats';
     // Teaching: FABRIK at the placement, one pass at a time.
     const teach = el('div', { className: 'reach-teach' });
     teach.dataset['testid'] = 'reach-teach';
@@ -161,7 +175,8 @@ export class ReachTool {
           'Drag the orange target (or type it). The walk goes along your path, or straight toward the target. ' +
           'While the locomotion search runs, the end of every branch that brings the chain root (the hips) within ' +
           'the arm chain\'s length Σd of the target is a <b>candidate placement</b>: FABRIK tries the hand there ' +
-          '(green dots: converged, red: failed). Where it converges the walk is complete; where it fails the search ' +
+          '(green dots: converged; amber: converged only by leaning the upper body too far, refused; red: failed). ' +
+          'Where it converges the walk is complete; where it fails or is refused the search ' +
           'goes on. When the library can stand, only places where the body stands count, so the character stops to reach. ' +
           'The yellow ring is the chosen placement; the dashed circle is the <b>reach range</b>, where the root must ' +
           'stand at the target\'s height; the blue line is the arm chain root → spine → clavicle → shoulder → elbow → ' +
@@ -193,6 +208,7 @@ export class ReachTool {
       handFinal: h ? [...h] : null,
       handErrorMm: h ? Math.hypot(h[0] - t[0], h[1] - t[1], h[2] - t[2]) * 1000 : null,
       step: this.step,
+      dots: { ...this.dots },
     };
   }
 
@@ -317,6 +333,7 @@ export class ReachTool {
         if (o instanceof THREE.Mesh || o instanceof THREE.Line) o.geometry.dispose();
       });
     }
+    this.dots = { accepted: 0, refused: 0, failed: 0 };
     const r = this.result;
     if (!r) return;
     const lift = 0.012;
@@ -329,11 +346,11 @@ export class ReachTool {
     this.overlay.add(approach);
     // Candidate placements: the chain root's floor point at each frame FABRIK was tried at.
     const dot = new THREE.CircleGeometry(0.025, 12).rotateX(-Math.PI / 2);
+    const color: Record<DotKind, number> = { accepted: COLORS.ok, refused: COLORS.refused, failed: COLORS.fail };
     for (const c of r.candidates) {
-      const m = new THREE.Mesh(
-        dot,
-        new THREE.MeshBasicMaterial({ color: c.status === 'Converged' ? COLORS.ok : COLORS.fail }),
-      );
+      const kind = dotKind(c);
+      this.dots[kind] += 1;
+      const m = new THREE.Mesh(dot, new THREE.MeshBasicMaterial({ color: color[kind] }));
       m.position.set(c.root[0], lift + (c.side === 'Right' ? 0.002 : 0), c.root[2]);
       this.overlay.add(m);
     }
@@ -400,7 +417,7 @@ export class ReachTool {
       ['hand', r.hand ?? '–'],
       ['placement', r.placement === null ? '–' : `walk frame ${r.placement} (${(r.placement / fps).toFixed(2)} s)`],
       ['FABRIK', r.status ? `${r.status}, ${r.iterations} iterations, ${r.error_mm?.toFixed(2)} mm` : '–'],
-      ['candidates', `${r.tried} FABRIK solves at ${r.candidates.length} placements (${r.candidates.filter((c) => c.status === 'Converged').length} converged)`],
+      ['candidates', `${r.tried} FABRIK solves at ${r.candidates.length} placements (${r.candidates.filter((c) => c.status === 'Converged').length} converged, ${r.candidates.filter((c) => dotKind(c) === 'refused').length} of them refused for leaning)`],
       ['reach Σd', r.reach_m.map(([s, m]) => `${s} ${m.toFixed(2)} m`).join(', ')],
     ];
     if (this.handFinal) {
