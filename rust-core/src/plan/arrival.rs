@@ -53,8 +53,11 @@ pub const APPROACH_S: f64 = 1.5;
 /// could reach the end within it).
 pub const APPROACH_SPEED: f64 = 1.5;
 
-/// An approach that finds no stand (or strays) is searched again from where it began, each
-/// time looking [`APPROACH_MORE_S`] further, up to this many searches in all.
+/// An approach that finds no stand is searched again from where it began, each time looking
+/// [`APPROACH_MORE_S`] further, up to this many searches in all. One that stands but strays past
+/// the fit targets is not: on the README's paths and 20 seeded ones, no such approach came
+/// within them on a later try, and those tries took 12 % of the planner's expansions (a 3 m
+/// leg and a 90° turn before a 3 m one took 471,000 expansions with them, 383,000 without).
 pub const APPROACH_TRIES: usize = 3;
 pub const APPROACH_MORE_S: f64 = 1.0;
 

@@ -527,7 +527,11 @@ impl Session {
                             self.run.fits(s, ARRIVE_MEAN_CM, ARRIVE_MAX_CM)
                         });
                     let more = (APPROACH_MORE_S * self.worker.params.fps).round() as usize;
-                    if !fits && self.run.approach_again(more, APPROACH_TRIES) {
+                    // Only an approach that found no stand is searched again: one that stood
+                    // but strayed did not come within the targets when it looked further
+                    // (see APPROACH_TRIES).
+                    let stood = self.run.reached_goal();
+                    if !fits && !stood && self.run.approach_again(more, APPROACH_TRIES) {
                         continue;
                     }
                     if !fits {
