@@ -192,6 +192,49 @@ fn a_walk_asked_not_to_arrive_ends_where_it_reaches_the_path_end_at_a_double_sup
     assert!(last.speed > 0.5, "{:.2} m/s", last.speed);
 }
 
+/// A 3 m leg, a 90° turn and a 3 m leg, drawn as the page resamples it (every 15 cm): the
+/// library cannot stand there within the fit targets (it cannot follow the second leg closely
+/// enough), so the walk falls back to the path's end.
+fn corner_3_3() -> Vec<(f64, f64)> {
+    let legs = [((0.0, 0.0), (0.0, 3.0)), ((0.0, 3.0), (3.0, 3.0))];
+    let mut pts: Vec<(f64, f64)> = legs
+        .iter()
+        .flat_map(|&(a, b)| {
+            (0..20).map(move |k| {
+                (
+                    a.0 + (b.0 - a.0) * k as f64 / 20.0,
+                    a.1 + (b.1 - a.1) * k as f64 / 20.0,
+                )
+            })
+        })
+        .collect();
+    pts.push((3.0, 3.0));
+    pts
+}
+
+#[test]
+fn a_walk_that_gives_up_arriving_keeps_what_it_walked_before_the_approach() {
+    let (s, ms) = default_library();
+    let lib = WalkLibrary::of(s, &ms);
+    let pts = corner_3_3();
+    let (fell_back, _) = lib.walk(&pts, true);
+    let (plain, _) = lib.walk(&pts, false);
+    assert!(fell_back.arrived.is_none());
+    assert_eq!(fell_back.notes, vec![plan::NO_STAND.to_string()]);
+    // The walk to the path's end, as if it had never tried to arrive …
+    assert_eq!(fell_back.edges, plain.edges);
+    assert_eq!(fell_back.f, plain.f);
+    // … for the one approach that stood but strayed, and the approach searched again toward
+    // the path's end: not two more tries, nor the whole path planned afresh (which took 2.7×
+    // the plain walk's expansions, and in the page ran into its 10 s cap).
+    let ratio = fell_back.stats.expanded as f64 / plain.stats.expanded as f64;
+    println!(
+        "fell back after {} expansions, the plain walk {} ({ratio:.2}×)",
+        fell_back.stats.expanded, plain.stats.expanded
+    );
+    assert!(ratio < 1.5, "{ratio:.2}× the plain walk's expansions");
+}
+
 #[test]
 fn walks_on_cmu_which_cannot_stand_end_with_both_feet_on_the_floor() {
     let Some(dir) = cmu_or_skip("walks_on_cmu_which_cannot_stand_end_with_both_feet_on_the_floor")

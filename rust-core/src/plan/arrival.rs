@@ -9,8 +9,8 @@
 //!   back pays for every frame of it; the bound knows where and how soon a walk can stand
 //!   ([`super::GoalRegion`]). Near the end each horizon looks [`APPROACH_S`] further.
 //! * **Kept only if it fits.** An arrival whose walk strays past the planner's fit targets
-//!   ([`ARRIVE_MEAN_CM`], [`ARRIVE_MAX_CM`]) is dropped, and the walk is planned to the path's
-//!   end instead, with a note ([`super::NO_STAND`]).
+//!   ([`ARRIVE_MEAN_CM`], [`ARRIVE_MAX_CM`]) is dropped, and the approach is searched again
+//!   toward the path's end instead, the walk before it kept, with a note ([`super::NO_STAND`]).
 //! * **Settled onto the end.** The stand the graph offers is rarely exactly at the end: the
 //!   walk's last [`SETTLE_S`] are bent onto it ([`settle`]), and the feet, held where they
 //!   land, take it up as slightly different steps.

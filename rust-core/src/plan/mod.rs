@@ -339,7 +339,7 @@ pub fn plan_to(
 /// bound, never a wrong walk).
 ///
 /// A plain walk (no `goal`) arrives ([`Arrival`]) where the options ask it to and the graph
-/// can stand; if no walk arrives, it is planned again to the path's end, with a note
+/// can stand; if no walk arrives, its approach is planned again to the path's end, with a note
 /// ([`NO_STAND`]). It is planned as a [`Session`] whose waves run on `p.threads` threads.
 pub fn plan_with(
     g: &PlanGraph,

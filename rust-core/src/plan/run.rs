@@ -152,12 +152,26 @@ impl Run {
         self.reached_goal
     }
 
-    /// A plain walk's search (no goal) begun afresh after this one: this one's counts and
-    /// clock carried on, its notes (about a walk given up) replaced by `note`.
+    /// A plain walk's search (no goal) after this one gave up arriving, going on from where
+    /// its approach began: the walk committed before the approach is kept (its horizons did not
+    /// reach the path's end, so the arrival changed nothing they scored) and only the approach
+    /// is searched again, toward the path's end. This one's counts and clock carry on; its notes
+    /// from the approach on (about a walk given up) are replaced by `note`.
     pub fn again_plain(&self, p: &PlanParams, path: &FloorPath, note: &str) -> Run {
         let mut run = Run::new(p, path, false, self.t0);
         run.carry(self.stats);
-        run.notes = vec![note.into()];
+        let kept = self
+            .approach_from
+            .as_deref()
+            .filter(|from| from.state.is_some());
+        if let Some(from) = kept {
+            run.edges = self.edges[..from.edges].to_vec();
+            run.state = from.state;
+            run.seed = from.seed.clone();
+            run.start = self.start;
+            run.notes = self.notes[..from.notes].to_vec();
+        }
+        run.notes.push(note.into());
         run
     }
 
