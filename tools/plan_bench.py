@@ -94,12 +94,16 @@ def suite_summary(name, rep):
               f"search proved for it (cm of mean deviation from that horizon's best walk): median "
               f"{statistics.median(gaps):.1f}, worst {gaps[-1]:.1f}.\n")
     if misses:
-        print("| path | default mean / max cm | exact mean / max cm | beyond the library (exact misses too) |")
+        print("| path | default mean / max cm | exact mean / max cm | exact misses too |")
         print("|---|---|---|---|")
         for p in misses:
             d, e = p["default"], p["exact"]
+            # Exact within the targets but stopped by a cap is a miss of the search, not proof
+            # that the library cannot follow the path.
+            capped = e["mean_cm"] <= MEAN_CM and e["max_cm"] <= MAX_CM and not fits(e)
+            verdict = "capped (its walk fits)" if capped else "yes" if not fits(e) else "no"
             print(f"| {p['name']} | {d['mean_cm']:.1f} / {d['max_cm']:.1f} | {e['mean_cm']:.1f} / "
-                  f"{e['max_cm']:.1f} | {'yes' if not fits(e) else 'no'} |")
+                  f"{e['max_cm']:.1f} | {verdict} |")
         print()
     t = [p["threads"] for p in runs if p["threads"]]
     if t:
