@@ -153,18 +153,17 @@ impl Run {
     }
 
     /// A plain walk's search (no goal) after this one gave up arriving, going on from where
-    /// its approach began: the walk committed before the approach is kept (its horizons did not
-    /// reach the path's end, so the arrival changed nothing they scored) and only the approach
-    /// is searched again, toward the path's end. This one's counts and clock carry on; its notes
-    /// from the approach on (about a walk given up) are replaced by `note`.
+    /// its approach began: the walk committed before the approach is kept and only the
+    /// approach is searched again, toward the path's end. (A horizon before the approach began
+    /// more than a horizon at [`super::arrival::APPROACH_SPEED`] from the end, so only walks
+    /// faster than that throughout reached the end in it, where the arrival scores them
+    /// otherwise.) This one's counts and clock carry on; its notes from the approach on (about
+    /// a walk given up) are replaced by `note`.
     pub fn again_plain(&self, p: &PlanParams, path: &FloorPath, note: &str) -> Run {
         let mut run = Run::new(p, path, false, self.t0);
         run.carry(self.stats);
-        let kept = self
-            .approach_from
-            .as_deref()
-            .filter(|from| from.state.is_some());
-        if let Some(from) = kept {
+        // (An approach from the very start keeps nothing: no edges, no state.)
+        if let Some(from) = self.approach_from.as_deref() {
             run.edges = self.edges[..from.edges].to_vec();
             run.state = from.state;
             run.seed = from.seed.clone();
@@ -536,7 +535,8 @@ impl Session {
                 .with_search(g, reach, self.arriving, |s| run.next(s, width, obs));
             let Some(range) = range else {
                 if self.arriving && !self.run.capped() {
-                    let fits = self.run.reached_goal()
+                    let stood = self.run.reached_goal();
+                    let fits = stood
                         && self.worker.with_search(g, reach, true, |s| {
                             self.run.fits(s, ARRIVE_MEAN_CM, ARRIVE_MAX_CM)
                         });
@@ -544,7 +544,6 @@ impl Session {
                     // Only an approach that found no stand is searched again: one that stood
                     // but strayed did not come within the targets when it looked further
                     // (see APPROACH_TRIES).
-                    let stood = self.run.reached_goal();
                     if !fits && !stood && self.run.approach_again(more, APPROACH_TRIES) {
                         continue;
                     }
