@@ -211,18 +211,20 @@ fn check_library(name: &str, lib: &WalkLibrary, n: usize) -> Summary {
             excess < 1e-6,
             "{name} {path}: a dof {excess} rad past its limit"
         );
-        // (A blend can turn a joint faster than any clip does: the walk as played may
-        // already; the cleanup adds at most two degrees to it.)
+        // No joint turns more in a frame than the clips ever do, and the cleanup adds at most a
+        // degree to the walk's largest turn as played (on CMU's walks, whose clips turn a toe
+        // through 179° in a frame, the first says little; the second catches a leg flipping
+        // between two fits: the thigh's twist or an overstretched knee, 30–40° in a frame).
         let (jump, at, joint) = largest_jump_at(&w.motion);
-        let allowed = source_jump.max(largest_jump(&as_played.motion)) + 2f64.to_radians();
+        let played = largest_jump(&as_played.motion);
         assert!(
-            jump <= allowed,
-            "{name} {path}: {} turns {:.1}° at frame {at}; the clips at most {:.1}°, the walk \
-             as played {:.1}°",
+            jump <= source_jump && jump <= played + 1f64.to_radians(),
+            "{name} {path}: {} turns {:.2}° at frame {at}; the clips at most {:.2}°, the walk \
+             as played {:.2}°",
             lib.s.joint_names()[joint],
             jump.to_degrees(),
             source_jump.to_degrees(),
-            largest_jump(&as_played.motion).to_degrees()
+            played.to_degrees()
         );
         // A flat planted foot stays put to the millimetre.
         let step = flat_plant_step(&lib.s, &w);
@@ -325,7 +327,7 @@ fn cleanup_is_deterministic() {
 #[test]
 fn a_leg_reaches_its_target_in_closed_form() {
     use glam::{DQuat, DVec3};
-    use walkreach::footskate::leg::Leg;
+    use walkreach::footskate::leg::{Leg, LegGoal};
     let (s, ms) = default_library();
     let walk = ms.iter().find(|m| m.name == "walk_normal").unwrap();
     let lp = fk::local_poses(&s, walk);
@@ -342,13 +344,19 @@ fn a_leg_reaches_its_target_in_closed_form() {
             let local = &lp.local[f * j..(f + 1) * j];
             fk::world_frame(&s, lp.root[f], local, &mut g, &mut p);
             let mut same = local.to_vec();
-            leg.solve(&s, &mut same, &g, &p, p[leg.tibia], g[leg.foot]);
+            leg.solve(
+                &s,
+                &mut same,
+                &g,
+                &p,
+                &LegGoal::new(p[leg.tibia], g[leg.foot]),
+            );
             for k in [leg.femur, leg.tibia, leg.foot] {
                 assert!(same[k].angle_between(local[k]) < 1e-6, "{side} frame {f}");
             }
             let target = p[leg.tibia] + DVec3::new(0.03, 0.0, -0.02);
             let mut moved = local.to_vec();
-            let fit = leg.solve(&s, &mut moved, &g, &p, target, g[leg.foot]);
+            let fit = leg.solve(&s, &mut moved, &g, &p, &LegGoal::new(target, g[leg.foot]));
             if fit.limited || fit.short {
                 continue;
             }

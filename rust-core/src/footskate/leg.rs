@@ -24,6 +24,65 @@ pub struct Leg {
     pub foot: usize,
 }
 
+/// The rotation asked of a foot: its world rotation, or partly its local one (the ankle's
+/// angle as in the source) where that matters more than where the foot points.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FootAim {
+    /// The world rotation to keep.
+    pub world: DQuat,
+    /// How much (0 … 1) the foot keeps its local rotation instead: 0 on the floor, where the
+    /// foot must lie as it did; in the air the ankle's own motion reads better than the
+    /// foot's heading, and keeping the world rotation there turns the ankle with every
+    /// change made to the shank.
+    pub local_share: f64,
+}
+
+impl FootAim {
+    /// Keep the world rotation `q`.
+    pub fn world(q: DQuat) -> FootAim {
+        FootAim {
+            world: q,
+            local_share: 0.0,
+        }
+    }
+}
+
+/// What one leg of one frame is solved for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LegGoal {
+    /// Where the ankle should be.
+    pub ankle: DVec3,
+    pub foot: FootAim,
+    /// The leg in the frame before, if it was solved.
+    pub before: Option<Before>,
+}
+
+impl LegGoal {
+    /// The ankle at `ankle`, the foot at world rotation `foot`, nothing solved before.
+    pub fn new(ankle: DVec3, foot: DQuat) -> LegGoal {
+        LegGoal {
+            ankle,
+            foot: FootAim::world(foot),
+            before: None,
+        }
+    }
+}
+
+/// The leg as solved in the frame before, which the solve stays near. Solved frame by frame
+/// on its own, a leg can flip between two nearly equal fits from one frame to the next: the
+/// twist that best turns the foot from one end of its range to the other (where the foot's
+/// dofs cannot hold its rotation; the thigh turned 40° in a frame), and the knee from bent to
+/// overstretched where the source passes through straight (30° in a frame).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Before {
+    /// The twist found then ([`LegFit::twist`]).
+    pub twist: f64,
+    /// The most the twist may change by now (radians).
+    pub twist_step: f64,
+    /// The tibia's local rotation then.
+    pub tibia: DQuat,
+}
+
 /// What solving one leg did.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct LegFit {
@@ -31,21 +90,24 @@ pub struct LegFit {
     pub short: bool,
     /// A dof was held at its limit.
     pub limited: bool,
+    /// The leg's turn about its hip → ankle line that best gives the foot its world rotation
+    /// (radians; the one applied is less where the foot keeps its local rotation).
+    pub twist: f64,
 }
 
 impl Leg {
     /// Solves the leg of one frame in place: `local` the frame's local rotations, `g` and `p`
     /// its world rotations and joint points (as [`crate::fk::world_frame`] gives them, not
-    /// updated), `target` where the ankle should be and `foot` the foot's world rotation.
+    /// updated), `target` where the ankle should be and `foot` the foot's rotation.
     pub fn solve(
         &self,
         s: &Skeleton,
         local: &mut [DQuat],
         g: &[DQuat],
         p: &[DVec3],
-        target: DVec3,
-        foot_rotation: DQuat,
+        goal: &LegGoal,
     ) -> LegFit {
+        let (target, foot_aim, before) = (goal.ankle, goal.foot, goal.before.as_ref());
         let femur = &s.bones[self.femur - 1];
         let tibia = &s.bones[self.tibia - 1];
         let foot = &s.bones[self.foot - 1];
@@ -76,7 +138,16 @@ impl Leg {
                 let base = beta.atan2(alpha);
                 let spread = ratio.clamp(-1.0, 1.0).acos();
                 let (a, b) = (wrap(base + spread), wrap(base - spread));
-                if a.abs() <= b.abs() {
+                // The root nearer the knee of the frame before, or else the current knee.
+                let off = |phi: f64| match before {
+                    Some(bf) => {
+                        let turn = DQuat::from_axis_angle(hinge, phi);
+                        (g[self.femur].inverse() * turn * g[self.femur] * local[self.tibia])
+                            .angle_between(bf.tibia)
+                    }
+                    None => phi.abs(),
+                };
+                if off(a) <= off(b) {
                     a
                 } else {
                     b
@@ -98,15 +169,21 @@ impl Leg {
             DQuat::from_rotation_arc(from, to)
         };
         let g_parent = g[femur.parent];
-        // The leg turned about the hip → target line by `twist` (which keeps the ankle there):
-        // the femur's and foot's local rotations, and how far (radians) the foot's rotation is
+        // The leg turned about the hip → target line by `twist` (which keeps the ankle there),
+        // the foot aimed at its world rotation slerped by `share` toward its local one: the
+        // femur's and foot's local rotations, and how far (radians) the foot's rotation is
         // from the one asked (the foot's dofs may not hold it for every twist).
         let axis = to;
-        let leg = |twist: f64| {
+        let leg = |twist: f64, share: f64| {
             let g_femur = DQuat::from_axis_angle(axis, twist) * swing * g[self.femur];
             let (femur_local, l1) =
                 within_limits(femur, local[self.femur], g_parent.inverse() * g_femur);
             let g_tibia = g_parent * femur_local * tibia_local;
+            let foot_rotation = if share > 0.0 {
+                foot_aim.world.slerp(g_tibia * local[self.foot], share)
+            } else {
+                foot_aim.world
+            };
             let (foot_local, l2) =
                 within_limits(foot, local[self.foot], g_tibia.inverse() * foot_rotation);
             let off = (g_tibia * foot_local).angle_between(foot_rotation);
@@ -118,31 +195,46 @@ impl Leg {
             };
             (femur_local, foot_local, l1 || l2, off)
         };
-        // Golden-section search of the twist within ±MAX_TWIST for the foot's rotation.
-        let mut solved = leg(0.0);
-        if axis != DVec3::ZERO && solved.3 > 1e-6 {
+        // Golden-section search of the twist for the foot's world rotation, within ±MAX_TWIST
+        // and, given the frame before's, within a step of it; kept only if better than that
+        // one's (or no twist).
+        let (start, (lo, hi)) = match before {
+            Some(bf) => {
+                let t = bf.twist.clamp(-MAX_TWIST, MAX_TWIST);
+                let step = bf.twist_step;
+                (t, ((t - step).max(-MAX_TWIST), (t + step).min(MAX_TWIST)))
+            }
+            None => (0.0, (-MAX_TWIST, MAX_TWIST)),
+        };
+        let mut twist = start;
+        let at_start = leg(start, 0.0).3;
+        if axis != DVec3::ZERO && at_start > 1e-6 && hi > lo {
             let r = (5f64.sqrt() - 1.0) / 2.0;
-            let (mut lo, mut hi) = (-MAX_TWIST, MAX_TWIST);
+            let (mut lo, mut hi) = (lo, hi);
             let (mut a, mut b) = (hi - r * (hi - lo), lo + r * (hi - lo));
-            let (mut fa, mut fb) = (leg(a).3, leg(b).3);
+            let (mut fa, mut fb) = (leg(a, 0.0).3, leg(b, 0.0).3);
             for _ in 0..GOLDEN_STEPS {
                 if fa <= fb {
                     hi = b;
                     (b, fb) = (a, fa);
                     a = hi - r * (hi - lo);
-                    fa = leg(a).3;
+                    fa = leg(a, 0.0).3;
                 } else {
                     lo = a;
                     (a, fa) = (b, fb);
                     b = lo + r * (hi - lo);
-                    fb = leg(b).3;
+                    fb = leg(b, 0.0).3;
                 }
             }
-            let best = leg((lo + hi) / 2.0);
-            if best.3 < solved.3 {
-                solved = best;
+            let best = (lo + hi) / 2.0;
+            if leg(best, 0.0).3 < at_start {
+                twist = best;
             }
         }
+        fit.twist = twist;
+        // A foot keeping its local rotation needs no twist: the twist fades with the share.
+        let share = foot_aim.local_share.clamp(0.0, 1.0);
+        let solved = leg(twist * (1.0 - share), share);
         let (femur_local, foot_local, limited, _) = solved;
         fit.limited |= limited;
         local[self.femur] = femur_local;

@@ -12,7 +12,7 @@
 //!    own lowest) would drift with the blends; the foot is moved back by that drift, frame by
 //!    frame, so the weighted contact point stays where the foot landed. Between plants the
 //!    offset eases (smoothstep: no jump, no jolt at either end) from the last plant's to the
-//!    next one's, which starts at zero; after the last plant it is held.
+//!    next one's, which starts at zero; after the last plant, to zero.
 //! 4. **Legs in closed form** ([`leg`]): knee about its hinge, thigh onto the target, the foot
 //!    keeping its world rotation, every dof within its limits. Where a leg cannot reach its
 //!    target even straight, the root is lowered by what it lacks, spread smoothly over
@@ -28,7 +28,7 @@ use crate::graph::{blend_weight, Analysis, Edge, MotionGraph};
 use crate::quality::{self, FootPoints, PlantParams, Plants, QualityError, CONTACT_HEIGHT_M};
 use crate::skeleton::Skeleton;
 use glam::{DQuat, DVec3};
-use leg::Leg;
+use leg::{Before, FootAim, Leg, LegGoal};
 use petgraph::graph::EdgeIndex;
 use std::ops::Range;
 
@@ -204,7 +204,8 @@ impl FootCleanup {
                     .collect()
             })
             .collect();
-        // The root lowering each frame needs so that both legs reach.
+        // The root lowering each frame needs so that both legs reach, their knees bent no
+        // less than the source's allows.
         let need: Vec<f64> = (0..n)
             .map(|f| {
                 sides
@@ -212,16 +213,19 @@ impl FootCleanup {
                     .zip(&targets)
                     .map(|((leg, _, _), t)| {
                         let hip = poses.at(f, s.bones[leg.femur - 1].parent);
-                        drop_needed(hip, t[f], leg.length(s) * REACH)
+                        let source = poses.at(f, leg.tibia).distance(hip);
+                        drop_needed(hip, t[f], reach(s, leg, source))
                     })
                     .fold(0.0, f64::max)
             })
             .collect();
+        let aims: Vec<Vec<f64>> = held.iter().map(|runs| local_shares(n, runs)).collect();
         let drop = smooth_envelope(
             &need,
             (self.params.root_ease_s * motion.fps).round() as usize,
         );
         let mut out = motion.clone();
+        let mut befores: [Option<Before>; 2] = [None; 2];
         for f in 0..n {
             let d = DVec3::new(0.0, drop[f], 0.0);
             report.max_root_drop_m = report.max_root_drop_m.max(drop[f]);
@@ -229,8 +233,23 @@ impl FootCleanup {
             let lowered: Vec<DVec3> = p[f * j..(f + 1) * j].iter().map(|&x| x - d).collect();
             let local = &mut out.local[f * j..(f + 1) * j];
             let world = &g[f * j..(f + 1) * j];
-            for ((leg, _, _), t) in sides.iter().zip(&targets) {
-                let fit = leg.solve(s, local, world, &lowered, t[f], world[leg.foot]);
+            for ((((leg, _, _), t), share), before) in
+                sides.iter().zip(&targets).zip(&aims).zip(&mut befores)
+            {
+                let goal = LegGoal {
+                    ankle: t[f],
+                    foot: FootAim {
+                        world: world[leg.foot],
+                        local_share: share[f],
+                    },
+                    before: *before,
+                };
+                let fit = leg.solve(s, local, world, &lowered, &goal);
+                *before = Some(Before {
+                    twist: fit.twist,
+                    twist_step: TWIST_RATE / motion.fps,
+                    tibia: local[leg.tibia],
+                });
                 report.limited += fit.limited as usize;
                 report.short += fit.short as usize;
             }
@@ -249,6 +268,32 @@ impl FootCleanup {
 /// Share of the leg's full length a target may be from the hip before the root is lowered:
 /// keeps the knee off the straight-leg singularity.
 const REACH: f64 = 0.999;
+
+/// The fastest a leg's twist about its hip → ankle line may change (radians/s): 90°/s, 3° a
+/// frame at 30 fps.
+const TWIST_RATE: f64 = std::f64::consts::FRAC_PI_2;
+
+/// How much straighter than the source's a held foot may make a bent knee (radians).
+///
+/// A plant held back by a blend's drift while the body walks on pulls its leg straight; where
+/// that happened in push-off, with the source knee already bending for the swing (20–30°),
+/// the leg was held at full reach and its knee snapped from straight to the source's flexion
+/// as the foot left the floor (16° in a frame, more than any clip turns a joint). So the root
+/// comes down until the knee is bent at least the source's flexion less this.
+const STRAIGHTER: f64 = 15.0 * std::f64::consts::PI / 180.0;
+
+/// How far from the hip a held ankle may be (m): [`REACH`] of the leg's length, or less where
+/// the source knee is bent (its hip–ankle distance `source`): the distance at the source's
+/// flexion less [`STRAIGHTER`].
+fn reach(s: &Skeleton, leg: &Leg, source: f64) -> f64 {
+    let (a, b) = (s.bones[leg.femur - 1].length, s.bones[leg.tibia - 1].length);
+    // Hip–ankle distance d at knee flexion θ: d² = a² + b² + 2ab·cos θ.
+    let flexion = ((source * source - a * a - b * b) / (2.0 * a * b))
+        .clamp(-1.0, 1.0)
+        .acos();
+    let at = (a * a + b * b + 2.0 * a * b * (flexion - STRAIGHTER).max(0.0).cos()).sqrt();
+    at.min(leg.length(s) * REACH)
+}
 
 /// World joint points of a motion, frame-major.
 struct Frames<'a> {
@@ -319,7 +364,7 @@ fn in_contact(
 /// A foot's offset in every frame (see the module docs, step 3): during a plant its drift
 /// undone, over its own frames and the step out of its last (a foot on the floor leaves it
 /// before it moves on); between plants eased from one plant's offset to the next's (which
-/// starts at none); after the last, held.
+/// starts at none); after the last, eased to none.
 fn holds(poses: &Frames, n: usize, runs: &[Range<usize>], points: &[usize; 3]) -> Vec<DVec3> {
     let floor = floors(poses, n, points);
     let mut out = vec![DVec3::ZERO; n];
@@ -351,13 +396,51 @@ fn holds(poses: &Frames, n: usize, runs: &[Range<usize>], points: &[usize; 3]) -
         }
         last = Some((end, o));
     }
-    if let Some((end, o)) = last {
-        for x in out.iter_mut().skip(end + 1) {
-            *x = o;
+    // After the last plant the offset eases to none as between plants, over the motion's
+    // frames left or a swing's, whichever is longer (the motion may end before it is done).
+    // Held instead, a foot swinging on from a plant held back by centimetres stretched its
+    // leg straight, and the knee snapped through the last degrees (18° in a frame).
+    if let Some((end, from)) = last {
+        let span = ((n - 1).saturating_sub(end) as f64).max(SWING_S * poses.fps);
+        for (f, o) in out.iter_mut().enumerate().skip(end + 1) {
+            *o = from * (1.0 - smoothstep((f - end) as f64 / span));
         }
     }
     out
 }
+
+/// Per frame, how much a foot keeps its local rotation rather than its world one
+/// ([`FootAim::local_share`]): none during its plants `runs`, rising to all by the middle of
+/// each stretch between them (or after the last) and falling back by the next, on smoothsteps
+/// in and out, so the ankle turns as in the source through the swing while the shank follows
+/// the eased offset, and the foot comes down as the source put it.
+fn local_shares(n: usize, runs: &[Range<usize>]) -> Vec<f64> {
+    let mut out = vec![0.0; n];
+    let mut gaps: Vec<(usize, usize)> = Vec::new();
+    let mut from = None;
+    for r in runs {
+        if let Some(end) = from {
+            gaps.push((end, r.start));
+        }
+        from = Some(r.end.min(n));
+    }
+    if let Some(end) = from {
+        gaps.push((end, n + (n - end)));
+    }
+    for (a, b) in gaps {
+        let half = (b - a) as f64 / 2.0;
+        for (f, x) in out.iter_mut().enumerate().take(b.min(n)).skip(a) {
+            let t = (f - a + 1) as f64 / half;
+            let u = (b - f) as f64 / half;
+            *x = smoothstep(t.min(u));
+        }
+    }
+    out
+}
+
+/// A swing's length (s), the least a last plant's offset is eased over: about 40 % of a
+/// normal walk's gait cycle (Perry, "Gait Analysis", ch. 1).
+const SWING_S: f64 = 0.4;
 
 /// A vertical speed that halves a contact point's say in the hold (m/s): a point rising or
 /// sinking is the heel lifting or the toe coming down, not the pivot the foot turns on.
