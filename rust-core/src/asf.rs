@@ -53,13 +53,7 @@ impl<'a> Parser<'a> {
     }
 
     fn expected(&self, line: usize, expected: &str, found: &str) -> ParseError {
-        self.err(
-            line,
-            K::Expected {
-                expected: expected.into(),
-                found: found.into(),
-            },
-        )
+        ParseError::expected(self.file, line, expected, found)
     }
 
     fn num(&self, line: usize, what: &str, token: &str) -> Result<f64, ParseError> {

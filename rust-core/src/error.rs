@@ -51,6 +51,32 @@ pub enum ParseErrorKind {
     UnknownField { name: String, context: String },
     #[error("unsupported degree of freedom '{name}' (walkreach reads rotations rx ry rz)")]
     UnsupportedDof { name: String },
+    #[error("joint '{name}' is defined twice")]
+    DuplicateJoint { name: String },
+    #[error("unknown channel '{name}' (BVH channels are Xposition Yposition Zposition Xrotation Yrotation Zrotation)")]
+    UnknownChannel { name: String },
+    #[error("'{joint}', opened on line {opened}, is not closed by '}}'")]
+    UnclosedBrace { joint: String, opened: usize },
+    #[error("frame {frame} has {found} values, the hierarchy's channels need {expected}")]
+    FrameValueCount {
+        frame: usize,
+        found: usize,
+        expected: usize,
+    },
+    #[error("'Frames:' says {declared} frames, but the file holds {found}")]
+    FrameCountMismatch { declared: usize, found: usize },
+    #[error("the file has {found} frames; walkreach refuses more than {max}")]
+    TooManyFrames { found: usize, max: usize },
+    #[error(
+        "the frame time must be a number of seconds of at least 0.0001 (10000 fps), not {found}"
+    )]
+    BadFrameTime { found: String },
+    #[error("this file's skeleton is not the one of {first}: at joint '{joint}', {what}")]
+    SkeletonDiffers {
+        first: String,
+        joint: String,
+        what: String,
+    },
     #[error("{what}")]
     Invalid { what: String },
 }
@@ -62,6 +88,18 @@ impl ParseError {
             line,
             kind,
         }
+    }
+
+    /// "expected `expected`, found `found`" at a line of a file.
+    pub fn expected(file: &str, line: usize, expected: &str, found: &str) -> Self {
+        Self::new(
+            file,
+            line,
+            ParseErrorKind::Expected {
+                expected: expected.into(),
+                found: found.into(),
+            },
+        )
     }
 }
 

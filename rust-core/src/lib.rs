@@ -8,6 +8,7 @@
 
 pub mod amc;
 pub mod asf;
+pub mod bvh;
 pub mod error;
 pub mod fk;
 pub mod footskate;
@@ -22,6 +23,7 @@ pub mod synth;
 
 pub use amc::{parse_amc, write_amc, Motion};
 pub use asf::{parse_asf, write_asf};
+pub use bvh::{parse_bvh, Bvh, BvhImport, BvhJoint, BvhWarning, Units};
 pub use error::{ParseError, ParseErrorKind};
 pub use fk::{forward, local_poses, motion_poses, resample, LocalPoses, Poses};
 pub use skeleton::Skeleton;

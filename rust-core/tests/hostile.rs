@@ -6,35 +6,6 @@ use common::*;
 use proptest::prelude::*;
 use walkreach::{parse_amc, parse_asf};
 
-/// Mutations of a valid file: delete, duplicate or replace a line, or splice in junk.
-fn mutate(text: &str, ops: &[(u8, usize, String)]) -> String {
-    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
-    for (op, at, junk) in ops {
-        if lines.is_empty() {
-            break;
-        }
-        let i = at % lines.len();
-        match op % 4 {
-            0 => {
-                lines.remove(i);
-            }
-            1 => {
-                let l = lines[i].clone();
-                lines.insert(i, l);
-            }
-            2 => lines[i] = junk.clone(),
-            _ => {
-                let at = lines[i]
-                    .char_indices()
-                    .nth(lines[i].len() / 2)
-                    .map_or(0, |c| c.0);
-                lines[i].insert_str(at, junk);
-            }
-        }
-    }
-    lines.join("\n")
-}
-
 fn junk() -> impl Strategy<Value = String> {
     prop_oneof![
         "[ -~]{0,20}",

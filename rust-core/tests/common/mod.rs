@@ -242,3 +242,33 @@ impl WalkLibrary {
         }
     }
 }
+
+/// Mutations of a valid file for the hostile-input tests: per op, delete, duplicate or replace
+/// a line, or splice junk into its middle.
+pub fn mutate(text: &str, ops: &[(u8, usize, String)]) -> String {
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    for (op, at, junk) in ops {
+        if lines.is_empty() {
+            break;
+        }
+        let i = at % lines.len();
+        match op % 4 {
+            0 => {
+                lines.remove(i);
+            }
+            1 => {
+                let l = lines[i].clone();
+                lines.insert(i, l);
+            }
+            2 => lines[i] = junk.clone(),
+            _ => {
+                let at = lines[i]
+                    .char_indices()
+                    .nth(lines[i].chars().count() / 2)
+                    .map_or(0, |c| c.0);
+                lines[i].insert_str(at, junk);
+            }
+        }
+    }
+    lines.join("\n")
+}
