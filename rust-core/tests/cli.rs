@@ -2,6 +2,7 @@
 
 mod common;
 use common::*;
+use serde_json::json;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -461,5 +462,107 @@ fn skate_measures_each_clip_and_names_a_missing_foot_bone() {
     assert!(
         e.contains("tiny.asf") && e.contains("no bone named lfoot"),
         "{e}"
+    );
+}
+
+fn bvh_fixture(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/bvh")
+        .join(name)
+        .to_string_lossy()
+        .into_owned()
+}
+
+#[test]
+fn bvh_files_are_read_wherever_clips_are() {
+    let (cmu, mixamo) = (
+        bvh_fixture("cmu_style.bvh"),
+        bvh_fixture("mixamo_style.bvh"),
+    );
+    // inspect: the hierarchy, the rate from Frame Time, and the units guessed.
+    let o = walkreach(&["inspect", &cmu, &mixamo, "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v = json(&o);
+    let info = &v["files"][1]["info"];
+    assert_eq!(
+        (
+            &info["kind"],
+            &info["joints"],
+            &info["frames"],
+            &info["fps"]
+        ),
+        (&json!("bvh"), &json!(30), &json!(5), &json!(30.0))
+    );
+    assert_eq!(v["files"][0]["info"]["units"], "cmu");
+    assert_eq!(info["units"], "cm");
+    // fk: the BVH's own joint positions, in metres, in the BVH's joint order.
+    let d = tmp("bvh");
+    let out = d.join("m.npy").to_string_lossy().into_owned();
+    let o = walkreach(&["fk", "--bvh", &mixamo, "--out", &out, "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("as centimetres that is 1.73 m"),
+        "{}",
+        stderr(&o)
+    );
+    let (shape, values) = read_npy(&out);
+    assert_eq!(shape, vec![5, 30, 3]);
+    let b = walkreach::parse_bvh("m", &std::fs::read_to_string(&mixamo).unwrap()).unwrap();
+    for f in 0..5 {
+        for (k, p) in b.frame_positions(f).unwrap().iter().enumerate() {
+            let at = (f * 30 + k) * 3;
+            let got = glam::DVec3::new(
+                values[at] as f64,
+                values[at + 1] as f64,
+                values[at + 2] as f64,
+            );
+            assert!(got.distance(*p * 0.01) < 1e-5, "frame {f} joint {k}");
+        }
+    }
+    // --units overrides the guess.
+    let o = walkreach(&["fk", "--bvh", &mixamo, "--units", "m", "--out", &out]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("metres as given"), "{}", stderr(&o));
+    let (_, metres) = read_npy(&out);
+    assert!((metres[3 * 3 + 1] - 100.0 * values[3 * 3 + 1]).abs() < 1e-3);
+    let o = walkreach(&["fk", "--bvh", &mixamo, "--units", "furlongs", "--out", &out]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("cm, m, in or cmu"), "{}", stderr(&o));
+}
+
+#[test]
+fn bvh_files_of_two_skeletons_or_with_an_asf_are_refused_in_words() {
+    let (cmu, mixamo) = (
+        bvh_fixture("cmu_style.bvh"),
+        bvh_fixture("mixamo_style.bvh"),
+    );
+    let o = walkreach(&["graph", "--bvh", &cmu, &mixamo]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains(
+            "mixamo_style.bvh, line 2: this file's skeleton is not the one of cmu_style.bvh"
+        ),
+        "{}",
+        stderr(&o)
+    );
+    let o = walkreach(&["fk", "--asf", &cmu, "--bvh", &cmu, "--out", "x.npy"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let o = walkreach(&["fk", "--bvh", &cmu, &cmu, "--out", "x.npy"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("fk writes one clip"), "{}", stderr(&o));
+    // A malformed one: file and line.
+    let d = tmp("bvh-bad");
+    let text = std::fs::read_to_string(&cmu).unwrap();
+    let bad = write(
+        &d,
+        "bad.bvh",
+        &text.replacen("OFFSET 2.500000", "OFFSET two", 1),
+    );
+    let o = walkreach(&["inspect", &bad]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("bad.bvh, line 16: expected a number for the OFFSET of 'LeftLeg'"),
+        "{}",
+        stderr(&o)
     );
 }

@@ -1,15 +1,17 @@
 //! `walkreach`: the shell's view of the core. People read stderr; machines read `--json` on stdout.
 
+mod clips;
 mod feet;
 mod plan_bench;
 mod skate;
 
 use clap::{Parser, Subcommand};
+use clips::{file_name, load_asf, read, ClipArgs};
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use walkreach::graph::{self, GraphParams, Observer};
-use walkreach::{fk, library, parse_amc, parse_asf, synth, write_amc, write_asf, Motion, Skeleton};
+use walkreach::{fk, library, parse_amc, synth, write_amc, write_asf, Motion, Skeleton};
 
 /// `println!` that ends the program quietly when stdout is closed (`walkreach … --json | head`)
 /// instead of panicking, and says so on any other write error.
@@ -60,10 +62,9 @@ enum Command {
     ///
     /// Joints: root first, then the ASF's bones in file order, each at its end point.
     Fk {
-        #[arg(long)]
-        asf: PathBuf,
-        #[arg(long)]
-        amc: PathBuf,
+        /// One clip: --asf S --amc C, or --bvh C.
+        #[command(flatten)]
+        clips: ClipArgs,
         #[arg(long, default_value_t = 120.0)]
         source_fps: f64,
         /// Output rate: every n-th frame when it divides the source rate, else interpolated.
@@ -81,11 +82,9 @@ enum Command {
     ///
     /// Writes float32 [FA, FB] (frames at the working rate); NaN where a window does not fit.
     Distance {
-        #[arg(long)]
-        asf: PathBuf,
-        /// Exactly two: clip A (rows) then clip B (columns).
-        #[arg(long, num_args = 1, required = true)]
-        amc: Vec<PathBuf>,
+        /// Exactly two clips: A (rows) then B (columns).
+        #[command(flatten)]
+        clips: ClipArgs,
         #[command(flatten)]
         graph: GraphArgs,
         #[arg(long)]
@@ -177,16 +176,6 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-}
-
-/// Options shared by every command that builds distances or graphs.
-/// A skeleton and the clips to build a motion graph from.
-#[derive(clap::Args, Debug)]
-struct ClipArgs {
-    #[arg(long)]
-    asf: PathBuf,
-    #[arg(long, num_args = 1.., required = true)]
-    amc: Vec<PathBuf>,
 }
 
 #[derive(clap::Args, Clone)]
@@ -310,22 +299,13 @@ impl Observer for Clock {
     }
 }
 
-fn load_clips(asf: &Path, amcs: &[PathBuf], fps: f64) -> Result<(Skeleton, Vec<Motion>), Failure> {
-    let s = load_asf(asf)?;
-    let ms = amcs
-        .iter()
-        .map(|p| Ok(parse_amc(&file_name(p), &read(p)?, &s, fps)?))
-        .collect::<Result<Vec<_>, Failure>>()?;
-    Ok((s, ms))
-}
-
 /// Loads the clips and builds their motion graph with `g`'s options, timed by `clock`.
 fn load_graph(
     clips: &ClipArgs,
     g: &GraphArgs,
     clock: &mut Clock,
 ) -> Result<(Skeleton, graph::Analysis, graph::MotionGraph), Failure> {
-    let (s, ms) = load_clips(&clips.asf, &clips.amc, g.source_fps)?;
+    let (s, ms) = clips.load(g.source_fps)?;
     let p = g.params();
     let clips: Vec<(&Skeleton, &Motion)> = ms.iter().map(|m| (&s, m)).collect();
     let an = graph::analyse(&clips, &p, clock)?;
@@ -465,22 +445,6 @@ impl<E: std::fmt::Display> From<E> for Failure {
     }
 }
 
-fn file_name(p: &Path) -> String {
-    p.file_name()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| p.display().to_string())
-}
-
-fn read(p: &Path) -> Result<String, Failure> {
-    let bytes =
-        std::fs::read(p).map_err(|e| Failure(format!("{}: cannot read: {e}", p.display())))?;
-    String::from_utf8(bytes).map_err(|e| Failure(format!("{}: not a text file ({e})", p.display())))
-}
-
-fn load_asf(p: &Path) -> Result<Skeleton, Failure> {
-    Ok(parse_asf(&file_name(p), &read(p)?)?)
-}
-
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
@@ -491,22 +455,20 @@ fn main() -> ExitCode {
             json,
         } => inspect(&files, asf.as_deref(), source_fps, json),
         Command::Fk {
-            asf,
-            amc,
+            clips,
             source_fps,
             fps,
             out,
             joints,
             json,
-        } => fk_cmd(&asf, &amc, source_fps, fps, &out, joints, json),
+        } => fk_cmd(&clips, source_fps, fps, &out, joints, json),
         Command::Synth { out, json } => synth_cmd(&out, json),
         Command::Distance {
-            asf,
-            amc,
+            clips,
             graph,
             out,
             json,
-        } => distance_cmd(&asf, &amc, &graph, &out, json),
+        } => distance_cmd(&clips, &graph, &out, json),
         Command::Graph { clips, graph, json } => graph_cmd(&clips, &graph, json),
         Command::Plan {
             clips,
@@ -570,7 +532,9 @@ fn inspect(
         return Err(Failure("inspect needs at least one file".into()));
     }
     let explicit = asf.map(load_asf).transpose()?;
-    let is_asf = |p: &PathBuf| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("asf"));
+    let has = |p: &PathBuf, ext: &str| p.extension().is_some_and(|e| e.eq_ignore_ascii_case(ext));
+    let is_asf = |p: &PathBuf| has(p, "asf");
+    let is_bvh = |p: &PathBuf| has(p, "bvh");
     // Skeletons of the listed ASF files, by path, for pairing.
     let listed: Vec<(&PathBuf, Result<Skeleton, Failure>)> = files
         .iter()
@@ -581,7 +545,9 @@ fn inspect(
     let mut failed = 0;
     for p in files {
         let name = file_name(p);
-        let report: Result<Value, Failure> = if is_asf(p) {
+        let report: Result<Value, Failure> = if is_bvh(p) {
+            inspect_bvh(p)
+        } else if is_asf(p) {
             let (_, s) = listed.iter().find(|(q, _)| *q == p).expect("listed");
             match s {
                 Ok(s) => Ok(json!({
@@ -622,7 +588,18 @@ fn inspect(
         match report {
             Ok(v) => {
                 if !json {
-                    if v["kind"] == "asf" {
+                    if v["kind"] == "bvh" {
+                        eprintln!(
+                            "{name}: BVH, {} joints ({} end sites), {} frames, {:.3} s at {} fps; \
+                             lengths in {}",
+                            v["joints"],
+                            v["end_sites"],
+                            v["frames"],
+                            v["duration"].as_f64().unwrap_or(0.0),
+                            v["fps"],
+                            v["units_reason"].as_str().unwrap_or("")
+                        );
+                    } else if v["kind"] == "asf" {
                         eprintln!(
                             "{name}: ASF skeleton '{}', {} bones, {} joints",
                             v["name"].as_str().unwrap_or(""),
@@ -662,20 +639,37 @@ fn inspect(
     })
 }
 
+/// `inspect`'s report of a BVH file: its hierarchy, frames and rate, and the units guessed.
+fn inspect_bvh(p: &Path) -> Result<Value, Failure> {
+    let name = file_name(p);
+    let b = walkreach::parse_bvh(&name, &read(p)?)?;
+    let (units, why) = walkreach::Units::guess(&b);
+    Ok(json!({
+        "file": name, "kind": "bvh", "joints": b.joints.len(), "end_sites": b.end_site_count(),
+        "channels": b.channel_count(), "frames": b.frames, "fps": b.fps(),
+        "duration": b.frames as f64 * b.frame_time, "units": units.short_name(), "units_reason": why,
+    }))
+}
+
 fn fk_cmd(
-    asf: &Path,
-    amc: &Path,
+    clips: &ClipArgs,
     source_fps: f64,
     fps: Option<f64>,
     out: &Path,
     joints: bool,
     json: bool,
 ) -> Result<ExitCode, Failure> {
-    let s = load_asf(asf)?;
-    let m = parse_amc(&file_name(amc), &read(amc)?, &s, source_fps)?;
-    let mut lp = fk::local_poses(&s, &m);
+    if clips.count() != 1 {
+        return Err(Failure(format!(
+            "fk writes one clip: give one --amc or one --bvh ({} given)",
+            clips.count()
+        )));
+    }
+    let (s, ms) = clips.load(source_fps)?;
+    let m = &ms[0];
+    let mut lp = fk::local_poses(&s, m);
     if let Some(f) = fps {
-        check_fps(f, source_fps)?;
+        check_fps(f, m.fps)?;
         lp = fk::resample(&lp, f);
     }
     let poses = fk::forward(&s, &lp);
@@ -767,19 +761,18 @@ fn synth_cmd(out: &Path, json: bool) -> Result<ExitCode, Failure> {
 }
 
 fn distance_cmd(
-    asf: &Path,
-    amcs: &[PathBuf],
+    clips: &ClipArgs,
     g: &GraphArgs,
     out: &Path,
     json: bool,
 ) -> Result<ExitCode, Failure> {
-    if amcs.len() != 2 {
+    if clips.count() != 2 {
         return Err(Failure(format!(
-            "distance compares exactly two clips: give --amc A --amc B ({} given)",
-            amcs.len()
+            "distance compares exactly two clips: give --amc A --amc B or --bvh A B ({} given)",
+            clips.count()
         )));
     }
-    let (s, ms) = load_clips(asf, amcs, g.source_fps)?;
+    let (s, ms) = clips.load(g.source_fps)?;
     let p = g.params();
     let clips: Vec<(&Skeleton, &Motion)> = ms.iter().map(|m| (&s, m)).collect();
     // The analysis validates the options and resamples; its clouds are rebuilt here.
@@ -900,7 +893,7 @@ fn bench_cmd(
     runs: usize,
     json: bool,
 ) -> Result<ExitCode, Failure> {
-    let (s, ms) = load_clips(&clips.asf, &clips.amc, g.source_fps)?;
+    let (s, ms) = clips.load(g.source_fps)?;
     let clips: Vec<(&Skeleton, &Motion)> = ms.iter().map(|m| (&s, m)).collect();
     let runs = runs.max(1);
     let time = |naive: bool, runs: usize| -> Result<(f64, graph::GraphStats), Failure> {

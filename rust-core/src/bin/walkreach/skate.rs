@@ -1,18 +1,15 @@
 //! `walkreach skate`: how much each clip's feet skate (walkreach::quality), at the working rate.
 
-use super::{check_fps, load_clips, Failure};
+use super::{check_fps, ClipArgs, Failure};
 use serde_json::json;
-use std::path::PathBuf;
 use std::process::ExitCode;
 use walkreach::{fk, quality};
 
 /// Options of `skate`.
 #[derive(clap::Args)]
 pub struct SkateArgs {
-    #[arg(long)]
-    asf: PathBuf,
-    #[arg(long, num_args = 1.., required = true)]
-    amc: Vec<PathBuf>,
+    #[command(flatten)]
+    clips: ClipArgs,
     /// Capture rate of the AMC files.
     #[arg(long, default_value_t = 120.0)]
     source_fps: f64,
@@ -24,9 +21,11 @@ pub struct SkateArgs {
 }
 
 pub fn run(a: &SkateArgs) -> Result<ExitCode, Failure> {
-    check_fps(a.fps, a.source_fps)?;
-    let (s, ms) = load_clips(&a.asf, &a.amc, a.source_fps)?;
-    let in_file = |e: quality::QualityError| Failure(format!("{}: {e}", a.asf.display()));
+    let (s, ms) = a.clips.load(a.source_fps)?;
+    for m in &ms {
+        check_fps(a.fps, m.fps)?;
+    }
+    let in_file = |e: quality::QualityError| Failure(format!("{}: {e}", s.file));
     let feet = quality::FootJoints::of(&s).map_err(in_file)?;
     let points = quality::FootPoints::of(&s).map_err(in_file)?;
     let mut rows = Vec::new();
