@@ -566,3 +566,43 @@ fn bvh_files_of_two_skeletons_or_with_an_asf_are_refused_in_words() {
         stderr(&o)
     );
 }
+
+#[test]
+fn graph_threshold_auto_says_what_it_chose_and_why() {
+    let lib = library_args();
+    let mut args: Vec<&str> = vec!["graph"];
+    args.extend(lib.iter().map(String::as_str));
+    // The default library at 5 cm keeps plenty: auto keeps 5 cm and says so.
+    let mut auto = args.clone();
+    auto.extend(["--threshold", "auto", "--json"]);
+    let o = walkreach(&auto);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v = json(&o);
+    assert_eq!(v["threshold_choice"]["choice"]["reason"]["kind"], "asked");
+    assert_eq!(v["params"]["threshold_cm"], 5.0);
+    assert!(
+        stderr(&o).contains("threshold: the transitions under 5 cm keep"),
+        "{}",
+        stderr(&o)
+    );
+    let kept = v["stats"]["frames_after"].as_u64().unwrap();
+    assert_eq!(
+        v["threshold_choice"]["choice"]["kept_frames"].as_u64(),
+        Some(kept)
+    );
+    // Without auto, a number is used as given and the kept frames are reported.
+    let mut low = args.clone();
+    low.extend(["--threshold-cm", "0.5"]);
+    let o = walkreach(&low);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("threshold 0.5 cm"), "{}", stderr(&o));
+    let mut bad = args.clone();
+    bad.extend(["--threshold", "fast"]);
+    let o = walkreach(&bad);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("neither a number of cm nor 'auto'"),
+        "{}",
+        stderr(&o)
+    );
+}

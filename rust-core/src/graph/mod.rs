@@ -18,6 +18,9 @@
 //! ```
 
 pub mod distance;
+mod threshold;
+
+pub use threshold::{ThresholdChoice, ThresholdReason};
 
 use crate::fk::{self, LocalPoses, Poses};
 use crate::{Motion, Skeleton};
@@ -484,6 +487,8 @@ pub struct GraphStats {
     pub nodes_after: usize,
     pub edges_after: usize,
     pub transitions_after: usize,
+    /// Frames of the clips the kept component plays (at the working rate).
+    pub frames_after: usize,
 }
 
 /// Step 2's result. The full graph is kept (for showing what pruning removed); `kept_*`
@@ -631,11 +636,62 @@ impl Analysis {
         let t_blend = obs.now_ms();
         obs.progress("blend", 1.0);
 
+        let candidates: Vec<Candidate> = transitions.iter().map(|t| t.candidate).collect();
+        let graph = self.topology(&candidates);
+
+        // Prune to the largest strongly connected component.
+        let kept_nodes =
+            largest_cycle_component(&graph).ok_or(GraphError::NoCycle { threshold_cm })?;
+        let kept_edges: Vec<bool> = graph
+            .edge_indices()
+            .map(|e| {
+                let (a, b) = graph.edge_endpoints(e).unwrap();
+                kept_nodes[a.index()] && kept_nodes[b.index()]
+            })
+            .collect();
+        let t_prune = obs.now_ms();
+        obs.progress("prune", 1.0);
+        let transitions_after = graph
+            .edge_indices()
+            .filter(|e| kept_edges[e.index()] && matches!(graph[*e], Edge::Transition { .. }))
+            .count();
+        let stats = GraphStats {
+            frames: self.clips.iter().map(|c| c.local.frames).sum(),
+            clips: self.clips.len(),
+            minima: self.minima.len(),
+            candidates: chosen.len(),
+            transitions: transitions.len(),
+            nodes_before: graph.node_count(),
+            edges_before: graph.edge_count(),
+            nodes_after: kept_nodes.iter().filter(|k| **k).count(),
+            edges_after: kept_edges.iter().filter(|k| **k).count(),
+            transitions_after,
+            frames_after: threshold::kept_clip_frames(&graph, &kept_nodes),
+        };
+        let timings = Timings {
+            blend: t_blend - t0,
+            prune: t_prune - t_blend,
+            total: t_prune - t0,
+            ..Timings::default()
+        };
+        Ok(MotionGraph {
+            threshold_cm,
+            graph,
+            kept_nodes,
+            kept_edges,
+            transitions,
+            stats,
+            timings,
+        })
+    }
+    /// The graph's nodes and edges for the transitions `chosen` (edge `Transition { index: n }`
+    /// is `chosen[n]`): nodes at clip starts and ends, transition departures (A, i) and
+    /// arrivals (B, j+1); clip edges between a clip's consecutive nodes.
+    fn topology(&self, chosen: &[Candidate]) -> DiGraph<Node, Edge> {
         // Nodes: clip starts and ends, transition departures (A, i) and arrivals (B, j+1).
         let mut cuts: Vec<Vec<usize>> =
             self.clips.iter().map(|c| vec![0, c.local.frames]).collect();
-        for t in &transitions {
-            let c = &t.candidate;
+        for c in chosen {
             cuts[c.from].push(c.i);
             cuts[c.to].push(c.j + 1);
         }
@@ -668,8 +724,7 @@ impl Analysis {
                 .expect("cut exists")]
             .1
         };
-        for (n, t) in transitions.iter().enumerate() {
-            let c = &t.candidate;
+        for (n, c) in chosen.iter().enumerate() {
             graph.add_edge(
                 node_at(c.from, c.i),
                 node_at(c.to, c.j + 1),
@@ -677,49 +732,7 @@ impl Analysis {
             );
         }
 
-        // Prune to the largest strongly connected component.
-        let kept_nodes =
-            largest_cycle_component(&graph).ok_or(GraphError::NoCycle { threshold_cm })?;
-        let kept_edges: Vec<bool> = graph
-            .edge_indices()
-            .map(|e| {
-                let (a, b) = graph.edge_endpoints(e).unwrap();
-                kept_nodes[a.index()] && kept_nodes[b.index()]
-            })
-            .collect();
-        let t_prune = obs.now_ms();
-        obs.progress("prune", 1.0);
-        let transitions_after = graph
-            .edge_indices()
-            .filter(|e| kept_edges[e.index()] && matches!(graph[*e], Edge::Transition { .. }))
-            .count();
-        let stats = GraphStats {
-            frames: self.clips.iter().map(|c| c.local.frames).sum(),
-            clips: self.clips.len(),
-            minima: self.minima.len(),
-            candidates: chosen.len(),
-            transitions: transitions.len(),
-            nodes_before: graph.node_count(),
-            edges_before: graph.edge_count(),
-            nodes_after: kept_nodes.iter().filter(|k| **k).count(),
-            edges_after: kept_edges.iter().filter(|k| **k).count(),
-            transitions_after,
-        };
-        let timings = Timings {
-            blend: t_blend - t0,
-            prune: t_prune - t_blend,
-            total: t_prune - t0,
-            ..Timings::default()
-        };
-        Ok(MotionGraph {
-            threshold_cm,
-            graph,
-            kept_nodes,
-            kept_edges,
-            transitions,
-            stats,
-            timings,
-        })
+        graph
     }
 }
 

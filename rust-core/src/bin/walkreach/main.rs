@@ -189,12 +189,29 @@ struct GraphArgs {
     /// Window k in frames at the working rate (default: a third of a second).
     #[arg(long)]
     window: Option<usize>,
-    /// Transition threshold, RMS cm.
-    #[arg(long, default_value_t = graph::DEFAULT_THRESHOLD_CM)]
-    threshold_cm: f64,
+    /// Transition threshold, RMS cm, or `auto`: the default where it keeps a fifth of the
+    /// frames or more, else the smallest that keeps half (the choice is printed).
+    #[arg(long, visible_alias = "threshold", default_value = "5", value_parser = parse_threshold)]
+    threshold_cm: Threshold,
     /// Use the brute-force O(N²·k·J) distance (the test oracle).
     #[arg(long)]
     naive: bool,
+}
+
+/// `--threshold-cm`: a number of cm, or chosen from the clips.
+#[derive(Debug, Clone, Copy)]
+enum Threshold {
+    Auto,
+    Cm(f64),
+}
+
+fn parse_threshold(s: &str) -> Result<Threshold, String> {
+    if s.eq_ignore_ascii_case("auto") {
+        return Ok(Threshold::Auto);
+    }
+    s.parse::<f64>()
+        .map(Threshold::Cm)
+        .map_err(|_| format!("'{s}' is neither a number of cm nor 'auto'"))
 }
 
 /// Options of the locomotion search.
@@ -284,7 +301,10 @@ impl GraphArgs {
             window: self
                 .window
                 .unwrap_or_else(|| ((self.fps / 3.0).round() as usize).max(2)),
-            threshold_cm: self.threshold_cm,
+            threshold_cm: match self.threshold_cm {
+                Threshold::Cm(t) => t,
+                Threshold::Auto => graph::DEFAULT_THRESHOLD_CM,
+            },
             naive: self.naive,
             ..GraphParams::default()
         }
@@ -309,8 +329,27 @@ fn load_graph(
     let p = g.params();
     let clips: Vec<(&Skeleton, &Motion)> = ms.iter().map(|m| (&s, m)).collect();
     let an = graph::analyse(&clips, &p, clock)?;
-    let mg = an.graph(p.threshold_cm, clock)?;
+    let (mg, _) = graph_at(&an, g, clock)?;
     Ok((s, an, mg))
+}
+
+/// The graph at `g`'s threshold; for `auto`, at the one chosen, which is said on stderr.
+fn graph_at(
+    an: &graph::Analysis,
+    g: &GraphArgs,
+    clock: &mut Clock,
+) -> Result<(graph::MotionGraph, Option<graph::ThresholdChoice>), Failure> {
+    match g.threshold_cm {
+        Threshold::Cm(t) => Ok((an.graph(t, clock)?, None)),
+        Threshold::Auto => {
+            let choice = an.choose_threshold(graph::DEFAULT_THRESHOLD_CM);
+            if !choice.has_graph() {
+                return Err(Failure(format!("no graph: {choice}")));
+            }
+            eprintln!("threshold: {choice}");
+            Ok((an.graph(choice.threshold_cm, clock)?, Some(choice)))
+        }
+    }
 }
 
 #[derive(clap::ValueEnum, Debug, Clone, Copy)]
@@ -825,9 +864,13 @@ fn distance_cmd(
 }
 
 fn graph_cmd(clips: &ClipArgs, g: &GraphArgs, json: bool) -> Result<ExitCode, Failure> {
-    let p = g.params();
+    let mut p = g.params();
     let mut clock = Clock(std::time::Instant::now());
-    let (_, an, mg) = load_graph(clips, g, &mut clock)?;
+    let (s, ms) = clips.load(g.source_fps)?;
+    let pairs: Vec<(&Skeleton, &Motion)> = ms.iter().map(|m| (&s, m)).collect();
+    let an = graph::analyse(&pairs, &p, &mut clock)?;
+    let (mg, choice) = graph_at(&an, g, &mut clock)?;
+    p.threshold_cm = mg.threshold_cm;
     let t = an.timings.with_graph(&mg.timings);
     let st = mg.stats;
     for n in &an.notes {
@@ -837,7 +880,8 @@ fn graph_cmd(clips: &ClipArgs, g: &GraphArgs, json: bool) -> Result<ExitCode, Fa
         println!(
             "{}",
             serde_json::to_string_pretty(
-                &json!({"params": p, "stats": st, "timings_ms": t, "notes": an.notes})
+                &json!({"params": p, "stats": st, "timings_ms": t, "notes": an.notes,
+                    "threshold_choice": choice.map(|c| json!({"choice": c, "why": c.to_string()}))})
             )?
         );
     } else {
@@ -849,7 +893,7 @@ fn graph_cmd(clips: &ClipArgs, g: &GraphArgs, json: bool) -> Result<ExitCode, Fa
             "{} local minima, {} candidates under the threshold, {} transitions",
             st.minima, st.candidates, st.transitions
         );
-        eprintln!("before pruning: {} nodes, {} edges; largest strongly connected component: {} nodes, {} edges ({} transitions)", st.nodes_before, st.edges_before, st.nodes_after, st.edges_after, st.transitions_after);
+        eprintln!("before pruning: {} nodes, {} edges; largest strongly connected component: {} nodes, {} edges ({} transitions), {} of the {} frames ({:.0} %)", st.nodes_before, st.edges_before, st.nodes_after, st.edges_after, st.transitions_after, st.frames_after, st.frames, 100.0 * st.frames_after as f64 / st.frames.max(1) as f64);
         eprintln!(
             "ms: fk {:.1}, distance {:.1}, minima {:.1}, blend {:.1}, prune {:.1}, total {:.1}",
             t.fk, t.distance, t.minima, t.blend, t.prune, t.total
