@@ -121,6 +121,34 @@ test('dropping the eight CMU subject-16 walks rebuilds the graph over the CMU sk
   await expect(page.locator('#g-skeleton')).toContainText('16.asf');
 });
 
+test('a drop whose graph keeps a sliver at 5 cm gets the smallest threshold that keeps half, and says so', async ({ page }) => {
+  // 14 CMU running clips: at the default 5 cm the largest component keeps 11 % of the frames.
+  const RUNS = Array.from({ length: 14 }, (_, i) => `16_${35 + i}`);
+  test.skip(!hasCmu || !RUNS.every((n) => fs.existsSync(path.join(cmuDir, `${n}.amc`))), NO_CMU);
+  await openWithGraph(page);
+  expect((await graph(page))!.thresholdNote).toBeNull();
+  const builds = (await graph(page))!.builds;
+  await dropFiles(page, [cmuFile('16.asf'), ...RUNS.map((n) => cmuFile(`${n}.amc`))]);
+  await expect.poll(async () => (await graph(page))!.builds, { timeout: 30_000 }).toBeGreaterThan(builds);
+  await expect.poll(async () => (await graph(page))!.building).toBe(false);
+  const g = (await graph(page))!;
+  expect(g.error).toBeNull();
+  expect(g.threshold).toBe(20.3);
+  expect(g.thresholdNote).toContain('the transitions under 5 cm keep 11 % of the frames');
+  expect(g.stats!.frames_after * 2).toBeGreaterThanOrEqual(g.stats!.frames);
+  await expect(page.getByLabel('Threshold in cm')).toHaveValue('20.3');
+  await expect(page.getByTestId('graph-notes')).toContainText('20.3 cm is the smallest threshold that keeps 50 %');
+  await expect(page.locator('#g-status-text')).toContainText(`${g.frames} frames (22.2 s) at 30 fps`);
+  // Moving the threshold is the user's choice: no note, and a rebuild keeps it.
+  await page.getByLabel('Threshold in cm').fill('6');
+  await page.getByLabel('Threshold in cm').press('Enter');
+  await expect.poll(async () => (await graph(page))!.thresholdNote).toBeNull();
+  await page.evaluate(() => window.__walkreach!.buildGraph());
+  const after = (await graph(page))!;
+  expect(after.threshold).toBe(6);
+  expect(after.thresholdNote).toBeNull();
+});
+
 test('a threshold with no transitions says "raise the threshold" and keeps the page alive', async ({ page }) => {
   await openWithGraph(page);
   const before = (await graph(page))!;

@@ -105,6 +105,9 @@ struct Built {
     graph: Option<MotionGraph>,
     /// Why the current threshold gives no graph, if it does not.
     graph_error: Option<String>,
+    /// The build's threshold where it was chosen for the one asked ("auto_threshold"): what was
+    /// chosen and why, in words. Cleared when the threshold is moved.
+    threshold_note: Option<String>,
     /// The last planned walk on this graph, as a motion at the working rate.
     walk: Option<Walked>,
     /// The legs and the clips' foot plants that footskate cleanup needs, or why this skeleton
@@ -467,7 +470,9 @@ impl Library {
 #[wasm_bindgen]
 impl Library {
     /// Builds the motion graph over `clip_ids` (one skeleton). `params_json`:
-    /// `{"fps": 30, "window": 10, "threshold_cm": 5, "weights": [..] | null}` (all optional).
+    /// `{"fps": 30, "window": 10, "threshold_cm": 5, "weights": [..] | null, "auto_threshold":
+    /// false}` (all optional; with `auto_threshold`, a threshold that keeps under a fifth of the
+    /// frames is replaced by the smallest that keeps half: see `graph::ThresholdChoice`).
     /// `progress(stage, fraction)` is called during the build. Returns [`Library::graph_json`].
     pub fn build_graph(
         &mut self,
@@ -491,6 +496,7 @@ impl Library {
         if let Some(w) = v["weights"].as_array() {
             p.weights = Some(w.iter().map(|x| x.as_f64().unwrap_or(f64::NAN)).collect());
         }
+        let auto = v["auto_threshold"].as_bool().unwrap_or(false);
         let mut clips = Vec::new();
         for &id in &clip_ids {
             let c = self.clip(id)?;
@@ -501,7 +507,19 @@ impl Library {
             .map(|&id| self.clips[id as usize].skeleton)
             .unwrap_or(0);
         let mut obs = JsObserver::new(progress.as_ref());
-        let analysis = graph::analyse(&clips, &p, &mut obs).map_err(js_err)?;
+        let mut analysis = graph::analyse(&clips, &p, &mut obs).map_err(js_err)?;
+        // Where the threshold asked for keeps too little, the smallest that keeps half.
+        let mut threshold_note = None;
+        if auto {
+            let choice = analysis.choose_threshold(p.threshold_cm);
+            if choice.changed() {
+                threshold_note = Some(choice.to_string());
+                if choice.has_graph() {
+                    p.threshold_cm = choice.threshold_cm;
+                    analysis.params.threshold_cm = choice.threshold_cm;
+                }
+            }
+        }
         let (graph, graph_error) = match analysis.graph(p.threshold_cm, &mut obs) {
             Ok(g) => (Some(g), None),
             Err(e) => (None, Some(e.to_string())),
@@ -515,6 +533,7 @@ impl Library {
             analysis,
             graph,
             graph_error,
+            threshold_note,
             walk: None,
             feet,
             search: None,
@@ -529,6 +548,7 @@ impl Library {
         let mut obs = JsObserver::new(None);
         b.walk = None;
         b.search = None;
+        b.threshold_note = None;
         match b.analysis.graph(threshold_cm, &mut obs) {
             Ok(g) => {
                 b.graph = Some(g);
@@ -544,7 +564,8 @@ impl Library {
     }
 
     /// The last build as JSON: `{clips: [{id, name, frames}], params, timings_ms, notes,
-    /// error: string|null, stats, nodes: [{clip, frame, kept}], edges: [{kind, from, to,
+    /// error: string|null, threshold_note: string|null, frames (all clips', at the working
+    /// rate, also without a graph), stats, nodes: [{clip, frame, kept}], edges: [{kind, from, to,
     /// clip?, start?, end?, transition?, kept}], transitions: [{from, i, to, j, rms_cm, kept}],
     /// overview: {size, scale}}`. Frames are at the working rate. `error` says why the
     /// current threshold gives no graph (the analysis is still there to re-threshold).
@@ -565,6 +586,8 @@ impl Library {
             "params": an.params,
             "notes": an.notes,
             "error": b.graph_error,
+            "threshold_note": b.threshold_note,
+            "frames": an.clips.iter().map(|c| c.local.frames).sum::<usize>(),
             "minima": an.minima.len(),
             "overview": {"size": an.overview.size, "scale": an.overview.scale},
         });

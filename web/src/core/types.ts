@@ -54,6 +54,9 @@ export interface GraphParamsIn {
   threshold_cm: number;
   /** One weight per joint, in `SkeletonInfo.joints` order (root first); null = all 1. */
   weights: number[] | null;
+  /** Where `threshold_cm` keeps under a fifth of the frames, build at the smallest threshold
+   *  that keeps half instead (`GraphJson.threshold_note` says so). */
+  auto_threshold?: boolean;
 }
 
 export interface GraphParams extends GraphParamsIn {
@@ -84,6 +87,8 @@ export interface GraphStats {
   nodes_after: number;
   edges_after: number;
   transitions_after: number;
+  /** Frames of the clips the kept component plays. */
+  frames_after: number;
 }
 
 /** Milliseconds per stage, measured inside the worker by the core. */
@@ -128,6 +133,10 @@ export interface GraphJson {
   /** Clips left out (shorter than the window). */
   notes: string[];
   error: string | null;
+  /** The threshold was chosen for the one asked (`auto_threshold`): what and why, in words. */
+  threshold_note: string | null;
+  /** Frames of all graph clips at the working rate (also when there is no graph). */
+  frames: number;
   minima: number;
   /** The overview image: `size` × `size` cells, `scale` frames per cell. */
   overview: { size: number; scale: number };

@@ -22,6 +22,8 @@ import { byId, messageOf } from '../util';
 export const MIN_THRESHOLD_CM = 0.5;
 export const MAX_THRESHOLD_CM = 50;
 const FIELD_MIN_CM = 0.05;
+/** The core's default threshold (graph::DEFAULT_THRESHOLD_CM), asked for until the user sets one. */
+const DEFAULT_THRESHOLD_CM = 5;
 const SLIDER_STEPS = 1000;
 /** The paper's figure for the construction (Kovar et al. 2002, section 5). */
 const PAPER = 'the paper: 40 s for 8 clips';
@@ -85,6 +87,10 @@ export interface GraphStateView {
   stats: GraphStats | null;
   timings: BuildTimings | null;
   threshold: number;
+  /** The core chose the build's threshold for the one asked: what and why (else null). */
+  thresholdNote: string | null;
+  /** Frames of the build's clips at the working rate (also without a graph), or null. */
+  frames: number | null;
   clipNames: string[];
   progress: { stage: string; fraction: number } | null;
   /** The index of the transition played now in the current graph, or null. */
@@ -173,7 +179,10 @@ export class Inspector {
   private timings: BuildTimings | null = null;
   private lastGood: BuildRequest | null = null;
   /** The threshold asked for (slider); the graph follows it. */
-  private threshold = 5;
+  private threshold = DEFAULT_THRESHOLD_CM;
+  /** The user set the threshold (slider, field or API) since clips last arrived: builds use it
+   *  as it is. Otherwise a build lets the core choose one where it keeps too little. */
+  private thresholdSetByUser = false;
   private thresholdInFlight = false;
   private thresholdWaiters: { cm: number; resolve(): void }[] = [];
   private reThreshold: { ms: number; worker: GraphTimings } | null = null;
@@ -258,6 +267,8 @@ export class Inspector {
       stats: this.built?.json.stats ? { ...this.built.json.stats } : null,
       timings: this.timings ? { ...this.timings } : null,
       threshold: this.threshold,
+      thresholdNote: this.built?.json.threshold_note ?? null,
+      frames: this.built?.json.frames ?? null,
       clipNames: [...(this.built?.names ?? [])],
       progress: this.progress ? { ...this.progress } : null,
       playing: this.playingIndex(),
@@ -305,6 +316,7 @@ export class Inspector {
     const group = this.groupOf(first.skeletonKey);
     this.groupKey = group;
     for (const c of clips) this.excluded.delete(c.key);
+    if (!this.thresholdSetByUser) this.threshold = DEFAULT_THRESHOLD_CM;
     this.renderClipChoice();
     void this.build().catch(() => undefined);
   }
@@ -335,6 +347,7 @@ export class Inspector {
 
   /** Moves the threshold (as the slider does). Resolves when the graph shows it. */
   setThreshold(cm: number, from: 'slider' | 'field' | 'api' = 'api'): Promise<void> {
+    this.thresholdSetByUser = true;
     this.threshold = cm;
     if (from !== 'slider') this.ui.threshold.value = String(cmToSlider(cm));
     if (from !== 'field') this.ui.thresholdCm.value = String(cm);
@@ -457,6 +470,12 @@ export class Inspector {
             request,
           };
           this.timings = { ...result.graph.timings_ms, roundTrip: result.roundTripMs, worker: result.workerMs };
+          if (result.graph.threshold_note !== null && !result.graph.error) {
+            // The core chose the threshold: the slider and field show it.
+            this.threshold = result.graph.params.threshold_cm;
+            this.ui.threshold.value = String(cmToSlider(this.threshold));
+            this.ui.thresholdCm.value = String(this.threshold);
+          }
           this.reThreshold = null;
           this.settingsChanged = false;
           this.error = null;
@@ -690,6 +709,7 @@ export class Inspector {
     if (options.fps !== undefined) ui.fps.value = String(options.fps);
     if (options.window !== undefined) ui.window.value = String(options.window);
     if (options.thresholdCm !== undefined) {
+      this.thresholdSetByUser = true;
       this.threshold = options.thresholdCm;
       ui.threshold.value = String(cmToSlider(options.thresholdCm));
       ui.thresholdCm.value = String(options.thresholdCm);
@@ -726,7 +746,13 @@ export class Inspector {
     if (w.some((v) => !Number.isFinite(v) || v < 0)) return 'Every joint weight must be a number, 0 or more.';
     return {
       clipKeys: clips.map((c) => c.key),
-      params: { fps, window: windowFrames, threshold_cm: this.threshold, weights: [...w] },
+      params: {
+        fps,
+        window: windowFrames,
+        threshold_cm: this.threshold,
+        weights: [...w],
+        auto_threshold: !this.thresholdSetByUser,
+      },
       skeletonKey: group.skeleton.key,
     };
   }
@@ -756,7 +782,8 @@ export class Inspector {
       ui.statusText.textContent = `Building… ${stage} ${Math.round(p.fraction * 100)} %`;
     } else if (this.built) {
       const n = this.built.names.length;
-      ui.statusText.textContent = `${n} clip${n === 1 ? '' : 's'} of ${this.built.skeleton.file.name} · ${this.built.json.stats?.frames ?? '–'} frames at ${this.built.json.params.fps} fps`;
+      const { frames, params } = this.built.json;
+      ui.statusText.textContent = `${n} clip${n === 1 ? '' : 's'} of ${this.built.skeleton.file.name} · ${frames} frames (${(frames / params.fps).toFixed(1)} s) at ${params.fps} fps`;
     } else {
       ui.statusText.textContent = 'No graph yet.';
     }
@@ -797,7 +824,9 @@ export class Inspector {
     if (this.error !== null && this.messages.at(-1) !== this.error) this.messages.push(this.error);
     ui.message.hidden = this.error === null;
     ui.message.textContent = this.error ?? '';
-    const notes = this.built?.json.notes ?? [];
+    const json = this.built?.json;
+    const chosen = json?.threshold_note ? [`Threshold: ${json.threshold_note}.`] : [];
+    const notes = [...chosen, ...(json?.notes ?? [])];
     const single = this.built && this.built.names.length === 1 ? ['One clip: transitions can only jump within it.'] : [];
     const all = [...single, ...notes];
     ui.notes.hidden = all.length === 0;
