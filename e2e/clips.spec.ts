@@ -130,12 +130,12 @@ test('an AMC dropped on its own pairs with the skeleton added last', async ({ pa
   expect(await errors(page)).toEqual([]);
 });
 
-test('files that are neither .asf nor .amc are refused in words', async ({ page }) => {
+test('files that are neither .asf, .amc nor .bvh are refused in words', async ({ page }) => {
   await openPage(page);
   const before = await clips(page);
   await dropFiles(page, [{ name: 'notes.txt', text: 'hello' }]);
   await expect.poll(async () => (await errors(page)).length).toBe(1);
-  expect((await errors(page))[0]).toMatch(/notes\.txt.*\.asf.*\.amc/);
+  expect((await errors(page))[0]).toMatch(/notes\.txt.*\.bvh.*\.asf.*\.amc/);
   await expect(page.getByTestId('error-panel')).toBeVisible();
   expect(await clips(page)).toEqual(before);
 });

@@ -12,7 +12,8 @@ import type {
   TransitionInfo,
   WalkParamsIn,
   WalkPlan, PairShape } from './core/types';
-import type { AddedClip, AddedSkeleton, ClipRequest, FromWorker, PlanDebug, TextFile, ToWorker } from './protocol';
+import type { BvhAdded } from './core/types';
+import type { AddedClip, AddedSkeleton, BvhRequest, ClipRequest, FromWorker, PlanDebug, TextFile, ToWorker } from './protocol';
 
 /** The core rejected a file; `message` is the core's own and names file and line. */
 export class ParseError extends Error {
@@ -32,6 +33,7 @@ export class CrashError extends Error {
 export interface BatchResult {
   skeletons: AddedSkeleton[];
   clips: AddedClip[];
+  bvh: BvhAdded[];
 }
 
 export interface Progress {
@@ -112,19 +114,23 @@ export class CoreClient {
   }
 
   /**
-   * Parses a batch: all skeletons first, then all clips. Rejects with `ParseError` if any file
-   * fails (the batch then counts as not added), or `CrashError` if the core crashed.
+   * Parses a batch: all skeletons first, then all clips, then the BVH files. Rejects with
+   * `ParseError` if any file fails (the batch then counts as not added), or `CrashError` if the
+   * core crashed.
    */
   add(
     skeletons: TextFile[],
     clips: ClipRequest[],
     onProgress?: (progress: Progress) => void,
+    bvh: BvhRequest[] = [],
   ): Promise<BatchResult> {
     if (this.dead) return Promise.reject(new CrashError('the core is not running'));
     return this.request<BatchResult>(
-      (requestId) => ({ type: 'add', requestId, skeletons, clips }),
+      (requestId) => ({ type: 'add', requestId, skeletons, clips, bvh }),
       (message) =>
-        message.type === 'added' ? { skeletons: message.skeletons, clips: message.clips } : undefined,
+        message.type === 'added'
+          ? { skeletons: message.skeletons, clips: message.clips, bvh: message.bvh }
+          : undefined,
       { failure: (m) => new ParseError(m), onProgress },
     );
   }

@@ -17,7 +17,10 @@ export interface SkeletonEntry {
   key: number;
   coreId: number;
   info: SkeletonInfo;
+  /** The ASF, or the first BVH file read for it. */
   file: TextFile;
+  /** A BVH skeleton's length unit ("cm", "m", "in", "cmu"); null for an ASF. */
+  bvhUnits: string | null;
 }
 
 export interface ClipEntry {
@@ -76,7 +79,9 @@ export class Library {
 export interface DropPlan {
   skeletons: TextFile[];
   clips: { file: TextFile; skeleton: SkeletonRef }[];
-  /** Files that are neither .asf nor .amc. */
+  /** BVH files: a skeleton and a clip each. */
+  bvh: TextFile[];
+  /** Files that are neither .asf, .amc nor .bvh. */
   ignored: string[];
 }
 
@@ -96,9 +101,10 @@ const stem = (name: string): string => {
 export function planDrop(files: TextFile[], latestSkeletonId: number | undefined): DropPlan | string {
   const skeletons = files.filter((f) => extension(f.name) === 'asf');
   const motions = files.filter((f) => extension(f.name) === 'amc');
-  const ignored = files.filter((f) => !['asf', 'amc'].includes(extension(f.name))).map((f) => f.name);
-  if (skeletons.length === 0 && motions.length === 0) {
-    return `Nothing to add from ${ignored.join(', ') || 'that drop'}: walkreach reads .asf skeletons and .amc clips.`;
+  const bvh = files.filter((f) => extension(f.name) === 'bvh');
+  const ignored = files.filter((f) => !['asf', 'amc', 'bvh'].includes(extension(f.name))).map((f) => f.name);
+  if (skeletons.length === 0 && motions.length === 0 && bvh.length === 0) {
+    return `Nothing to add from ${ignored.join(', ') || 'that drop'}: walkreach reads .bvh files, and .asf skeletons with their .amc clips.`;
   }
   const clips: DropPlan['clips'] = [];
   for (const file of motions) {
@@ -126,5 +132,5 @@ export function planDrop(files: TextFile[], latestSkeletonId: number | undefined
       return `${file.name}: an .amc clip needs its skeleton. Drop the matching .asf file with it.`;
     }
   }
-  return { skeletons, clips, ignored };
+  return { skeletons, clips, bvh, ignored };
 }

@@ -24,6 +24,7 @@ import { CoreClient, CrashError, ParseError, type BatchResult } from './core-cli
 import { Inspector, type TransitionPlayback } from './inspector/inspector';
 import { Library, planDrop, type ClipEntry, type ClipSource, type SkeletonEntry } from './library';
 import { Player, type Playable } from './player';
+import type { BvhAdded } from './core/types';
 import type { ClipRequest, TextFile } from './protocol';
 import { FOLLOW_HEIGHT, FOLLOW_RESUME_S, FOLLOW_SETTLE_S, type FollowMotion } from './follow-camera';
 import { expose } from './testing';
@@ -51,6 +52,7 @@ const ui = {
   clipCount: byId<HTMLSpanElement>('clip-count'),
   fileInput: byId<HTMLInputElement>('file-input'),
   fpsInput: byId<HTMLInputElement>('fps-input'),
+  bvhUnits: byId<HTMLSelectElement>('bvh-units'),
   status: byId<HTMLElement>('status'),
   statusText: byId<HTMLSpanElement>('status-text'),
   crashBanner: byId<HTMLDivElement>('crash-banner'),
@@ -175,6 +177,13 @@ async function restartCore(): Promise<void> {
   try {
     for (const skeleton of library.skeletons) {
       const clips = library.clips.filter((c) => c.skeletonKey === skeleton.key);
+      if (skeleton.bvhUnits !== null) {
+        // Each BVH clip again, in the skeleton's units: the first makes the skeleton.
+        const result = await client.add([], [], undefined, clips.map((c) => ({ file: c.file, units: skeleton.bvhUnits })));
+        skeleton.coreId = result.bvh[0]?.skeleton.id ?? -1;
+        clips.forEach((c, i) => (c.coreId = result.bvh[i]?.clip.id ?? -1));
+        continue;
+      }
       const result = await client.add(
         [skeleton.file],
         clips.map((c) => ({ file: c.file, skeleton: { batch: 0 }, fps: c.fps })),
@@ -204,9 +213,10 @@ function commit(
   result: BatchResult,
   source: ClipSource,
   descriptions: string[] = [],
+  bvhFiles: TextFile[] = [],
 ): ClipEntry[] {
   const skeletons: SkeletonEntry[] = result.skeletons.map((s, i) =>
-    library.addSkeleton({ coreId: s.id, info: s.info, file: skeletonFiles[i]! }),
+    library.addSkeleton({ coreId: s.id, info: s.info, file: skeletonFiles[i]!, bvhUnits: null }),
   );
   const clips = result.clips.map((clip, i) => {
     const request = requests[i]!;
@@ -225,6 +235,26 @@ function commit(
       description: descriptions[i] ?? '',
       file: request.file,
     });
+  });
+  // A BVH file brings its skeleton (or one read before) and its clip.
+  result.bvh.forEach((b, i) => {
+    const file = bvhFiles[i]!;
+    const skeleton =
+      library.skeletons.find((s) => s.coreId === b.skeleton.id) ??
+      library.addSkeleton({ coreId: b.skeleton.id, info: b.skeleton.info, file, bvhUnits: b.units });
+    clips.push(
+      library.addClip({
+        coreId: b.clip.id,
+        info: b.clip.info,
+        skeletonKey: skeleton.key,
+        poses: b.clip.poses,
+        footprints: b.clip.footprints,
+        fps: b.clip.info.fps,
+        source,
+        description: '',
+        file,
+      }),
+    );
   });
   renderList();
   inspector.libraryChanged();
@@ -311,14 +341,21 @@ async function addFiles(files: File[]): Promise<void> {
   const clipFps = Number.isFinite(fps) && fps > 0 ? fps : DEFAULT_FPS;
   const requests: ClipRequest[] = plan.clips.map((c) => ({ ...c, fps: clipFps }));
   try {
-    const result = await client.add(plan.skeletons, requests);
-    const added = commit(plan.skeletons, requests, result, 'user');
-    const ignored = plan.ignored.length > 0 ? ` Ignored ${plan.ignored.join(', ')} (not .asf or .amc).` : '';
+    const units = ui.bvhUnits.value === '' ? null : ui.bvhUnits.value;
+    const result = await client.add(
+      plan.skeletons,
+      requests,
+      undefined,
+      plan.bvh.map((file) => ({ file, units })),
+    );
+    const added = commit(plan.skeletons, requests, result, 'user', [], plan.bvh);
+    const ignored = plan.ignored.length > 0 ? ` Ignored ${plan.ignored.join(', ')} (not .asf, .amc or .bvh).` : '';
+    const bvhNote = bvhSummary(result.bvh);
     const what =
       added.length > 0
         ? `Added ${added.length} clip${added.length === 1 ? '' : 's'}.`
         : `Added skeleton ${plan.skeletons.map((s) => s.name).join(', ')}; drop its .amc clips next.`;
-    setStatus(what + ignored);
+    setStatus(what + bvhNote + ignored);
     const first = added[0];
     if (first) select(first, true);
     inspector.clipsAdded(added);
@@ -327,6 +364,18 @@ async function addFiles(files: File[]): Promise<void> {
     showError(messageOf(thrown));
     setStatus('Nothing added: see the error above.');
   }
+}
+
+/** What the status line says of the BVH files of a drop: the length units and why (guessed,
+ *  given, or those of the skeleton read before), and what the conversion approximated. */
+function bvhSummary(added: BvhAdded[]): string {
+  const units = [...new Set(added.map((b) => b.unitsReason))];
+  const warnings = added.flatMap((b) => b.warnings);
+  const parts = units.map((u) => ` BVH lengths in ${u}.`);
+  if (warnings.length > 0) {
+    parts.push(` ${warnings[0]}${warnings.length > 1 ? ` (and ${warnings.length - 1} more)` : ''}.`);
+  }
+  return parts.join('');
 }
 
 ui.fileInput.addEventListener('change', () => {

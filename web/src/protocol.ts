@@ -22,6 +22,7 @@
  */
 
 import type {
+  BvhAdded,
   ClipInfo,
   Footprint,
   GraphJson,
@@ -45,6 +46,14 @@ export type SkeletonRef =
   /** A skeleton the worker already holds, by its core id. */
   | { id: number };
 
+/** A BVH file to read: a skeleton and a clip in one. */
+export interface BvhRequest {
+  file: TextFile;
+  /** "cm" | "m" | "in" | "cmu", or null: guessed from the standing height (a file of a skeleton
+   *  read before takes that one's). */
+  units: string | null;
+}
+
 export interface ClipRequest {
   file: TextFile;
   skeleton: SkeletonRef;
@@ -56,7 +65,7 @@ export interface ClipRequest {
 export type PlanDebug = 'panic' | 'failHelpers';
 
 export type ToWorker =
-  | { type: 'add'; requestId: number; skeletons: TextFile[]; clips: ClipRequest[] }
+  | { type: 'add'; requestId: number; skeletons: TextFile[]; clips: ClipRequest[]; bvh: BvhRequest[] }
   /** Builds the motion graph over these core clip ids (one skeleton). Replies `graph`, with
    *  `graphProgress` messages before. `debugPanic` (tests): the core panics once the build has
    *  started, exercising the crash path of a build. */
@@ -98,7 +107,7 @@ export type FromWorker =
   | { type: 'ready'; coreVersion: string }
   /** Sent before each file of a batch is parsed. `done` files of `total` are finished. */
   | { type: 'progress'; requestId: number; done: number; total: number; file: string }
-  | { type: 'added'; requestId: number; skeletons: AddedSkeleton[]; clips: AddedClip[] }
+  | { type: 'added'; requestId: number; skeletons: AddedSkeleton[]; clips: AddedClip[]; bvh: BvhAdded[] }
   /** A parse error (the core's message names file and line); the batch is rejected whole.
    *  For graph requests: the core's message (bad options, no graph built yet…). */
   | { type: 'error'; requestId: number; message: string }

@@ -8,6 +8,7 @@
  */
 
 import { Core, CoreCrash } from './core';
+import type { BvhAdded } from './core/types';
 import type { AddedClip, AddedSkeleton, FromWorker, ToWorker } from './protocol';
 import { Pool, workersFor } from './pool';
 import { messageOf } from './util';
@@ -56,10 +57,11 @@ function handle(core: Core, message: ToWorker): void | Promise<void> {
 
 function addBatch(core: Core, request: Extract<ToWorker, { type: 'add' }>): void {
   const { requestId } = request;
-  const total = request.skeletons.length + request.clips.length;
+  const total = request.skeletons.length + request.clips.length + request.bvh.length;
   let done = 0;
   const skeletons: AddedSkeleton[] = [];
   const clips: AddedClip[] = [];
+  const bvh: BvhAdded[] = [];
   try {
     for (const file of request.skeletons) {
       post({ type: 'progress', requestId, done, total, file: file.name });
@@ -76,13 +78,18 @@ function addBatch(core: Core, request: Extract<ToWorker, { type: 'add' }>): void
       clips.push(core.addClip(skeletonId, clip.file.name, clip.file.text, clip.fps));
       done += 1;
     }
+    for (const b of request.bvh) {
+      post({ type: 'progress', requestId, done, total, file: b.file.name });
+      bvh.push(core.addBvh(b.file.name, b.file.text, b.units));
+      done += 1;
+    }
   } catch (thrown) {
     failed(requestId, thrown);
     return;
   }
   post(
-    { type: 'added', requestId, skeletons, clips },
-    clips.map((clip) => clip.poses.buffer),
+    { type: 'added', requestId, skeletons, clips, bvh },
+    [...clips.map((clip) => clip.poses.buffer), ...bvh.map((b) => b.clip.poses.buffer)],
   );
 }
 

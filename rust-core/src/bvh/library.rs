@@ -64,9 +64,9 @@ pub fn read_library(
     })
 }
 
-/// Whether `other`'s skeleton is `first`'s (see the module docs); the error is at the first
-/// joint of `other` that differs.
-fn same_skeleton(first: &Bvh, other: &Bvh, units: Units) -> Result<(), ParseError> {
+/// Whether `other`'s skeleton is `first`'s in `units` (see the module docs); the error is at the
+/// first joint of `other` that differs.
+pub fn same_skeleton(first: &Bvh, other: &Bvh, units: Units) -> Result<(), ParseError> {
     let differs = |line: usize, joint: &str, what: String| {
         ParseError::new(
             &other.file,

@@ -62,7 +62,7 @@ mod parse;
 mod units;
 
 pub use convert::BvhImport;
-pub use library::{read_library, BvhLibrary, SAME_BONE_M};
+pub use library::{read_library, same_skeleton, BvhLibrary, SAME_BONE_M};
 pub use parse::parse_bvh;
 pub use units::Units;
 

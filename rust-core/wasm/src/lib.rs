@@ -8,6 +8,7 @@
 //! Ownership: the worker holds one [`Library`] for the page's life; every buffer returned
 //! is a fresh copy owned by JavaScript (safe to transfer to the page).
 
+mod bvh;
 pub mod ik;
 mod pool;
 use std::sync::Mutex;
@@ -96,6 +97,8 @@ pub struct Library {
     built: Option<Built>,
     /// Counts graph builds and re-thresholds (a plan in progress is bound to one graph).
     generation: u64,
+    /// The BVH skeletons read so far, for later files of the same skeleton.
+    bvh_sources: Vec<bvh::BvhSource>,
 }
 
 struct Built {

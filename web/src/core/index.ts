@@ -27,6 +27,7 @@ import init, {
   take_panic_message,
 } from '../wasm/pkg/walkreach_wasm.js';
 import type {
+  BvhAdded,
   ClipInfo,
   Footprint,
   GraphJson,
@@ -90,6 +91,29 @@ export class Core {
       const id = this.library.add_skeleton(fileName, text);
       const info = JSON.parse(this.library.skeleton_info(id)) as SkeletonInfo;
       return { id, info };
+    });
+  }
+
+  /** Reads a BVH file: its skeleton (an earlier BVH skeleton's when the hierarchy is the same)
+   *  and its clip, at the file's own frame rate. `units` "cm" | "m" | "in" | "cmu", or null to
+   *  guess from the standing height. */
+  addBvh(fileName: string, text: string, units: string | null): BvhAdded {
+    return this.call(() => {
+      const r = JSON.parse(this.library.add_bvh(fileName, text, units ?? undefined)) as BvhReply;
+      const skeletonInfo = JSON.parse(this.library.skeleton_info(r.skeleton)) as SkeletonInfo;
+      const clipInfo = JSON.parse(this.library.clip_info(r.clip)) as ClipInfo;
+      return {
+        skeleton: { id: r.skeleton, info: skeletonInfo, isNew: r.new_skeleton },
+        clip: {
+          id: r.clip,
+          info: clipInfo,
+          poses: this.library.clip_pose_buffer(r.clip),
+          footprints: JSON.parse(this.library.clip_footprints(r.clip)) as Footprint[],
+        },
+        units: r.units,
+        unitsReason: r.units_reason,
+        warnings: r.warnings,
+      };
     });
   }
 
@@ -297,4 +321,14 @@ function guard<T>(body: () => T): T {
     }
     throw new CoreError(messageOf(thrown));
   }
+}
+
+/** `Library.add_bvh`'s reply. */
+interface BvhReply {
+  skeleton: number;
+  new_skeleton: boolean;
+  clip: number;
+  units: string;
+  units_reason: string;
+  warnings: string[];
 }

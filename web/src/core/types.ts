@@ -366,3 +366,13 @@ export interface Skate {
   sliding_share: number;
   frames: number;
 }
+
+/** A BVH file read: its skeleton (new, or an earlier file's), its clip, the length unit used
+ *  and why, and what the conversion approximated (in words). */
+export interface BvhAdded {
+  skeleton: { id: number; info: SkeletonInfo; isNew: boolean };
+  clip: { id: number; info: ClipInfo; poses: PoseBuffer; footprints: Footprint[] };
+  units: string;
+  unitsReason: string;
+  warnings: string[];
+}

@@ -1,0 +1,95 @@
+//! BVH files in the page: each holds a skeleton and a clip. Files of one skeleton share it (the
+//! first file's copy, in its units), so that a graph can join their clips.
+
+use crate::{js_err, Clip, Library};
+use walkreach::bvh::{parse_bvh, same_skeleton, Bvh, Units};
+use walkreach::fk;
+use wasm_bindgen::prelude::*;
+
+/// The first BVH file read for a skeleton: what later files are compared with.
+pub(crate) struct BvhSource {
+    skeleton: usize,
+    first: Bvh,
+    units: Units,
+}
+
+/// What [`Library::add_bvh`] did.
+#[derive(serde::Serialize)]
+struct AddedBvh {
+    skeleton: usize,
+    /// The skeleton was made for this file (else an earlier file's was reused).
+    new_skeleton: bool,
+    clip: usize,
+    /// `cm`, `m`, `in` or `cmu`, and why (given, or the guess's reasoning).
+    units: &'static str,
+    units_reason: String,
+    /// What the conversion approximated, in words.
+    warnings: Vec<String>,
+}
+
+#[wasm_bindgen]
+impl Library {
+    /// Reads a BVH file: its skeleton (an earlier BVH skeleton's when the hierarchy is the same;
+    /// in that one's units) and its clip, at its own frame rate. `units`: "cm", "m", "in" or
+    /// "cmu", or none to guess from the standing height (a file of an earlier skeleton takes
+    /// that skeleton's). Returns `{skeleton, new_skeleton, clip, units, units_reason,
+    /// warnings: [string]}`; throws with file and line on a bad file (nothing is added).
+    pub fn add_bvh(
+        &mut self,
+        file_name: &str,
+        text: &str,
+        units: Option<String>,
+    ) -> Result<String, JsError> {
+        let given = match units.as_deref() {
+            None | Some("") => None,
+            Some(u) => Some(Units::parse(u).ok_or_else(|| {
+                JsError::new(&format!(
+                    "{file_name}: '{u}' is not a unit: cm, m, in or cmu"
+                ))
+            })?),
+        };
+        let b = parse_bvh(file_name, text).map_err(js_err)?;
+        let earlier = self.bvh_sources.iter().find(|s| {
+            given.is_none_or(|u| u == s.units) && same_skeleton(&s.first, &b, s.units).is_ok()
+        });
+        let (skeleton, units, units_reason, new_skeleton) = match earlier {
+            Some(s) => (
+                s.skeleton,
+                s.units,
+                format!("{} as {} was read", s.units, s.first.file),
+                false,
+            ),
+            None => {
+                let (units, why) = match given {
+                    Some(u) => (u, format!("{u} as given")),
+                    None => Units::guess(&b),
+                };
+                self.skeletons.push(b.to_skeleton(units));
+                (self.skeletons.len() - 1, units, why, true)
+            }
+        };
+        let import = b.import(units);
+        let poses = fk::motion_poses(&self.skeletons[skeleton], &import.motion);
+        self.clips.push(Clip {
+            skeleton,
+            motion: import.motion,
+            poses,
+        });
+        if new_skeleton {
+            self.bvh_sources.push(BvhSource {
+                skeleton,
+                first: b,
+                units,
+            });
+        }
+        let added = AddedBvh {
+            skeleton,
+            new_skeleton,
+            clip: self.clips.len() - 1,
+            units: units.short_name(),
+            units_reason,
+            warnings: import.warnings.iter().map(|w| w.to_string()).collect(),
+        };
+        serde_json::to_string(&added).map_err(js_err)
+    }
+}
