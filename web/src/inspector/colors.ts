@@ -132,7 +132,8 @@ function tickStep(max: number): number {
 
 export function formatCm(value: number): string {
   if (value === 0) return '0';
-  const digits = value < 1 ? 2 : value < 10 ? 1 : 0;
+  // (Tenths up to 100 cm: a threshold the core chose, 20.3 cm, reads as it is.)
+  const digits = value < 1 ? 2 : value < 100 ? 1 : 0;
   return String(Number(value.toFixed(digits)));
 }
 
