@@ -3,12 +3,17 @@
 //! After a header (`#` comments, `:FULLY-SPECIFIED`, `:DEGREES` or `:RADIANS`) come frames:
 //! a frame-number line, then one line per bone that has degrees of freedom, in any order,
 //! `name v1 v2 …`. Bones are matched by name; every bone with dofs must appear once per frame.
-//! The file does not store its frame rate, so the caller gives it (CMU: 120).
+//! The format does not store a frame rate, so the caller gives it (CMU: 120). walkreach's own
+//! files state theirs in a header comment, `# fps: 30` ([`FPS_COMMENT`]), which the reader
+//! takes over the caller's: a planned walk written at the working rate reads back at it.
 
 use crate::error::{lines, number, ParseError, ParseErrorKind as K};
 use crate::skeleton::{AngleUnit, Channel, Skeleton};
 use std::collections::HashMap;
 use std::fmt::Write;
+
+/// The header comment that states a file's frame rate: `# fps: 30`.
+pub const FPS_COMMENT: &str = "fps:";
 
 /// Files longer than this are refused rather than filling memory (≈ 70 min at 120 fps).
 pub const MAX_FRAMES: usize = 500_000;
@@ -35,7 +40,8 @@ impl Motion {
     }
 }
 
-/// Parses an AMC file against its skeleton. `fps` is the capture rate.
+/// Parses an AMC file against its skeleton. `fps` is the capture rate, unless the file states
+/// its own ([`FPS_COMMENT`]).
 pub fn parse_amc(
     file: &str,
     text: &str,
@@ -84,6 +90,7 @@ pub fn parse_amc(
     let mut seen = vec![false; skeleton.joint_count()];
     let mut in_header = true;
     let mut any = false;
+    let mut stated_fps: Option<f64> = None;
 
     let close_frame =
         |seen: &mut Vec<bool>, frame_number: i64, line: usize| -> Result<(), ParseError> {
@@ -119,6 +126,22 @@ pub fn parse_amc(
         any = true;
         let head = l.tokens[0];
         if head.starts_with('#') {
+            if let (true, ["#", key, value]) = (in_header, l.tokens.as_slice()) {
+                if key.eq_ignore_ascii_case(FPS_COMMENT) {
+                    let v = number(file, l.number, "the frame rate", value)?;
+                    if !(v > 0.0 && v <= 10_000.0) {
+                        return Err(err(
+                            l.number,
+                            K::Invalid {
+                                what: format!(
+                                    "the frame rate must be between 0 and 10000 fps, not {v}"
+                                ),
+                            },
+                        ));
+                    }
+                    stated_fps = Some(v);
+                }
+            }
             continue;
         }
         if head.starts_with(':') {
@@ -234,14 +257,15 @@ pub fn parse_amc(
     Ok(Motion {
         name,
         file: file.to_string(),
-        fps,
+        fps: stated_fps.unwrap_or(fps),
         frames,
         channels,
         values,
     })
 }
 
-/// Writes a motion as AMC text in the skeleton's angle unit; [`parse_amc`] reads it back.
+/// Writes a motion as AMC text in the skeleton's angle unit, its frame rate stated in a
+/// [`FPS_COMMENT`] line; [`parse_amc`] reads it back.
 /// Values are printed with enough digits to round-trip an f32 exactly.
 pub fn write_amc(skeleton: &Skeleton, motion: &Motion) -> String {
     let mut o = String::with_capacity(motion.frames * 600);
@@ -249,6 +273,7 @@ pub fn write_amc(skeleton: &Skeleton, motion: &Motion) -> String {
     let to_file = 1.0 / skeleton.length_to_metres();
     o.push_str("#!OML:ASF ");
     o.push_str(&skeleton.file);
+    let _ = write!(o, "\n# {FPS_COMMENT} {}", motion.fps);
     o.push_str("\n:FULLY-SPECIFIED\n");
     o.push_str(if unit == AngleUnit::Degrees {
         ":DEGREES\n"

@@ -311,6 +311,48 @@ fn absurd_frame_rates_are_refused() {
 }
 
 #[test]
+fn a_written_amc_states_its_frame_rate_and_reads_back_at_it() {
+    let s = tiny();
+    let m = parse_amc("t.amc", TINY_AMC, &s, 120.0).unwrap();
+    let at_30 = walkreach::Motion {
+        fps: 30.0,
+        ..m.clone()
+    };
+    let text = walkreach::write_amc(&s, &at_30);
+    assert_eq!(text.lines().nth(1), Some("# fps: 30"));
+    // Whatever rate the caller assumes, the file's own wins.
+    let back = parse_amc("t.amc", &text, &s, 120.0).unwrap();
+    assert_eq!(back.fps, 30.0);
+    for (a, b) in back.values.iter().zip(&m.values) {
+        assert!((a - b).abs() < 1e-9, "{a} against {b}");
+    }
+    // Files without the line (CMU's) are read at the caller's rate.
+    assert_eq!(m.fps, 120.0);
+    // A stated rate that is not one is refused on its line.
+    for bad in ["fast", "0", "-30", "1e9", "nan"] {
+        let text = TINY_AMC.replacen(
+            ":FULLY-SPECIFIED",
+            &format!("# fps: {bad}\n:FULLY-SPECIFIED"),
+            1,
+        );
+        let line = line_of(&text, "# fps:");
+        let (at, kind) = amc_err(&text);
+        assert_eq!(at, line, "{bad}");
+        assert!(
+            matches!(kind, K::NotANumber { .. } | K::Invalid { .. }),
+            "{bad}: {kind:?}"
+        );
+    }
+    // Other comments, and the line once frames have begun, change nothing.
+    let text = TINY_AMC.replacen(
+        ":FULLY-SPECIFIED",
+        "# fps is not stated here\n:FULLY-SPECIFIED",
+        1,
+    );
+    assert_eq!(parse_amc("t.amc", &text, &s, 120.0).unwrap().fps, 120.0);
+}
+
+#[test]
 fn cmu_skeletons_and_clips_parse() {
     let Some(dir) = cmu_or_skip("cmu_skeletons_and_clips_parse") else {
         return;
