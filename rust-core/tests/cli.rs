@@ -606,3 +606,63 @@ fn graph_threshold_auto_says_what_it_chose_and_why() {
         stderr(&o)
     );
 }
+
+/// The CMU-style fixture's hierarchy with `seconds` of a periodic gait-like motion at 120 fps,
+/// walking along +Z at 1.3 m/s: long and repetitive enough for a motion graph.
+fn long_bvh(seconds: f64) -> String {
+    let text = std::fs::read_to_string(bvh_fixture("cmu_style.bvh")).unwrap();
+    let head = &text[..text.find("MOTION").unwrap()];
+    let channels = walkreach::parse_bvh("x", &text).unwrap().channel_count();
+    let frames = (seconds * 120.0) as usize;
+    let mut out = format!("{head}MOTION\nFrames: {frames}\nFrame Time: 0.008333\n");
+    for f in 0..frames {
+        let t = f as f64 / 120.0;
+        let mut row = vec![0.0, 17.0, t * 23.0];
+        row.extend(
+            (3..channels).map(|k| 15.0 * (std::f64::consts::TAU * t / 1.1 + 0.7 * k as f64).sin()),
+        );
+        let row: Vec<String> = row.iter().map(|v| format!("{v:.4}")).collect();
+        out.push_str(&row.join(" "));
+        out.push('\n');
+    }
+    out
+}
+
+#[test]
+fn a_walk_planned_on_bvh_clips_is_written_as_bvh_on_their_hierarchy() {
+    let d = tmp("bvh-plan");
+    let clip = write(&d, "gait.bvh", &long_bvh(4.0));
+    let path = write(&d, "line.json", r#"{"points": [[0, 0], [0, 2]]}"#);
+    let out = d.join("walk.bvh").display().to_string();
+    let o = walkreach(&[
+        "plan", "--bvh", &clip, "--path", &path, "--out", &out, "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let frames = json(&o)["frames"].as_u64().unwrap() as usize;
+    let walk = walkreach::parse_bvh("walk.bvh", &std::fs::read_to_string(&out).unwrap()).unwrap();
+    let source =
+        walkreach::parse_bvh("gait.bvh", &std::fs::read_to_string(&clip).unwrap()).unwrap();
+    assert_eq!(walk.frames, frames);
+    assert_eq!(walk.fps(), 30.0);
+    let shape = |b: &walkreach::Bvh| {
+        b.joints
+            .iter()
+            .map(|j| (j.name.clone(), j.parent, j.channels.clone(), j.offset))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(shape(&walk), shape(&source));
+    // From an ASF skeleton, BVH export is refused in words (not yet built), nothing written.
+    let lib = library_args();
+    let asf_out = d.join("asf.bvh").display().to_string();
+    let mut args: Vec<&str> = vec!["plan"];
+    args.extend(lib.iter().map(String::as_str));
+    args.extend(["--path", &path, "--out", &asf_out]);
+    let o = walkreach(&args);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("from an ASF skeleton it is not built yet"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!Path::new(&asf_out).exists());
+}

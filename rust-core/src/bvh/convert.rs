@@ -19,7 +19,7 @@ pub struct BvhImport {
 
 /// Where a Motion value comes from in a BVH frame.
 #[derive(Clone, Copy)]
-enum Source {
+pub(super) enum Source {
     /// A rotation channel (degrees → radians).
     Rotation(usize),
     /// A root position channel, plus the root's OFFSET on that axis (file units → metres).
@@ -42,7 +42,7 @@ fn reversed_rotations(channels: &[Channel]) -> Vec<Channel> {
         .collect()
 }
 
-fn axis(c: Channel) -> usize {
+pub(super) fn axis(c: Channel) -> usize {
     match c {
         Channel::Tx | Channel::Rx => 0,
         Channel::Ty | Channel::Ry => 1,
@@ -74,7 +74,7 @@ impl Bvh {
     /// Joint `k`'s place in its parent in frame `f` (file units): its OFFSET, with the
     /// position channels of a non-root joint replacing it on the axes they cover. For the root,
     /// the OFFSET alone (its channels are added by the caller).
-    fn local_offset(&self, k: usize, row: Option<&[f64]>) -> DVec3 {
+    pub(super) fn local_offset(&self, k: usize, row: Option<&[f64]>) -> DVec3 {
         let j = &self.joints[k];
         let mut v = j.offset;
         if let (Some(row), Some(_)) = (row, j.parent) {
@@ -211,7 +211,7 @@ impl Bvh {
     }
 
     /// Where each value of a Motion frame comes from, in [`Bvh::to_skeleton`]'s layout.
-    fn sources(&self) -> Vec<Source> {
+    pub(super) fn sources(&self) -> Vec<Source> {
         let rotations_reversed = |k: usize| -> Vec<usize> {
             let j = &self.joints[k];
             let idx: Vec<usize> = (0..j.channels.len())

@@ -60,11 +60,13 @@ mod convert;
 mod library;
 mod parse;
 mod units;
+mod write;
 
 pub use convert::BvhImport;
 pub use library::{read_library, same_skeleton, BvhLibrary, SAME_BONE_M};
 pub use parse::parse_bvh;
 pub use units::Units;
+pub use write::write_bvh;
 
 use crate::skeleton::Channel;
 use glam::DVec3;

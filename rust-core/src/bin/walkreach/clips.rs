@@ -3,8 +3,8 @@
 
 use super::Failure;
 use std::path::{Path, PathBuf};
-use walkreach::bvh::{read_library, Units};
-use walkreach::{parse_amc, parse_asf, Motion, Skeleton};
+use walkreach::bvh::{read_library, write_bvh, Units};
+use walkreach::{parse_amc, parse_asf, parse_bvh, write_amc, Motion, Skeleton};
 
 /// A skeleton and the clips to build a motion graph from.
 #[derive(clap::Args, Debug)]
@@ -53,6 +53,30 @@ impl ClipArgs {
                 Ok((lib.skeleton, lib.motions))
             }
         }
+    }
+
+    /// Writes `m` (a motion on the loaded skeleton `s`) to `out`: BVH for a `.bvh` name, on the
+    /// hierarchy of the first --bvh file, in its units; else AMC.
+    pub fn write_motion(&self, s: &Skeleton, m: &Motion, out: &Path) -> Result<(), Failure> {
+        let is_bvh = out
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("bvh"));
+        let text = if !is_bvh {
+            write_amc(s, m)
+        } else {
+            let Some(first) = self.bvh.first() else {
+                return Err(Failure(format!(
+                    "{}: BVH export writes on the hierarchy of --bvh files; from an ASF \
+                     skeleton it is not built yet (write .amc)",
+                    out.display()
+                )));
+            };
+            let layout = parse_bvh(&file_name(first), &read(first)?)?;
+            let units = self.units.unwrap_or_else(|| Units::guess(&layout).0);
+            write_bvh(&layout, units, m)
+        };
+        std::fs::write(out, text)
+            .map_err(|e| Failure(format!("{}: cannot write: {e}", out.display())))
     }
 
     /// The number of clips given.

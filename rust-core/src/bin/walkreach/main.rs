@@ -111,7 +111,8 @@ enum Command {
         graph: GraphArgs,
         #[command(flatten)]
         search: PlanArgs,
-        /// Writes the walk as AMC on the same skeleton (at the working rate).
+        /// Writes the walk on the same skeleton at the working rate: AMC, or BVH for a .bvh name
+        /// (on --bvh clips: their hierarchy, channel orders and units).
         #[arg(long)]
         out: Option<PathBuf>,
         #[arg(long)]
@@ -136,7 +137,8 @@ enum Command {
         graph: GraphArgs,
         #[command(flatten)]
         search: PlanArgs,
-        /// Writes the whole motion as AMC (its last frames hold the hand at the target).
+        /// Writes the whole motion as AMC, or BVH for a .bvh name on --bvh clips (its last frames
+        /// hold the hand at the target).
         #[arg(long)]
         out: Option<PathBuf>,
         #[arg(long)]
@@ -425,8 +427,7 @@ fn reach_cmd(a: ReachArgs) -> Result<ExitCode, Failure> {
             .map(|x| x.to_string_lossy().into_owned())
             .unwrap_or_default();
         let m = fk::to_motion(&s, &r.motion, &name);
-        std::fs::write(out, write_amc(&s, &m))
-            .map_err(|e| Failure(format!("{}: cannot write: {e}", out.display())))?;
+        a.clips.write_motion(&s, &m, out)?;
     }
     let sol = r.solution.as_ref();
     let placement = r.placement.map(|k| {
@@ -1055,8 +1056,7 @@ fn plan_cmd(
                 .map(|x| x.to_string_lossy().into_owned())
                 .unwrap_or_default(),
         );
-        std::fs::write(out, write_amc(&s, &m))
-            .map_err(|e| Failure(format!("{}: cannot write: {e}", out.display())))?;
+        clips.write_motion(&s, &m, out)?;
     }
     let edges: Vec<Value> = result
         .edges
