@@ -4,7 +4,7 @@
 import fs from 'node:fs';
 import path from 'node:path';
 import type { Page } from '@playwright/test';
-import { clips, dropFiles, errors, expect, openPage, test } from './fixtures';
+import { clips, dropFiles, errors, expect, openPage, test, walkState } from './fixtures';
 
 const fixture = (name: string, as = name) => ({
   name: as,
@@ -75,4 +75,50 @@ test('a malformed BVH is refused naming the file and line, and the library is ke
   // A good one afterwards is read as usual.
   await dropFiles(page, [good]);
   await expect.poll(async () => (await clips(page)).length).toBe(before.length + 1);
+});
+
+/** The CMU-style fixture's hierarchy with `seconds` of a periodic gait-like motion at 120 fps,
+ *  moving along +Z at 1.3 m/s: long and repetitive enough for a motion graph. */
+function gait(seconds: number): { name: string; text: string } {
+  const text = fixture('cmu_style.bvh').text;
+  const head = text.slice(0, text.indexOf('MOTION'));
+  const channels = [...head.matchAll(/CHANNELS (\d+)/g)].reduce((n, m) => n + Number(m[1]), 0);
+  const frames = Math.round(seconds * 120);
+  const rows: string[] = [];
+  for (let f = 0; f < frames; f++) {
+    const t = f / 120;
+    const row = [0, 17, t * 23];
+    for (let k = 3; k < channels; k++) row.push(15 * Math.sin((2 * Math.PI * t) / 1.1 + 0.7 * k));
+    rows.push(row.map((v) => v.toFixed(4)).join(' '));
+  }
+  return { name: 'gait.bvh', text: `${head}MOTION\nFrames: ${frames}\nFrame Time: 0.008333\n${rows.join('\n')}\n` };
+}
+
+test('a walk planned on BVH clips downloads as BVH on their hierarchy', async ({ page }) => {
+  await openPage(page);
+  const builds = (await page.evaluate(() => window.__walkreach!.graph))?.builds ?? 0;
+  const clip = gait(4);
+  await dropFiles(page, [clip]);
+  await expect
+    .poll(async () => (await page.evaluate(() => window.__walkreach!.graph))?.builds ?? 0, { timeout: 30_000 })
+    .toBeGreaterThan(builds);
+  await expect.poll(async () => (await page.evaluate(() => window.__walkreach!.graph))?.building).toBe(false);
+  expect((await page.evaluate(() => window.__walkreach!.graph))!.clipNames).toEqual(['gait']);
+  await page.getByTestId('walk-toggle').click();
+  await page.evaluate(() => window.__walkreach!.drawPath([[0, 0], [0, 2]]));
+  const w = (await walkState(page))!;
+  expect(w.error).toBeNull();
+  const button = page.getByTestId('walk-download');
+  await expect(button).toHaveText('Download walk.bvh');
+  await expect(page.getByTestId('walk-download-note')).toContainText("on gait.bvh's hierarchy and units");
+  const [download] = await Promise.all([page.waitForEvent('download'), button.click()]);
+  expect(download.suggestedFilename()).toBe('walk.bvh');
+  const chunks: Buffer[] = [];
+  for await (const chunk of await download.createReadStream()) chunks.push(chunk as Buffer);
+  const text = Buffer.concat(chunks).toString('utf8');
+  // The hierarchy as dropped (names and channel orders), the walk's frames at its rate.
+  const hierarchy = (t: string) => [...t.matchAll(/^\s*(ROOT|JOINT) (\S+)|CHANNELS .*$/gm)].map((m) => m[0].trim());
+  expect(hierarchy(text)).toEqual(hierarchy(clip.text));
+  expect(text).toContain(`Frames: ${w.result!.frames}`);
+  expect(text).toContain('Frame Time: 0.0333333');
 });

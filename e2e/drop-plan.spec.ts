@@ -46,3 +46,12 @@ test('other files are ignored next to clips and refused on their own', () => {
   expect(plan(['16.asf', 'notes.txt']).ignored).toEqual(['notes.txt']);
   expect(planDrop([file('notes.txt')], 3)).toMatch(/^Nothing to add from notes\.txt/);
 });
+
+test('BVH files are a skeleton and a clip each, beside any ASF/AMC pairing', () => {
+  const p = plan(['walk.bvh', '16.asf', '16_15.amc', 'RUN.BVH', 'notes.txt']);
+  expect(p.bvh.map((f) => f.name)).toEqual(['walk.bvh', 'RUN.BVH']);
+  expect(pairs(p)).toEqual([['16_15.amc', { batch: 0 }]]);
+  expect(p.ignored).toEqual(['notes.txt']);
+  // BVH alone needs no skeleton.
+  expect(plan(['a.bvh'], undefined).bvh).toHaveLength(1);
+});

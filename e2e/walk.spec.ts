@@ -353,13 +353,13 @@ test('one click, an empty path, a path kilometres long: a message, and the page 
   expect(await page.evaluate(() => window.__walkreach!.errors)).toEqual([]);
 });
 
-test('the walk downloads as AMC: one frame block per frame, rate and skeleton named', async ({ page }) => {
+test('the walk downloads as AMC: one frame block per frame, rate stated and skeleton named', async ({ page }) => {
   await openWithGraph(page);
   await page.getByTestId('walk-toggle').click();
   await page.evaluate(() => window.__walkreach!.drawPath([[0, 0], [0, 3], [1, 5]], { smooth: true }));
   const w = (await walk(page))!;
   expect(w.error).toBeNull();
-  await expect(page.getByTestId('walk-download-note')).toContainText(`at ${w.result!.fps} fps, on walker.asf`);
+  await expect(page.getByTestId('walk-download-note')).toContainText(`at ${w.result!.fps} fps (stated in the file), on walker.asf`);
   const [download] = await Promise.all([page.waitForEvent('download'), page.getByTestId('walk-download').click()]);
   expect(download.suggestedFilename()).toBe('walk.amc');
   const stream = await download.createReadStream();
@@ -368,6 +368,7 @@ test('the walk downloads as AMC: one frame block per frame, rate and skeleton na
   const text = Buffer.concat(chunks).toString('utf8');
   expect(text.startsWith('#') || text.startsWith(':FULLY-SPECIFIED')).toBe(true);
   expect(text).toMatch(/^:(DEGREES|RADIANS)$/m);
+  expect(text).toMatch(new RegExp(`^# fps: ${w.result!.fps}$`, 'm'));
   const blocks = text.split('\n').filter((line) => /^\d+\s*$/.test(line));
   expect(blocks.length).toBe(w.result!.frames);
   expect(blocks[0]!.trim()).toBe('1');

@@ -12,7 +12,7 @@ import type {
   TransitionInfo,
   WalkParamsIn,
   WalkPlan, PairShape } from './core/types';
-import type { BvhAdded } from './core/types';
+import type { BvhAdded, WalkFormat } from './core/types';
 import type { AddedClip, AddedSkeleton, BvhRequest, ClipRequest, FromWorker, PlanDebug, TextFile, ToWorker } from './protocol';
 
 /** The core rejected a file; `message` is the core's own and names file and line. */
@@ -217,10 +217,11 @@ export class CoreClient {
     );
   }
 
-  /** The worker's last planned walk as AMC text (rejects with the core's words if there is none). */
-  walkAmc(name: string): Promise<string> {
+  /** The worker's last planned walk as AMC or BVH text (rejects with the core's words if there
+   *  is none). */
+  walkFile(name: string, format: WalkFormat = 'amc'): Promise<string> {
     return this.request<string>(
-      (requestId) => ({ type: 'walkAmc', requestId, name }),
+      (requestId) => ({ type: 'walkAmc', requestId, name, format }),
       (message) => (message.type === 'walkAmc' ? message.text : undefined),
     );
   }

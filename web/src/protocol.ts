@@ -23,6 +23,7 @@
 
 import type {
   BvhAdded,
+  WalkFormat,
   ClipInfo,
   Footprint,
   GraphJson,
@@ -81,8 +82,8 @@ export type ToWorker =
    *  'panic', the core panics once the plan has started; 'failHelpers', the pool's helper
    *  workers fail at their first task. */
   | { type: 'planWalk'; requestId: number; points: Float64Array; params: WalkParamsIn; debug?: PlanDebug }
-  /** The last planned walk as AMC text named `name`. Replies `walkAmc`. */
-  | { type: 'walkAmc'; requestId: number; name: string }
+  /** The last planned walk as AMC or BVH text named `name`. Replies `walkAmc`. */
+  | { type: 'walkAmc'; requestId: number; name: string; format: WalkFormat }
   /** Makes the core panic on purpose: exercises the crash path. */
   | { type: 'debugPanic' };
 

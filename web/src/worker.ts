@@ -161,7 +161,7 @@ function graphRequest(core: Core, request: GraphRequest): void {
         return;
       }
       case 'walkAmc': {
-        post({ type: 'walkAmc', requestId, text: core.walkAmc(request.name) });
+        post({ type: 'walkAmc', requestId, text: core.walkFile(request.name, request.format) });
         return;
       }
     }

@@ -13,6 +13,20 @@ pub(crate) struct BvhSource {
     units: Units,
 }
 
+impl BvhSource {
+    /// `motion` (on this skeleton) as BVH on the first file's hierarchy, in its units.
+    pub(crate) fn write(&self, motion: &walkreach::Motion) -> String {
+        walkreach::bvh::write_bvh(&self.first, self.units, motion)
+    }
+}
+
+impl Library {
+    /// The BVH source of skeleton `id`, if it was read from BVH.
+    pub(crate) fn bvh_source(&self, id: usize) -> Option<&BvhSource> {
+        self.bvh_sources.iter().find(|s| s.skeleton == id)
+    }
+}
+
 /// What [`Library::add_bvh`] did.
 #[derive(serde::Serialize)]
 struct AddedBvh {

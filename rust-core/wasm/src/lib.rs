@@ -713,12 +713,24 @@ impl Library {
         footprints_json(s, &fk::forward(s, &w.motion), w.plants.as_ref())
     }
 
-    /// The last planned walk as AMC text on the graph's skeleton (at the working rate, which
-    /// the file cannot say: the page names it beside the download).
+    /// The last planned walk as AMC text on the graph's skeleton (at the working rate, stated
+    /// in the file's `# fps:` line).
     pub fn walk_amc(&self, name: &str) -> Result<String, JsError> {
         let (b, w) = self.walk()?;
         let s = &self.skeletons[b.skeleton];
         Ok(walkreach::write_amc(s, &fk::to_motion(s, &w.motion, name)))
+    }
+
+    /// The last planned walk as BVH text on the hierarchy of the graph's skeleton's first BVH
+    /// file (its channel orders and units, `Frame Time` at the working rate); throws when the
+    /// graph's skeleton came from an ASF.
+    pub fn walk_bvh(&self, name: &str) -> Result<String, JsError> {
+        let (b, w) = self.walk()?;
+        let s = &self.skeletons[b.skeleton];
+        let source = self.bvh_source(b.skeleton).ok_or_else(|| {
+            JsError::new("BVH export writes on a BVH file's hierarchy; this walk's skeleton came from an ASF (download the AMC)")
+        })?;
+        Ok(source.write(&fk::to_motion(s, &w.motion, name)))
     }
 
     /// The overview image of the whole distance matrix: size × size RMS metres (NaN: no window).

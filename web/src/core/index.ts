@@ -28,6 +28,7 @@ import init, {
 } from '../wasm/pkg/walkreach_wasm.js';
 import type {
   BvhAdded,
+  WalkFormat,
   ClipInfo,
   Footprint,
   GraphJson,
@@ -248,9 +249,10 @@ export class Core {
     job.free();
   }
 
-  /** The last planned walk as AMC text on the graph's skeleton (at the plan's fps). */
-  walkAmc(name: string): string {
-    return this.call(() => this.library.walk_amc(name));
+  /** The last planned walk as text on the graph's skeleton, at the plan's fps: AMC, or BVH on
+   *  the hierarchy of its skeleton's first BVH file (throws for an ASF skeleton). */
+  walkFile(name: string, format: WalkFormat): string {
+    return this.call(() => (format === 'bvh' ? this.library.walk_bvh(name) : this.library.walk_amc(name)));
   }
 
   /** Panics inside the core on purpose (tests of the crash path). Always throws `CoreCrash`. */

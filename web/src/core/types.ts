@@ -376,3 +376,6 @@ export interface BvhAdded {
   unitsReason: string;
   warnings: string[];
 }
+
+/** The file a planned walk is written as. */
+export type WalkFormat = 'amc' | 'bvh';

@@ -22,7 +22,7 @@
  */
 
 import { CrashError, type CoreClient } from '../core-client';
-import type { Ending, ReachParamsIn, Skate, WalkParamsIn, WalkPlan } from '../core/types';
+import type { Ending, ReachParamsIn, Skate, WalkFormat, WalkParamsIn, WalkPlan } from '../core/types';
 import { POSE_STRIDE } from '../core/types';
 import type { ClipEntry, SkeletonEntry } from '../library';
 import type { PlanDebug } from '../protocol';
@@ -846,22 +846,28 @@ export class WalkTool {
     for (const resolve of this.waiters.splice(0)) resolve();
   }
 
+  /** The walk downloads as BVH when its skeleton came from BVH files, else as AMC. */
+  private walkFormat(): WalkFormat {
+    return this.host.graphSkeleton()?.bvhUnits ? 'bvh' : 'amc';
+  }
+
   private async download(): Promise<void> {
     const plan = this.result;
     if (!plan) return;
+    const format = this.walkFormat();
     try {
-      const text = await this.host.client.walkAmc('walk');
+      const text = await this.host.client.walkFile('walk', format);
       const url = URL.createObjectURL(new Blob([text], { type: 'text/plain' }));
       const a = document.createElement('a');
       a.href = url;
-      a.download = 'walk.amc';
+      a.download = `walk.${format}`;
       document.body.append(a);
       a.click();
       a.remove();
       window.setTimeout(() => URL.revokeObjectURL(url), 10_000);
     } catch (thrown) {
       if (thrown instanceof CrashError) return;
-      this.fail(`could not write the walk as AMC: ${messageOf(thrown)} (plan the walk again)`);
+      this.fail(`could not write the walk as ${format.toUpperCase()}: ${messageOf(thrown)} (plan the walk again)`);
     }
   }
 
@@ -880,8 +886,12 @@ export class WalkTool {
     ui.clear.disabled = !this.model && !this.clicking;
     ui.plan.disabled = false;
     ui.download.disabled = !this.result;
+    const format = this.walkFormat();
+    ui.download.textContent = `Download walk.${format}`;
     ui.downloadNote.textContent = this.result
-      ? `at ${this.result.fps} fps, on ${this.skeletonFile} (AMC files do not store their frame rate)`
+      ? format === 'bvh'
+        ? `at ${this.result.fps} fps, on ${this.skeletonFile}'s hierarchy and units`
+        : `at ${this.result.fps} fps (stated in the file), on ${this.skeletonFile}`
       : 'Plan a walk first.';
     const d = this.dawdling;
     ui.advice.hidden = !d || !this.result;
