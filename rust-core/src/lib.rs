@@ -18,6 +18,7 @@ pub mod library;
 pub mod plan;
 pub mod quality;
 pub mod reach;
+pub mod roles;
 pub mod skeleton;
 pub mod synth;
 

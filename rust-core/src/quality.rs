@@ -2,7 +2,8 @@
 //!
 //! **Weighted contact speed** (the foot-skating measure of Zhang, Starke, Komura & Saito 2018,
 //! "Mode-adaptive neural networks for quadruped motion control"): over every frame and each of
-//! the four foot joints (the end points of each foot's `foot` and `toes` bones), the joint's
+//! the four foot joints (the end points of each foot's foot and toes bones, found by
+//! [`crate::roles`]), the joint's
 //! horizontal speed v weighted by 2 − 2^(h/H) where its height h above the motion's lowest
 //! foot height is under H = [`CONTACT_HEIGHT_M`], and 0 where it is higher: a joint on the
 //! floor counts fully, one lifting off less and less. The measure is the mean over frames and
@@ -24,8 +25,8 @@
 //! stepped: a swing takes 0.3 s or more), and plants shorter than `min_s` are dropped.
 
 use crate::fk::Poses;
+use crate::roles::{self, RoleError};
 use crate::skeleton::Skeleton;
-use thiserror::Error;
 
 /// Height band of the weighted contact speed (m): H.
 pub const CONTACT_HEIGHT_M: f64 = 0.025;
@@ -34,33 +35,18 @@ pub const SLIDE_HEIGHT_M: f64 = 0.01;
 /// A foot joint on the floor moving faster than this slides (m/s).
 pub const SLIDE_SPEED_M_S: f64 = 0.10;
 
-/// The bones whose end points are the foot joints: each foot's foot and toes.
-pub const FOOT_BONES: [&str; 4] = ["lfoot", "ltoes", "rfoot", "rtoes"];
-
-#[derive(Debug, Clone, PartialEq, Error)]
-pub enum QualityError {
-    #[error(
-        "the skeleton has no bone named {bone}: foot skating is measured at the end points of \
-         {}",
-        FOOT_BONES.join(", ")
-    )]
-    NoFootBone { bone: &'static str },
-}
+/// Why a skeleton's feet cannot be measured: a leg bone it lacks ([`crate::roles`]).
+pub type QualityError = RoleError;
 
 /// The four foot joints of a skeleton (indices into [`Poses`] joints).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct FootJoints(pub [usize; 4]);
 
 impl FootJoints {
-    /// The end points of [`FOOT_BONES`] in `s`.
+    /// The end points of each foot's foot and toes bones in `s` (left, then right).
     pub fn of(s: &Skeleton) -> Result<FootJoints, QualityError> {
-        let mut joints = [0; 4];
-        for (j, bone) in joints.iter_mut().zip(FOOT_BONES) {
-            *j = s
-                .joint_index(bone)
-                .ok_or(QualityError::NoFootBone { bone })?;
-        }
-        Ok(FootJoints(joints))
+        let [l, r] = roles::legs(s)?;
+        Ok(FootJoints([l.foot, l.toes, r.foot, r.toes]))
     }
 }
 
@@ -72,20 +58,13 @@ pub struct FootPoints {
 }
 
 impl FootPoints {
-    /// The end points of `ltibia`, `lfoot`, `ltoes` (and the right side's) in `s`.
+    /// The end points of each leg's shank, foot and toes in `s` (ASF: `ltibia`, `lfoot`,
+    /// `ltoes`; see [`crate::roles`]).
     pub fn of(s: &Skeleton) -> Result<FootPoints, QualityError> {
-        const BONES: [[&str; 3]; 2] = [["ltibia", "lfoot", "ltoes"], ["rtibia", "rfoot", "rtoes"]];
-        let mut sides = [[0; 3]; 2];
-        for (side, bones) in sides.iter_mut().zip(BONES) {
-            for (j, bone) in side.iter_mut().zip(bones) {
-                *j = s
-                    .joint_index(bone)
-                    .ok_or(QualityError::NoFootBone { bone })?;
-            }
-        }
+        let [l, r] = roles::legs(s)?;
         Ok(FootPoints {
-            left: sides[0],
-            right: sides[1],
+            left: [l.tibia, l.foot, l.toes],
+            right: [r.tibia, r.foot, r.toes],
         })
     }
 }

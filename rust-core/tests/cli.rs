@@ -460,7 +460,9 @@ fn skate_measures_each_clip_and_names_a_missing_foot_bone() {
     assert_eq!(o.status.code(), Some(1));
     let e = stderr(&o);
     assert!(
-        e.contains("tiny.asf") && e.contains("no bone named lfoot"),
+        e.contains("tiny.asf")
+            && e.contains("no bone for the left thigh")
+            && e.contains("lfemur, LeftLeg, LeftKnee"),
         "{e}"
     );
 }

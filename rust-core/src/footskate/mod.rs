@@ -83,27 +83,18 @@ pub struct FootCleanup {
 
 impl FootCleanup {
     /// Finds the legs of `s` and the plants of every clip of `analysis`. Fails on a skeleton
-    /// without the foot bones ([`crate::quality::FOOT_BONES`], tibiae, femurs).
+    /// without the leg bones ([`crate::roles`]).
     pub fn new(
         s: &Skeleton,
         analysis: &Analysis,
         params: CleanParams,
     ) -> Result<FootCleanup, QualityError> {
         let points = FootPoints::of(s)?;
-        let joint =
-            |bone: &'static str| s.joint_index(bone).ok_or(QualityError::NoFootBone { bone });
-        let legs = [
-            Leg {
-                femur: joint("lfemur")?,
-                tibia: joint("ltibia")?,
-                foot: joint("lfoot")?,
-            },
-            Leg {
-                femur: joint("rfemur")?,
-                tibia: joint("rtibia")?,
-                foot: joint("rfoot")?,
-            },
-        ];
+        let legs = crate::roles::legs(s)?.map(|r| Leg {
+            femur: r.femur,
+            tibia: r.tibia,
+            foot: r.foot,
+        });
         let source = analysis
             .clips
             .iter()

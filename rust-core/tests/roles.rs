@@ -1,0 +1,102 @@
+//! Leg roles by convention (issue 12 §2, the legs): CMU's ASF bone names and the joint names of
+//! BVH files in the CMU-conversion, Mixamo and LAFAN1 layouts give the same four bones a leg.
+
+mod common;
+use common::*;
+use walkreach::bvh::Units;
+use walkreach::quality::{FootJoints, FootPoints};
+use walkreach::roles::legs;
+use walkreach::{parse_bvh, Skeleton};
+
+fn bvh_skeleton(name: &str, units: Units) -> Skeleton {
+    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/bvh")
+        .join(name);
+    parse_bvh(name, &std::fs::read_to_string(p).unwrap())
+        .unwrap()
+        .to_skeleton(units)
+}
+
+fn names(s: &Skeleton, joints: [usize; 4]) -> [String; 4] {
+    joints.map(|j| s.joint_names()[j].to_string())
+}
+
+#[test]
+fn asf_legs_are_femur_tibia_foot_toes() {
+    let (s, _) = default_library();
+    let [l, r] = legs(&s).unwrap();
+    assert_eq!(
+        names(&s, [l.femur, l.tibia, l.foot, l.toes]),
+        ["lfemur", "ltibia", "lfoot", "ltoes"]
+    );
+    assert_eq!(
+        names(&s, [r.femur, r.tibia, r.foot, r.toes]),
+        ["rfemur", "rtibia", "rfoot", "rtoes"]
+    );
+}
+
+#[test]
+fn bvh_legs_are_the_bones_ending_at_knee_ankle_ball_and_toe_tip() {
+    for (file, units, want) in [
+        (
+            "cmu_style.bvh",
+            Units::CmuConversion,
+            ["LeftLeg", "LeftFoot", "LeftToeBase", "LeftToeBase_end"],
+        ),
+        (
+            "mixamo_style.bvh",
+            Units::Centimetres,
+            [
+                "mixamorig:LeftLeg",
+                "mixamorig:LeftFoot",
+                "mixamorig:LeftToeBase",
+                "mixamorig:LeftToe_End",
+            ],
+        ),
+        (
+            "lafan1_style.bvh",
+            Units::Centimetres,
+            ["LeftLeg", "LeftFoot", "LeftToe", "LeftToe_end"],
+        ),
+    ] {
+        let s = bvh_skeleton(file, units);
+        let [l, r] = legs(&s).unwrap_or_else(|e| panic!("{file}: {e}"));
+        assert_eq!(
+            names(&s, [l.femur, l.tibia, l.foot, l.toes]),
+            want,
+            "{file}"
+        );
+        let right = want.map(|n| n.replace("Left", "Right"));
+        assert_eq!(
+            names(&s, [r.femur, r.tibia, r.foot, r.toes]),
+            right,
+            "{file}"
+        );
+        // The skate measure and the plants use them: the ball and toe tip, the ankle.
+        assert_eq!(
+            FootJoints::of(&s).unwrap().0,
+            [l.foot, l.toes, r.foot, r.toes]
+        );
+        assert_eq!(FootPoints::of(&s).unwrap().left, [l.tibia, l.foot, l.toes]);
+        // The thigh runs from the hip to the knee: down, about as long as the shank.
+        let (thigh, shank) = (&s.bones[l.femur - 1], &s.bones[l.tibia - 1]);
+        assert!(
+            thigh.direction.y < -0.8 && shank.direction.y < -0.8,
+            "{file}"
+        );
+        assert!((thigh.length / shank.length - 1.0).abs() < 0.3, "{file}");
+    }
+}
+
+#[test]
+fn cmu_asf_legs_are_found_too() {
+    let Some(dir) = cmu_or_skip("cmu_asf_legs_are_found_too") else {
+        return;
+    };
+    let s = walkreach::parse_asf("16.asf", &read(&dir, "16.asf")).unwrap();
+    let [l, _] = legs(&s).unwrap();
+    assert_eq!(
+        names(&s, [l.femur, l.tibia, l.foot, l.toes]),
+        ["lfemur", "ltibia", "lfoot", "ltoes"]
+    );
+}
