@@ -31,41 +31,58 @@ pub struct LegRoles {
     pub toes: usize,
 }
 
+/// A bone of a leg.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LegBone {
+    Thigh,
+    Shank,
+    Foot,
+    Toes,
+}
+
+impl LegBone {
+    /// The role in words.
+    pub fn name(self) -> &'static str {
+        match self {
+            LegBone::Thigh => "thigh",
+            LegBone::Shank => "shank",
+            LegBone::Foot => "foot",
+            LegBone::Toes => "toes",
+        }
+    }
+
+    /// The names of this role on side `side` (0 left, 1 right): ASF's bone, then the BVH joints
+    /// the bone ends at (none for the toes, which end at an End Site).
+    fn names(self, side: usize) -> Vec<String> {
+        let (l, left) = if side == 0 {
+            ("l", "Left")
+        } else {
+            ("r", "Right")
+        };
+        let (asf, bvh): (&str, &[&str]) = match self {
+            LegBone::Thigh => ("femur", &["Leg", "Knee"]),
+            LegBone::Shank => ("tibia", &["Foot", "Ankle"]),
+            LegBone::Foot => ("foot", &["ToeBase", "Toe"]),
+            LegBone::Toes => ("toes", &[]),
+        };
+        std::iter::once(format!("{l}{asf}"))
+            .chain(bvh.iter().map(|n| format!("{left}{n}")))
+            .collect()
+    }
+}
+
 /// A leg role a skeleton lacks, in words.
 #[derive(Debug, Clone, PartialEq, Error)]
 #[error(
-    "the skeleton has no bone for the {side} {role}: walkreach looks for {}",
+    "the skeleton has no bone for the {side} {}: walkreach looks for {}",
+    role.name(),
     names.join(", ")
 )]
 pub struct RoleError {
     pub side: &'static str,
-    pub role: &'static str,
+    pub role: LegBone,
     /// The names looked for (either convention).
     pub names: Vec<String>,
-}
-
-/// The names of one role on one side, by convention: ASF's bone, then BVH's joints.
-fn role_names(side: usize, role: &str) -> Vec<String> {
-    let (l, left) = if side == 0 {
-        ("l", "Left")
-    } else {
-        ("r", "Right")
-    };
-    let bvh: &[&str] = match role {
-        "thigh" => &["Leg", "Knee"],
-        "shank" => &["Foot", "Ankle"],
-        "foot" => &["ToeBase", "Toe"],
-        _ => &[],
-    };
-    let asf = match role {
-        "thigh" => "femur",
-        "shank" => "tibia",
-        "foot" => "foot",
-        _ => "toes",
-    };
-    std::iter::once(format!("{l}{asf}"))
-        .chain(bvh.iter().map(|n| format!("{left}{n}")))
-        .collect()
 }
 
 /// A name as compared: no namespace, no separators, lower case.
@@ -92,34 +109,31 @@ fn find(s: &Skeleton, names: &[String]) -> Option<usize> {
 pub fn legs(s: &Skeleton) -> Result<[LegRoles; 2], RoleError> {
     let side = |k: usize| -> Result<LegRoles, RoleError> {
         let side_name = if k == 0 { "left" } else { "right" };
-        let get = |role: &'static str| {
-            let names = role_names(k, role);
-            find(s, &names).ok_or(RoleError {
-                side: side_name,
-                role,
-                names,
-            })
+        let missing = |role: LegBone, names: Vec<String>| RoleError {
+            side: side_name,
+            role,
+            names,
         };
-        let (femur, tibia, foot) = (get("thigh")?, get("shank")?, get("foot")?);
-        let toes = match find(s, &role_names(k, "toes")) {
-            Some(t) => t,
-            None => {
+        let get = |role: LegBone| {
+            let names = role.names(k);
+            find(s, &names).ok_or_else(|| missing(role, names))
+        };
+        let (femur, tibia, foot) = (
+            get(LegBone::Thigh)?,
+            get(LegBone::Shank)?,
+            get(LegBone::Foot)?,
+        );
+        let toes = match get(LegBone::Toes) {
+            Ok(t) => t,
+            Err(e) => {
                 // The foot's only child bone (a BVH End Site).
-                let children: Vec<usize> = (0..s.bones.len())
-                    .filter(|&b| s.bones[b].parent == foot)
-                    .map(|b| b + 1)
-                    .collect();
-                match children[..] {
-                    [only] => only,
+                let mut children = (0..s.bones.len()).filter(|&b| s.bones[b].parent == foot);
+                match (children.next(), children.next()) {
+                    (Some(only), None) => only + 1,
                     _ => {
-                        return Err(RoleError {
-                            side: side_name,
-                            role: "toes",
-                            names: vec![
-                                role_names(k, "toes")[0].clone(),
-                                "the foot's only child".into(),
-                            ],
-                        })
+                        let mut names = e.names;
+                        names.push("the foot's only child".into());
+                        return Err(missing(LegBone::Toes, names));
                     }
                 }
             }
@@ -147,8 +161,11 @@ mod tests {
 
     #[test]
     fn each_side_looks_for_both_conventions() {
-        assert_eq!(role_names(0, "thigh"), ["lfemur", "LeftLeg", "LeftKnee"]);
-        assert_eq!(role_names(1, "foot"), ["rfoot", "RightToeBase", "RightToe"]);
-        assert_eq!(role_names(1, "toes"), ["rtoes"]);
+        assert_eq!(LegBone::Thigh.names(0), ["lfemur", "LeftLeg", "LeftKnee"]);
+        assert_eq!(
+            LegBone::Foot.names(1),
+            ["rfoot", "RightToeBase", "RightToe"]
+        );
+        assert_eq!(LegBone::Toes.names(1), ["rtoes"]);
     }
 }

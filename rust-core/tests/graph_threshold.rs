@@ -74,6 +74,6 @@ fn cmu_running_clips_get_a_graph_at_the_first_try() {
         })
         .collect();
     let an = analysis(&s, &ms);
-    assert!(an.kept_frames(5.0) * 5 < an.clips.iter().map(|c| c.local.frames).sum());
+    assert!(an.kept_frames(5.0) * 5 < an.frames());
     check_raised(&an, 5.0);
 }

@@ -25,7 +25,7 @@ import { Inspector, type TransitionPlayback } from './inspector/inspector';
 import { Library, planDrop, type ClipEntry, type ClipSource, type SkeletonEntry } from './library';
 import { Player, type Playable } from './player';
 import type { BvhAdded } from './core/types';
-import type { ClipRequest, TextFile } from './protocol';
+import type { AddedClip, ClipRequest, TextFile } from './protocol';
 import { FOLLOW_HEIGHT, FOLLOW_RESUME_S, FOLLOW_SETTLE_S, type FollowMotion } from './follow-camera';
 import { expose } from './testing';
 import { TransitionOverlay } from './transition-overlay';
@@ -218,43 +218,34 @@ function commit(
   const skeletons: SkeletonEntry[] = result.skeletons.map((s, i) =>
     library.addSkeleton({ coreId: s.id, info: s.info, file: skeletonFiles[i]!, bvhUnits: null }),
   );
+  /** A clip the core read, as a library entry on `skeleton`. */
+  const add = (clip: AddedClip, skeleton: SkeletonEntry, fps: number, file: TextFile, description = '') =>
+    library.addClip({
+      coreId: clip.id,
+      info: clip.info,
+      skeletonKey: skeleton.key,
+      poses: clip.poses,
+      footprints: clip.footprints,
+      fps,
+      source,
+      description,
+      file,
+    });
   const clips = result.clips.map((clip, i) => {
     const request = requests[i]!;
     const ref = request.skeleton;
     const skeleton =
       'batch' in ref ? skeletons[ref.batch] : library.skeletons.find((s) => s.coreId === ref.id);
     if (!skeleton) throw new Error(`${request.file.name}: its skeleton went missing`);
-    return library.addClip({
-      coreId: clip.id,
-      info: clip.info,
-      skeletonKey: skeleton.key,
-      poses: clip.poses,
-      footprints: clip.footprints,
-      fps: request.fps,
-      source,
-      description: descriptions[i] ?? '',
-      file: request.file,
-    });
+    return add(clip, skeleton, request.fps, request.file, descriptions[i]);
   });
-  // A BVH file brings its skeleton (or one read before) and its clip.
+  // A BVH file brings its skeleton (or one read before) and its clip, at its own rate.
   result.bvh.forEach((b, i) => {
     const file = bvhFiles[i]!;
     const skeleton =
       library.skeletons.find((s) => s.coreId === b.skeleton.id) ??
       library.addSkeleton({ coreId: b.skeleton.id, info: b.skeleton.info, file, bvhUnits: b.units });
-    clips.push(
-      library.addClip({
-        coreId: b.clip.id,
-        info: b.clip.info,
-        skeletonKey: skeleton.key,
-        poses: b.clip.poses,
-        footprints: b.clip.footprints,
-        fps: b.clip.info.fps,
-        source,
-        description: '',
-        file,
-      }),
-    );
+    clips.push(add(b.clip, skeleton, b.clip.info.fps, file));
   });
   renderList();
   inspector.libraryChanged();

@@ -120,6 +120,11 @@ impl Leg {
             Some(a) => g[self.femur] * a,
             None => u.cross(v).normalize_or_zero(),
         };
+        // The tibia's local rotation with the shank turned by φ about the hinge.
+        let turned = |phi: f64| {
+            let turn = DQuat::from_axis_angle(hinge, phi);
+            g[self.femur].inverse() * turn * g[self.femur] * local[self.tibia]
+        };
         let phi = if hinge == DVec3::ZERO {
             0.0
         } else {
@@ -140,11 +145,7 @@ impl Leg {
                 let (a, b) = (wrap(base + spread), wrap(base - spread));
                 // The root nearer the knee of the frame before, or else the current knee.
                 let off = |phi: f64| match before {
-                    Some(bf) => {
-                        let turn = DQuat::from_axis_angle(hinge, phi);
-                        (g[self.femur].inverse() * turn * g[self.femur] * local[self.tibia])
-                            .angle_between(bf.tibia)
-                    }
+                    Some(bf) => turned(phi).angle_between(bf.tibia),
                     None => phi.abs(),
                 };
                 if off(a) <= off(b) {
@@ -154,9 +155,7 @@ impl Leg {
                 }
             }
         };
-        let turn = DQuat::from_axis_angle(hinge, phi);
-        let tibia_local = g[self.femur].inverse() * turn * g[self.femur] * local[self.tibia];
-        let (tibia_local, limited) = within_limits(tibia, local[self.tibia], tibia_local);
+        let (tibia_local, limited) = within_limits(tibia, local[self.tibia], turned(phi));
         fit.limited |= limited;
         // Where the ankle now is, and the thigh's turn onto the target.
         let g_tibia = g[self.femur] * tibia_local;

@@ -636,8 +636,7 @@ impl Analysis {
         let t_blend = obs.now_ms();
         obs.progress("blend", 1.0);
 
-        let candidates: Vec<Candidate> = transitions.iter().map(|t| t.candidate).collect();
-        let graph = self.topology(&candidates);
+        let graph = self.topology(&chosen);
 
         // Prune to the largest strongly connected component.
         let kept_nodes =
@@ -656,7 +655,7 @@ impl Analysis {
             .filter(|e| kept_edges[e.index()] && matches!(graph[*e], Edge::Transition { .. }))
             .count();
         let stats = GraphStats {
-            frames: self.clips.iter().map(|c| c.local.frames).sum(),
+            frames: self.frames(),
             clips: self.clips.len(),
             minima: self.minima.len(),
             candidates: chosen.len(),
@@ -684,11 +683,16 @@ impl Analysis {
             timings,
         })
     }
+
+    /// Frames of all the clips, at the working rate.
+    pub fn frames(&self) -> usize {
+        self.clips.iter().map(|c| c.local.frames).sum()
+    }
+
     /// The graph's nodes and edges for the transitions `chosen` (edge `Transition { index: n }`
     /// is `chosen[n]`): nodes at clip starts and ends, transition departures (A, i) and
     /// arrivals (B, j+1); clip edges between a clip's consecutive nodes.
     fn topology(&self, chosen: &[Candidate]) -> DiGraph<Node, Edge> {
-        // Nodes: clip starts and ends, transition departures (A, i) and arrivals (B, j+1).
         let mut cuts: Vec<Vec<usize>> =
             self.clips.iter().map(|c| vec![0, c.local.frames]).collect();
         for c in chosen {

@@ -135,7 +135,7 @@ impl Analysis {
 
     /// The threshold to build at when `asked_cm` is asked for (see the module docs).
     pub fn choose_threshold(&self, asked_cm: f64) -> ThresholdChoice {
-        let frames: usize = self.clips.iter().map(|c| c.local.frames).sum();
+        let frames = self.frames();
         let choice =
             |threshold_cm: f64, kept_frames: usize, reason: ThresholdReason| ThresholdChoice {
                 threshold_cm,

@@ -590,7 +590,7 @@ impl Library {
             "notes": an.notes,
             "error": b.graph_error,
             "threshold_note": b.threshold_note,
-            "frames": an.clips.iter().map(|c| c.local.frames).sum::<usize>(),
+            "frames": an.frames(),
             "minima": an.minima.len(),
             "overview": {"size": an.overview.size, "scale": an.overview.scale},
         });

@@ -321,16 +321,25 @@ impl Observer for Clock {
     }
 }
 
+/// Loads the clips and analyses them (distances, minima) with `g`'s options, timed by `clock`.
+fn load_analysis(
+    clips: &ClipArgs,
+    g: &GraphArgs,
+    clock: &mut Clock,
+) -> Result<(Skeleton, graph::Analysis), Failure> {
+    let (s, ms) = clips.load(g.source_fps)?;
+    let pairs: Vec<(&Skeleton, &Motion)> = ms.iter().map(|m| (&s, m)).collect();
+    let an = graph::analyse(&pairs, &g.params(), clock)?;
+    Ok((s, an))
+}
+
 /// Loads the clips and builds their motion graph with `g`'s options, timed by `clock`.
 fn load_graph(
     clips: &ClipArgs,
     g: &GraphArgs,
     clock: &mut Clock,
 ) -> Result<(Skeleton, graph::Analysis, graph::MotionGraph), Failure> {
-    let (s, ms) = clips.load(g.source_fps)?;
-    let p = g.params();
-    let clips: Vec<(&Skeleton, &Motion)> = ms.iter().map(|m| (&s, m)).collect();
-    let an = graph::analyse(&clips, &p, clock)?;
+    let (s, an) = load_analysis(clips, g, clock)?;
     let (mg, _) = graph_at(&an, g, clock)?;
     Ok((s, an, mg))
 }
@@ -812,11 +821,9 @@ fn distance_cmd(
             clips.count()
         )));
     }
-    let (s, ms) = clips.load(g.source_fps)?;
-    let p = g.params();
-    let clips: Vec<(&Skeleton, &Motion)> = ms.iter().map(|m| (&s, m)).collect();
     // The analysis validates the options and resamples; its clouds are rebuilt here.
-    let an = graph::analyse(&clips, &p, &mut Clock(std::time::Instant::now()))?;
+    let (_, an) = load_analysis(clips, g, &mut Clock(std::time::Instant::now()))?;
+    let p = &an.params;
     if an.clips.len() != 2 {
         return Err(Failure(an.notes.join("; ")));
     }
@@ -867,9 +874,7 @@ fn distance_cmd(
 fn graph_cmd(clips: &ClipArgs, g: &GraphArgs, json: bool) -> Result<ExitCode, Failure> {
     let mut p = g.params();
     let mut clock = Clock(std::time::Instant::now());
-    let (s, ms) = clips.load(g.source_fps)?;
-    let pairs: Vec<(&Skeleton, &Motion)> = ms.iter().map(|m| (&s, m)).collect();
-    let an = graph::analyse(&pairs, &p, &mut clock)?;
+    let (_, an) = load_analysis(clips, g, &mut clock)?;
     let (mg, choice) = graph_at(&an, g, &mut clock)?;
     p.threshold_cm = mg.threshold_cm;
     let t = an.timings.with_graph(&mg.timings);
