@@ -2,9 +2,13 @@
 // (timings_ms.total) and by the page (post → reply round trip), for
 //   B8:  the eight CMU subject-16 walks (16_15 16_16 16_21 16_22 16_31 16_32 16_47 16_58), 30 fps,
 //        window 10, median of 5 builds (target ≤ 250 ms);
-//   all: every 16_*.amc in ../shared/clips/cmu (49 clips), median of 3 (target ≤ 2 s).
+//   all: every 16_*.amc in ../shared/clips/cmu (49 clips), median of 3 (target ≤ 2 s);
+//   long: ten minutes of the synthesizer's seeded walking (`walkreach synth --minutes 10`, about
+//        18,000 frames at 30 fps), one build after the drop's own (target ≤ 15 s).
 // Targets are reported, not enforced. Results: a Markdown table on stdout, bench-results/web.json.
+import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
+import os from 'node:os';
 import path from 'node:path';
 import type { Page } from '@playwright/test';
 import { NO_CMU, cmuDir, dropFiles, expect, hasCmu, openPage, test } from '../fixtures';
@@ -29,26 +33,39 @@ interface Row {
 const rows: Row[] = [];
 
 async function measure(page: Page, set: string, files: string[], runs: number, targetMs: number): Promise<void> {
+  const texts = ['16.asf', ...files].map((name) => ({ name, text: fs.readFileSync(path.join(cmuDir, name), 'utf8') }));
+  await measureTexts(page, set, texts, runs, targetMs);
+}
+
+async function measureTexts(
+  page: Page,
+  set: string,
+  texts: { name: string; text: string }[],
+  runs: number,
+  targetMs: number,
+): Promise<void> {
+  const files = texts.map((t) => t.name).filter((n) => n.endsWith('.amc'));
   await openPage(page);
   await expect.poll(() => page.evaluate(() => window.__walkreach!.graph?.builds ?? 0), { timeout: 60_000 }).toBeGreaterThan(0);
   const builds = await page.evaluate(() => window.__walkreach!.graph!.builds);
-  const texts = ['16.asf', ...files].map((name) => ({ name, text: fs.readFileSync(path.join(cmuDir, name), 'utf8') }));
   await dropFiles(page, texts);
   // The drop's own build is the warm-up.
-  await expect.poll(() => page.evaluate(() => window.__walkreach!.graph!.builds), { timeout: 120_000 }).toBeGreaterThan(builds);
+  await expect.poll(() => page.evaluate(() => window.__walkreach!.graph!.builds), { timeout: 240_000 }).toBeGreaterThan(builds);
   await expect.poll(() => page.evaluate(() => window.__walkreach!.graph!.building)).toBe(false);
   const names = files.map((f) => f.replace(/\.amc$/, ''));
-  expect(await page.evaluate(() => window.__walkreach!.graph!.clipNames)).toEqual(names);
+  // A drop on the default library's skeleton joins its graph: build over the dropped clips alone.
+  expect(await page.evaluate(() => window.__walkreach!.graph!.clipNames)).toEqual(expect.arrayContaining(names));
   const totals: number[] = [];
   const trips: number[] = [];
   const stages: Record<string, number[]> = {};
   for (let n = 0; n < runs; n++) {
-    const t = await page.evaluate(() => window.__walkreach!.buildGraph({ fps: 30, window: 10, thresholdCm: 5 }));
+    const t = await page.evaluate((clips) => window.__walkreach!.buildGraph({ clips, fps: 30, window: 10, thresholdCm: 5 }), names);
     totals.push(t.total);
     trips.push(t.roundTrip);
     for (const k of ['fk', 'distance', 'minima', 'blend', 'prune'] as const) (stages[k] ??= []).push(t[k]);
   }
   const g = await page.evaluate(() => window.__walkreach!.graph!);
+  expect(g.clipNames).toEqual(names);
   rows.push({
     set,
     clips: g.clipNames.length,
@@ -75,6 +92,20 @@ test('all subject-16 clips, median of 3', async ({ page }) => {
   test.skip(!hasCmu, NO_CMU);
   const all = fs.readdirSync(cmuDir).filter((f) => /^16_\d+\.amc$/.test(f)).sort();
   await measure(page, `all ${all.length}`, all, 3, 2000);
+});
+
+test('ten minutes of synthetic walking, one build', async ({ page }) => {
+  test.setTimeout(600_000);
+  const cli = path.resolve(import.meta.dirname, '../../target/release/walkreach');
+  const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'walkreach-long-'));
+  try {
+    execFileSync(cli, ['synth', '--minutes', '10', '--seed', '1', '--out', dir]);
+    const names = fs.readdirSync(dir).filter((f) => f.endsWith('.amc')).sort();
+    const texts = ['walker.asf', ...names].map((name) => ({ name, text: fs.readFileSync(path.join(dir, name), 'utf8') }));
+    await measureTexts(page, 'long: 10 min synthetic', texts, 1, 15_000);
+  } finally {
+    fs.rmSync(dir, { recursive: true, force: true });
+  }
 });
 
 test.afterAll(() => {

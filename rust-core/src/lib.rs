@@ -15,6 +15,7 @@ pub mod footskate;
 pub mod graph;
 pub mod ik;
 pub mod library;
+mod par;
 pub mod plan;
 pub mod quality;
 pub mod reach;

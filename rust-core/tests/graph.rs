@@ -368,10 +368,12 @@ fn the_graph_is_deterministic() {
             .collect();
         bits.extend(an.overview.cells.iter().map(|v| v.to_bits() as u64));
         bits.extend(g.transitions.iter().flat_map(|t| {
-            t.blend
+            an.blend(&t.candidate)
+                .0
                 .local
                 .iter()
                 .flat_map(|q| [q.x.to_bits(), q.w.to_bits()])
+                .collect::<Vec<_>>()
         }));
         bits.extend(g.kept_edges.iter().map(|k| *k as u64));
         (bits, format!("{:?}", g.graph))
@@ -570,4 +572,83 @@ fn an_edges_last_frame_is_the_last_of_its_frames() {
         ))] += 1;
     }
     assert!(kinds[0] > 0 && kinds[1] > 0, "{kinds:?}");
+}
+
+/// The pass computes each unordered clip pair once and reads the reverse order's minima off
+/// the same strip (D_BA(j−k+1, i+k−1) = D_AB(i, j)). Against every ordered pair computed on its
+/// own, with the 3×3 local-minimum rule applied to the whole matrix, no minimum under the cap is
+/// lost or added, and each has the same distance and transform.
+#[test]
+fn minima_from_half_the_pairs_are_those_of_every_ordered_pair() {
+    let (s, ms) = default_library();
+    let p = GraphParams::default();
+    let clips: Vec<_> = ms.iter().map(|m| (&s, m)).collect();
+    let an = analyse(&clips, &p, &mut Silent).unwrap();
+    let k = p.window;
+    let w = vec![1.0; s.joint_count()];
+    let clouds: Vec<Cloud> = an.clips.iter().map(|c| Cloud::new(&c.poses, &w)).collect();
+    let min_jump = (p.min_jump_s * p.fps).round() as isize;
+    let cap = (walkreach::graph::MAX_THRESHOLD_CM / 100.0) as f32;
+    let mut expect = Vec::new();
+    for (ai, a) in clouds.iter().enumerate() {
+        for (bi, b) in clouds.iter().enumerate() {
+            let d = full_block(a, b, k, w.len() as f64);
+            let nb = b.frames;
+            let at = |i: isize, j: isize| -> f32 {
+                if i < 0 || j < 0 || i >= a.frames as isize || j >= nb as isize {
+                    f32::NAN
+                } else {
+                    d[i as usize * nb + j as usize]
+                }
+            };
+            for i in 0..a.frames as isize {
+                for j in 0..nb as isize {
+                    let v = at(i, j);
+                    if !(v < cap) || (ai == bi && (j - (i + k as isize - 1)).abs() < min_jump) {
+                        continue;
+                    }
+                    let beaten = (-1..=1).any(|di| {
+                        (-1..=1).any(|dj| {
+                            let n = at(i + di, j + dj);
+                            let earlier = di < 0 || (di == 0 && dj < 0);
+                            (di, dj) != (0, 0) && (n < v || (earlier && n == v))
+                        })
+                    });
+                    if !beaten {
+                        expect.push((ai, i as usize, bi, j as usize));
+                    }
+                }
+            }
+        }
+    }
+    expect.sort_unstable();
+    let got: Vec<_> = an.minima.iter().map(|c| (c.from, c.i, c.to, c.j)).collect();
+    assert!(got.len() > 1000, "{} minima", got.len());
+    let lost: Vec<_> = expect
+        .iter()
+        .filter(|m| got.binary_search(m).is_err())
+        .collect();
+    let added: Vec<_> = got
+        .iter()
+        .filter(|m| expect.binary_search(m).is_err())
+        .collect();
+    assert!(
+        lost.is_empty() && added.is_empty(),
+        "{} minima lost (first {:?}), {} added (first {:?})",
+        lost.len(),
+        lost.first(),
+        added.len(),
+        added.first()
+    );
+    for c in &an.minima {
+        let (rms, t) =
+            distance::alignment(&clouds[c.from], &clouds[c.to], k, w.len() as f64, c.i, c.j);
+        assert!((rms - c.rms).abs() < 1e-9, "{c:?}: rms {rms}");
+        assert!(
+            (t.theta - c.transform.theta).abs() < 1e-9,
+            "{c:?}: θ {}",
+            t.theta
+        );
+        assert!((t.x0 - c.transform.x0).abs() < 1e-9 && (t.z0 - c.transform.z0).abs() < 1e-9);
+    }
 }

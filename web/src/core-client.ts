@@ -12,7 +12,7 @@ import type {
   TransitionInfo,
   WalkParamsIn,
   WalkPlan, PairShape } from './core/types';
-import type { BvhAdded, WalkFormat } from './core/types';
+import type { BvhAdded, Census, WalkFormat } from './core/types';
 import type { AddedClip, AddedSkeleton, BvhRequest, ClipRequest, FromWorker, PlanDebug, TextFile, ToWorker } from './protocol';
 
 /** The core rejected a file; `message` is the core's own and names file and line. */
@@ -132,6 +132,24 @@ export class CoreClient {
           ? { skeletons: message.skeletons, clips: message.clips, bvh: message.bvh }
           : undefined,
       { failure: (m) => new ParseError(m), onProgress },
+    );
+  }
+
+  /** Removes clips, then skeletons (core ids), and says what the core holds after. */
+  remove(clips: number[], skeletons: number[] = []): Promise<Census> {
+    if (this.dead) return Promise.reject(new CrashError('the core is not running'));
+    return this.request<Census>(
+      (requestId) => ({ type: 'remove', requestId, clips, skeletons }),
+      (message) => (message.type === 'census' ? message.census : undefined),
+    );
+  }
+
+  /** How many skeletons and clips the core holds. */
+  census(): Promise<Census> {
+    if (this.dead) return Promise.reject(new CrashError('the core is not running'));
+    return this.request<Census>(
+      (requestId) => ({ type: 'census', requestId }),
+      (message) => (message.type === 'census' ? message.census : undefined),
     );
   }
 
@@ -304,6 +322,7 @@ export class CoreClient {
       case 'transition':
       case 'walk':
       case 'walkAmc':
+      case 'census':
         this.settle(message.requestId)?.accept(message);
         return;
       case 'error': {

@@ -68,6 +68,13 @@ export class Library {
     return added;
   }
 
+  /** Takes a clip out of the library (its skeleton stays: later .amc drops may use it). */
+  removeClip(key: number): ClipEntry | undefined {
+    const at = this.clips.findIndex((c) => c.key === key);
+    if (at < 0) return undefined;
+    return this.clips.splice(at, 1)[0];
+  }
+
   private uniqueName(name: string): string {
     const taken = new Set(this.clips.map((c) => c.name));
     if (!taken.has(name)) return name;

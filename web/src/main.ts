@@ -447,10 +447,39 @@ function renderList(): void {
         button.append(desc);
       }
       button.addEventListener('click', () => select(clip, true));
-      item.append(button);
+      const remove = document.createElement('button');
+      remove.type = 'button';
+      remove.className = 'clip-remove';
+      remove.textContent = '×';
+      remove.title = `Remove ${clip.name} from the library`;
+      remove.setAttribute('aria-label', `Remove ${clip.name}`);
+      remove.dataset['testid'] = 'remove-clip';
+      remove.addEventListener('click', () => enqueue(() => removeClip(clip)));
+      item.append(button, remove);
       return item;
     }),
   );
+}
+
+/** Takes a clip out of the library, in the worker first (its memory is freed there). */
+async function removeClip(clip: ClipEntry): Promise<void> {
+  clearErrorPanel();
+  try {
+    await client.remove([clip.coreId]);
+  } catch (thrown) {
+    if (thrown instanceof CrashError) return;
+    showError(messageOf(thrown));
+    return;
+  }
+  library.removeClip(clip.key);
+  if (lastClip?.key === clip.key) lastClip = null;
+  if (player.clip === clip) {
+    const next = library.clips[0];
+    if (next) select(next, false);
+  }
+  renderList();
+  inspector.clipsRemoved([clip.key]);
+  setStatus(`Removed ${clip.name}.`);
 }
 
 /** The library clip chosen last (shown again when the planner closes). */
@@ -758,6 +787,7 @@ expose({
     walkAsked = true;
     return reachTool.reachFor(target, hand);
   },
+  census: () => client.census(),
   camera: {
     get follow() {
       return viewer.followEnabled;

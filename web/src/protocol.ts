@@ -23,6 +23,7 @@
 
 import type {
   BvhAdded,
+  Census,
   WalkFormat,
   ClipInfo,
   Footprint,
@@ -66,7 +67,13 @@ export interface ClipRequest {
 export type PlanDebug = 'panic' | 'failHelpers';
 
 export type ToWorker =
+  /** Parses a batch; a file that fails rejects it whole, and what the batch had added by then
+   *  is removed again (the core keeps nothing of a rejected drop). Replies `added`. */
   | { type: 'add'; requestId: number; skeletons: TextFile[]; clips: ClipRequest[]; bvh: BvhRequest[] }
+  /** Removes clips, then skeletons (core ids). Replies `census`. */
+  | { type: 'remove'; requestId: number; clips: number[]; skeletons: number[] }
+  /** Replies `census`: how many skeletons and clips the core holds. */
+  | { type: 'census'; requestId: number }
   /** Builds the motion graph over these core clip ids (one skeleton). Replies `graph`, with
    *  `graphProgress` messages before. `debugPanic` (tests): the core panics once the build has
    *  started, exercising the crash path of a build. */
@@ -126,5 +133,6 @@ export type FromWorker =
    *  coordinates; transferred). `workerMs`: the call's time inside the worker. */
   | { type: 'walk'; requestId: number; plan: WalkPlan; poses: Float32Array; workerMs: number }
   | { type: 'walkAmc'; requestId: number; text: string }
+  | { type: 'census'; requestId: number; census: Census }
   /** The core trapped (a Rust panic). The instance is unusable: the page must start a new worker. */
   | { type: 'crashed'; message: string; requestId: number | null };

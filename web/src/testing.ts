@@ -142,6 +142,8 @@ export interface WalkreachTestHooks {
   reachFor(target: [number, number, number], hand?: 'left' | 'right' | 'auto'): Promise<void>;
   /** The camera and what is on screen. */
   readonly camera: CameraHooks;
+  /** How many skeletons and clips the worker's core holds now (asked of the worker). */
+  census(): Promise<{ skeletons: number; clips: number }>;
 }
 
 declare global {

@@ -35,6 +35,18 @@ function handle(core: Core, message: ToWorker): void | Promise<void> {
     case 'add':
       addBatch(core, message);
       return;
+    case 'remove':
+    case 'census':
+      try {
+        if (message.type === 'remove') {
+          for (const id of message.clips) core.removeClip(id);
+          for (const id of message.skeletons) core.removeSkeleton(id);
+        }
+        post({ type: 'census', requestId: message.requestId, census: core.census() });
+      } catch (thrown) {
+        failed(message.requestId, thrown);
+      }
+      return;
     case 'buildGraph':
     case 'setThreshold':
     case 'pair':
@@ -84,6 +96,18 @@ function addBatch(core: Core, request: Extract<ToWorker, { type: 'add' }>): void
       done += 1;
     }
   } catch (thrown) {
+    // The batch is rejected whole: take back what it added before the failure.
+    if (!(thrown instanceof CoreCrash)) {
+      try {
+        for (const clip of clips) core.removeClip(clip.id);
+        for (const b of bvh) core.removeClip(b.clip.id);
+        for (const b of bvh) if (b.skeleton.isNew) core.removeSkeleton(b.skeleton.id);
+        for (const skeleton of skeletons) core.removeSkeleton(skeleton.id);
+      } catch (undo) {
+        failed(requestId, undo);
+        return;
+      }
+    }
     failed(requestId, thrown);
     return;
   }

@@ -225,9 +225,44 @@ fn closed_form(wa: [f64; 4], wb: [f64; 4], s: [f64; 3], wsum: f64) -> (f64, f64,
     (d, big_a, big_b)
 }
 
+/// The pair products of a block, kept for the window sums of its local minima: one frame of A
+/// (from `r0`) against every frame of B per row.
+pub struct Products {
+    r0: usize,
+    nb: usize,
+    d: Vec<f64>,
+    c: Vec<f64>,
+    y: Vec<f64>,
+}
+
+impl Products {
+    /// The pair sums of A's window from frame `i` against B's window ending at frame `j`
+    /// (the terms [`aligned`] takes), if this block holds them.
+    pub fn sums(&self, i: usize, j: usize, k: usize) -> Option<[f64; 3]> {
+        let rows = self.d.len() / self.nb.max(1);
+        if i < self.r0 || i + k > self.r0 + rows || j + 1 < k || j >= self.nb {
+            return None;
+        }
+        Some(self.diagonal(i - self.r0, j + 1 - k, k))
+    }
+
+    /// Σ_t P[pr + t][s + t] over t < k: product row `pr` (from `r0`), B-window start `s`.
+    fn diagonal(&self, pr: usize, s: usize, k: usize) -> [f64; 3] {
+        let mut w = [0.0; 3];
+        for t in 0..k {
+            let at = (pr + t) * self.nb + s + t;
+            w[0] += self.d[at];
+            w[1] += self.c[at];
+            w[2] += self.y[at];
+        }
+        w
+    }
+}
+
 /// Rows `rows` of the D matrix between two clips as RMS metres, row-major
 /// `[rows.len() × b.frames]` (row i at `i − rows.start`); NaN where a window does not fit
-/// (i > FA−k or j < k−1). Working in strips of rows, callers never hold N × N.
+/// (i > FA−k or j < k−1). Working in strips of rows, callers never hold N × N. Returns the
+/// pair products it summed, for the window sums of local minima (`None` where no window fits).
 pub fn distance_block(
     a: &Cloud,
     b: &Cloud,
@@ -235,7 +270,7 @@ pub fn distance_block(
     weight_sum: f64,
     rows: std::ops::Range<usize>,
     out: &mut [f32],
-) {
+) -> Option<Products> {
     let (na, nb) = (a.frames, b.frames);
     assert_eq!(
         out.len(),
@@ -246,63 +281,45 @@ pub fn distance_block(
     out.fill(f32::NAN);
     let row0 = rows.start;
     if k == 0 || na < k || nb < k {
-        return;
+        return None;
     }
     let wsum = k as f64 * weight_sum;
+    let inv = 1.0 / wsum;
     let last_i = na - k; // rows with a full A window
     let (r0, r1) = (rows.start, rows.end.min(last_i + 1));
     if r0 >= r1 {
-        return;
+        return None;
     }
-    // P: the pair products of A's frames r0 … r1+k−2 with every frame of B, one A frame at a
-    // time. The inner loop runs over B's frames (joint-major copies), so it has no reduction
-    // and vectorises.
+    // P: the pair products of A's frames r0 … r1+k−2 with every frame of B.
     let prows = r1 - r0 + k - 1;
     let mut pd = vec![0.0f64; prows * nb];
     let mut pc = vec![0.0f64; prows * nb];
     let mut py = vec![0.0f64; prows * nb];
+    let joints = LiveJoints::new(a);
     for pr in 0..prows {
-        let fa = r0 + pr;
-        let (rd, rc, ry) = (
-            &mut pd[pr * nb..(pr + 1) * nb],
-            &mut pc[pr * nb..(pr + 1) * nb],
-            &mut py[pr * nb..(pr + 1) * nb],
-        );
-        for q in 0..a.joints {
-            if a.w[q] == 0.0 {
-                continue;
-            }
-            let at = fa * a.stride + q;
-            let (wx, wz, wy) = (a.wx[at], a.wz[at], a.wy[at]);
-            let (xt, zt, yt) = (
-                &b.xt[q * nb..(q + 1) * nb],
-                &b.zt[q * nb..(q + 1) * nb],
-                &b.yt[q * nb..(q + 1) * nb],
-            );
-            for n in 0..nb {
-                let (x, z) = (xt[n], zt[n]);
-                rd[n] += wx * x + wz * z;
-                rc[n] += wx * z - wz * x;
-                ry[n] += wy * yt[n];
-            }
-        }
+        let at = pr * nb..(pr + 1) * nb;
+        let mut row = ProductRow {
+            d: &mut pd[at.clone()],
+            c: &mut pc[at.clone()],
+            y: &mut py[at],
+        };
+        row.add(a, r0 + pr, b, &joints);
     }
     // Window sums W_i[s] = Σ_t P[i+t][s+t] for B-window starts s, row by row:
     // W_i[s] = W_{i−1}[s−1] + P[i+k−1][s+k−1] − P[i−1][s−1] (a running sum along each diagonal).
     let ns = nb - k + 1;
-    let direct = |pr: usize, s: usize| -> [f64; 3] {
-        let mut w = [0.0; 3];
-        for t in 0..k {
-            let at = (pr + t) * nb + s + t;
-            w[0] += pd[at];
-            w[1] += pc[at];
-            w[2] += py[at];
-        }
-        w
+    let p = Products {
+        r0,
+        nb,
+        d: pd,
+        c: pc,
+        y: py,
     };
+    let (pd, pc, py) = (&p.d, &p.c, &p.y);
+    let direct = |pr: usize, s: usize| p.diagonal(pr, s, k);
     let mut cur = vec![[0.0f64; 3]; ns];
     let mut prev = vec![[0.0f64; 3]; ns];
-    let wb: Vec<[f64; 4]> = (0..ns).map(|s| b.window(s, k)).collect();
+    let wb: Vec<Terms> = (0..ns).map(|s| Terms::of(b.window(s, k), inv)).collect();
     for i in r0..r1 {
         let pr = i - r0;
         if pr == 0 {
@@ -323,11 +340,84 @@ pub fn distance_block(
                 ];
             }
         }
-        let wa = a.window(i, k);
-        let row = &mut out[(i - row0) * nb..(i - row0 + 1) * nb];
-        for s in 0..ns {
-            let (dist, _, _) = closed_form(wa, wb[s], cur[s], wsum);
-            row[s + k - 1] = (dist / wsum).sqrt() as f32;
+        let wa = Terms::of(a.window(i, k), inv);
+        let at = (i - row0) * nb;
+        let row = &mut out[at + k - 1..at + nb];
+        for ((o, w), c) in row.iter_mut().zip(&wb).zip(&cur) {
+            *o = (wa.distance(w, c, inv) * inv).sqrt() as f32;
+        }
+    }
+    Some(p)
+}
+
+/// A window's per-frame sums with the centring terms taken once: x̄ = ΣwX, z̄ = ΣwZ,
+/// s = Σw(x²+z²) − (x̄² + z̄²)/W, yy = Σw·y².
+#[derive(Clone, Copy)]
+struct Terms {
+    x: f64,
+    z: f64,
+    s: f64,
+    yy: f64,
+}
+
+impl Terms {
+    #[inline]
+    fn of(w: [f64; 4], inv: f64) -> Terms {
+        Terms {
+            x: w[0],
+            z: w[1],
+            s: w[2] - (w[0] * w[0] + w[1] * w[1]) * inv,
+            yy: w[3],
+        }
+    }
+
+    /// The closed-form minimum Σw|a − T(b)|² from this (A's) window, B's and their pair sums.
+    #[inline]
+    fn distance(&self, b: &Terms, p: &[f64; 3], inv: f64) -> f64 {
+        let big_a = p[1] - (self.x * b.z - b.x * self.z) * inv;
+        let big_b = p[0] - (self.x * b.x + self.z * b.z) * inv;
+        let y = self.yy + b.yy - 2.0 * p[2];
+        (y + self.s + b.s - 2.0 * (big_a * big_a + big_b * big_b).sqrt()).max(0.0)
+    }
+}
+
+/// The joints of A with a weight (the others add nothing to any product).
+struct LiveJoints(Vec<usize>);
+
+impl LiveJoints {
+    fn new(a: &Cloud) -> LiveJoints {
+        LiveJoints((0..a.joints).filter(|&q| a.w[q] != 0.0).collect())
+    }
+}
+
+/// One row of the pair products P (one A frame against every B frame).
+struct ProductRow<'a> {
+    d: &'a mut [f64],
+    c: &'a mut [f64],
+    y: &'a mut [f64],
+}
+
+impl ProductRow<'_> {
+    /// Adds A frame `fa`'s products with every B frame, a joint at a time: the inner loop
+    /// runs over B's frames (joint-major copies), has no reduction and vectorises. (Four
+    /// joints a pass were no faster natively and slower in WebAssembly, whose registers spill.)
+    fn add(&mut self, a: &Cloud, fa: usize, b: &Cloud, joints: &LiveJoints) {
+        let nb = b.frames;
+        let (d, c, y) = (&mut self.d[..nb], &mut self.c[..nb], &mut self.y[..nb]);
+        for &q in &joints.0 {
+            let at = fa * a.stride + q;
+            let (wx, wz, wy) = (a.wx[at], a.wz[at], a.wy[at]);
+            let (xt, zt, yt) = (
+                &b.xt[q * nb..(q + 1) * nb],
+                &b.zt[q * nb..(q + 1) * nb],
+                &b.yt[q * nb..(q + 1) * nb],
+            );
+            for n in 0..nb {
+                let (x, z) = (xt[n], zt[n]);
+                d[n] += wx * x + wz * z;
+                c[n] += wx * z - wz * x;
+                y[n] += wy * yt[n];
+            }
         }
     }
 }
@@ -341,6 +431,12 @@ pub fn alignment(
     i: usize,
     j: usize,
 ) -> (f64, FloorTransform) {
+    aligned(a, b, k, weight_sum, i, j, window_sums(a, b, k, i, j))
+}
+
+/// The pair sums of A's window from frame `i` against B's window ending at frame `j`, one
+/// frame pair at a time.
+pub fn window_sums(a: &Cloud, b: &Cloud, k: usize, i: usize, j: usize) -> [f64; 3] {
     let sb = j + 1 - k;
     let mut s = [0.0; 3];
     for t in 0..k {
@@ -349,6 +445,22 @@ pub fn alignment(
         s[1] += p[1];
         s[2] += p[2];
     }
+    s
+}
+
+/// [`alignment`] from the window's pair sums `s` = [Σw(xa·xb + za·zb), Σw(xa·zb − xb·za),
+/// Σw·ya·yb] (as [`Products::sums`] gives them). The reverse pair (B's window against A's)
+/// has the sums [s0, −s1, s2].
+pub fn aligned(
+    a: &Cloud,
+    b: &Cloud,
+    k: usize,
+    weight_sum: f64,
+    i: usize,
+    j: usize,
+    s: [f64; 3],
+) -> (f64, FloorTransform) {
+    let sb = j + 1 - k;
     let wsum = k as f64 * weight_sum;
     let (wa, wb) = (a.window(i, k), b.window(sb, k));
     let (d, big_a, big_b) = closed_form(wa, wb, s, wsum);
@@ -371,13 +483,33 @@ pub fn alignment(
 /// The brute-force oracle: for each window pair, find θ, x0, z0 by the closed form, then
 /// apply that transform to every point and sum w·|a − T(b)|² explicitly. O(k·J) per entry.
 pub fn naive_block(a: &Cloud, b: &Cloud, k: usize, weights: &[f64]) -> Vec<f32> {
+    let mut out = vec![f32::NAN; a.frames * b.frames];
+    naive_rows(a, b, k, weights, 0..a.frames, &mut out);
+    out
+}
+
+/// Rows `rows` of [`naive_block`], laid out as [`distance_block`]'s.
+pub fn naive_rows(
+    a: &Cloud,
+    b: &Cloud,
+    k: usize,
+    weights: &[f64],
+    rows: std::ops::Range<usize>,
+    out: &mut [f32],
+) {
     let (na, nb) = (a.frames, b.frames);
-    let mut out = vec![f32::NAN; na * nb];
+    assert_eq!(
+        out.len(),
+        rows.len() * nb,
+        "one output row per requested row"
+    );
+    out.fill(f32::NAN);
     let weight_sum: f64 = weights.iter().sum();
     if k == 0 || na < k || nb < k {
-        return out;
+        return;
     }
-    for i in 0..=na - k {
+    let row0 = rows.start;
+    for i in rows.start..rows.end.min(na - k + 1) {
         for j in k - 1..nb {
             let (_, t) = alignment(a, b, k, weight_sum, i, j);
             let mut sum = 0.0;
@@ -389,8 +521,7 @@ pub fn naive_block(a: &Cloud, b: &Cloud, k: usize, weights: &[f64]) -> Vec<f32> 
                     sum += w * ((xa - xt).powi(2) + (ya - yb).powi(2) + (za - zt).powi(2));
                 }
             }
-            out[i * nb + j] = (sum / (k as f64 * weight_sum)).sqrt() as f32;
+            out[(i - row0) * nb + j] = (sum / (k as f64 * weight_sum)).sqrt() as f32;
         }
     }
-    out
 }

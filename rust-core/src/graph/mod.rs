@@ -18,6 +18,8 @@
 //! ```
 
 pub mod distance;
+mod pass;
+pub mod report;
 mod threshold;
 
 pub use threshold::{ThresholdChoice, ThresholdReason};
@@ -303,97 +305,32 @@ pub fn analyse(
     let t_fk = obs.now_ms();
 
     // Distances and minima, clip pair by clip pair, in strips of rows.
-    let total = offset;
-    let scale = (total as f64 / OVERVIEW_MAX as f64).max(1.0);
-    let size = ((total as f64 / scale).ceil() as usize).max(1);
-    let mut cells = vec![f32::NAN; size * size];
-    let mut minima = Vec::new();
-    let min_jump = (params.min_jump_s * params.fps).round() as isize;
-    let (mut dist_ms, mut minima_ms) = (0.0, 0.0);
-    let mut done_rows = 0usize;
-    let all_rows = total * clouds.len();
-    for (ai, a) in clouds.iter().enumerate() {
-        for (bi, b) in clouds.iter().enumerate() {
-            let (na, nb) = (a.frames, b.frames);
-            let naive = params
-                .naive
-                .then(|| distance::naive_block(a, b, k, &weights));
-            let mut r0 = 0;
-            while r0 < na {
-                let r1 = (r0 + STRIP).min(na);
-                // One row of margin each side for the 3×3 neighbourhood.
-                let (s0, s1) = (r0.saturating_sub(1), (r1 + 1).min(na));
-                let ts = obs.now_ms();
-                let mut strip = vec![0f32; (s1 - s0) * nb];
-                if let Some(full) = &naive {
-                    strip.copy_from_slice(&full[s0 * nb..s1 * nb]);
-                } else {
-                    distance::distance_block(a, b, k, weight_sum, s0..s1, &mut strip);
-                }
-                let tm = obs.now_ms();
-                dist_ms += tm - ts;
-                let cap = (MAX_THRESHOLD_CM / 100.0) as f32;
-                // Overview cell of each column of this clip pair.
-                let col_cell: Vec<usize> = (0..nb)
-                    .map(|j| cell_of(graph_clips[bi].offset + j, scale, size))
-                    .collect();
-                for i in r0..r1 {
-                    let row_cell = cell_of(graph_clips[ai].offset + i, scale, size) * size;
-                    let row = &strip[(i - s0) * nb..(i - s0 + 1) * nb];
-                    for (j, &v) in row.iter().enumerate() {
-                        if v.is_nan() {
-                            continue;
-                        }
-                        let cell = &mut cells[row_cell + col_cell[j]];
-                        if cell.is_nan() || v < *cell {
-                            *cell = v;
-                        }
-                        if v >= cap
-                            || (ai == bi
-                                && (j as isize - (i as isize + k as isize - 1)).abs()
-                                    < min_jump.max(1))
-                            || !is_local_min(&strip, nb, v, i - s0, j)
-                        {
-                            continue;
-                        }
-                        let (rms, transform) = distance::alignment(a, b, k, weight_sum, i, j);
-                        minima.push(Candidate {
-                            from: ai,
-                            i,
-                            to: bi,
-                            j,
-                            rms,
-                            transform,
-                        });
-                    }
-                }
-                minima_ms += obs.now_ms() - tm;
-                done_rows += r1 - r0;
-                obs.progress("distance", done_rows as f64 / all_rows.max(1) as f64);
-                r0 = r1;
-            }
-        }
+    let offsets: Vec<usize> = graph_clips.iter().map(|c| c.offset).collect();
+    let pass = pass::Pass {
+        clouds: &clouds,
+        offsets: &offsets,
+        weights: &weights,
+        k,
+        min_jump: (params.min_jump_s * params.fps).round() as isize,
+        naive: params.naive,
     }
+    .run(obs);
     let t_end = obs.now_ms();
     Ok(Analysis {
         params: params.clone(),
         weights,
         clips: graph_clips,
         notes,
-        minima,
-        overview: Overview { size, scale, cells },
+        minima: pass.minima,
+        overview: pass.overview,
         timings: Timings {
             fk: t_fk - t0,
-            distance: dist_ms,
-            minima: minima_ms,
+            distance: pass.distance_ms,
+            minima: pass.minima_ms,
             total: t_end - t0,
             ..Timings::default()
         },
     })
-}
-
-fn cell_of(frame: usize, scale: f64, size: usize) -> usize {
-    ((frame as f64 / scale) as usize).min(size - 1)
 }
 
 /// The nodes of `g`'s largest strongly connected component that holds a cycle (more than one
@@ -417,32 +354,6 @@ pub fn largest_cycle_component<N, E>(g: &DiGraph<N, E>) -> Option<Vec<bool>> {
     Some(mask)
 }
 
-/// A minimum in its 3×3 neighbourhood within a strip (`r` is the row inside it); ties go to
-/// the first in row-major order, so a flat valley yields one candidate, not many.
-fn is_local_min(strip: &[f32], nb: usize, v: f32, r: usize, j: usize) -> bool {
-    let rows = strip.len() / nb;
-    for dr in -1isize..=1 {
-        let rr = r as isize + dr;
-        if rr < 0 || rr >= rows as isize {
-            continue;
-        }
-        let row = &strip[rr as usize * nb..(rr as usize + 1) * nb];
-        for dj in -1isize..=1 {
-            let jj = j as isize + dj;
-            if (dr == 0 && dj == 0) || jj < 0 || jj >= nb as isize {
-                continue;
-            }
-            let w = row[jj as usize];
-            // NaN compares false both ways: never beats v.
-            let earlier = dr < 0 || (dr == 0 && dj < 0);
-            if w < v || (earlier && w == v) {
-                return false;
-            }
-        }
-    }
-    true
-}
-
 /// A graph node: "about to play frame `frame` of clip `clip`" (frame = clip length: its end).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
 pub struct Node {
@@ -464,14 +375,21 @@ pub enum Edge {
     Transition { index: usize },
 }
 
-/// A transition with its blended frames (in the source clip's coordinates).
+/// A transition. Its blended frames are made when asked for ([`Analysis::blend`],
+/// [`MotionGraph::edge_frames`]): a library of many minutes has hundreds of thousands of
+/// transitions, and their frames would take gigabytes.
 #[derive(Debug, Clone)]
 pub struct Transition {
     pub candidate: Candidate,
-    pub blend: LocalPoses,
     /// Places the target clip after the blend (the candidate's alignment, corrected so the
     /// target continues where the blend ends).
     pub transform: FloorTransform,
+}
+
+/// The root positions of a transition's blended frames (source clip's coordinates).
+#[derive(Debug, Clone)]
+pub struct BlendTrack {
+    pub root: Vec<glam::DVec3>,
 }
 
 /// Counts for the inspector and the CLI.
@@ -533,11 +451,52 @@ impl Analysis {
     /// lurch when the windows' root paths differ by centimetres. The returned transform is the
     /// window alignment corrected so that B continues exactly where the blend ends.
     pub fn blend(&self, c: &Candidate) -> (LocalPoses, FloorTransform) {
+        let (track, corrected) = self.blend_track(c);
+        let k = self.params.window;
+        let a = &self.clips[c.from].local;
+        let joints = a.joints;
+        let mut local = Vec::with_capacity(k * joints);
+        for p in 0..k {
+            for jn in 0..joints {
+                local.push(self.blend_rotation(c, p, jn));
+            }
+        }
+        (
+            LocalPoses {
+                fps: a.fps,
+                frames: k,
+                joints,
+                root: track.root,
+                local,
+            },
+            corrected,
+        )
+    }
+
+    /// Joint `jn`'s local rotation at blended frame `p` of a transition (the root's turned by
+    /// the window alignment first): one entry of [`Analysis::blend`].
+    pub fn blend_rotation(&self, c: &Candidate, p: usize, jn: usize) -> DQuat {
         let k = self.params.window;
         let (a, b) = (&self.clips[c.from].local, &self.clips[c.to].local);
         let joints = a.joints;
+        let (fa, fb) = (c.i + p, c.j + 1 - k + p);
+        let w = 1.0 - blend_weight(p, k);
+        let qa = a.local[fa * joints + jn];
+        let qb = b.local[fb * joints + jn];
+        let qb = if jn == 0 {
+            c.transform.rotation() * qb
+        } else {
+            qb
+        };
+        slerp_near(qa, qb, w)
+    }
+
+    /// The root path of a transition's blend and the corrected transform that places the target
+    /// clip after it: what the planner needs of a transition, without blending every joint.
+    pub fn blend_track(&self, c: &Candidate) -> (BlendTrack, FloorTransform) {
+        let k = self.params.window;
+        let (a, b) = (&self.clips[c.from].local, &self.clips[c.to].local);
         let t = c.transform;
-        let r = t.rotation();
         let s = c.j + 1 - k;
         let placed = |f: usize| {
             let p = b.root[f];
@@ -545,7 +504,6 @@ impl Analysis {
             glam::DVec3::new(x, p.y, z)
         };
         let mut root: Vec<glam::DVec3> = Vec::with_capacity(k);
-        let mut local = Vec::with_capacity(k * joints);
         for p in 0..k {
             let (fa, fb) = (c.i + p, s + p);
             let w = 1.0 - blend_weight(p, k);
@@ -568,12 +526,6 @@ impl Analysis {
                 }
             };
             root.push(pos);
-            for jn in 0..joints {
-                let qa = a.local[fa * joints + jn];
-                let qb = b.local[fb * joints + jn];
-                let qb = if jn == 0 { r * qb } else { qb };
-                local.push(slerp_near(qa, qb, w));
-            }
         }
         // B_j must land where the last blended frame is.
         let end = root[k - 1];
@@ -583,16 +535,7 @@ impl Analysis {
             x0: t.x0 + end.x - bj.x,
             z0: t.z0 + end.z - bj.z,
         };
-        (
-            LocalPoses {
-                fps: a.fps,
-                frames: k,
-                joints,
-                root,
-                local,
-            },
-            corrected,
-        )
+        (BlendTrack { root }, corrected)
     }
 
     /// Step 2: transitions under `threshold_cm`, blends, the graph, pruning.
@@ -622,17 +565,10 @@ impl Analysis {
                 },
             );
         }
-        let transitions: Vec<Transition> = chosen
-            .iter()
-            .map(|c| {
-                let (blend, transform) = self.blend(c);
-                Transition {
-                    candidate: *c,
-                    blend,
-                    transform,
-                }
-            })
-            .collect();
+        let transitions: Vec<Transition> = crate::par::map(&chosen, |c| Transition {
+            candidate: *c,
+            transform: self.blend_track(c).1,
+        });
         let t_blend = obs.now_ms();
         obs.progress("blend", 1.0);
 
@@ -745,7 +681,33 @@ impl MotionGraph {
     pub fn edge_frames(&self, analysis: &Analysis, e: EdgeIndex) -> LocalPoses {
         match self.graph[e] {
             Edge::Clip { clip, start, end } => slice(&analysis.clips[clip].local, start, end),
-            Edge::Transition { index } => self.transitions[index].blend.clone(),
+            Edge::Transition { index } => analysis.blend(&self.transitions[index].candidate).0,
+        }
+    }
+
+    /// An edge's root path and its root's local rotation at the first and last frame: what
+    /// [`MotionGraph::edge_frames`] gives of the root, without blending the other joints.
+    pub fn edge_root(&self, analysis: &Analysis, e: EdgeIndex) -> (Vec<glam::DVec3>, DQuat, DQuat) {
+        match self.graph[e] {
+            Edge::Clip { clip, start, end } => {
+                let lp = &analysis.clips[clip].local;
+                let j = lp.joints;
+                (
+                    lp.root[start..end].to_vec(),
+                    lp.local[start * j],
+                    lp.local[(end - 1) * j],
+                )
+            }
+            Edge::Transition { index } => {
+                let c = &self.transitions[index].candidate;
+                let k = analysis.params.window;
+                let (track, _) = analysis.blend_track(c);
+                (
+                    track.root,
+                    analysis.blend_rotation(c, 0, 0),
+                    analysis.blend_rotation(c, k - 1, 0),
+                )
+            }
         }
     }
 
@@ -755,8 +717,8 @@ impl MotionGraph {
         match self.graph[e] {
             Edge::Clip { clip, end, .. } => slice(&analysis.clips[clip].local, end - 1, end),
             Edge::Transition { index } => {
-                let b = &self.transitions[index].blend;
-                slice(b, b.frames - 1, b.frames)
+                let b = analysis.blend(&self.transitions[index].candidate).0;
+                slice(&b, b.frames - 1, b.frames)
             }
         }
     }

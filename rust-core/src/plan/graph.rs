@@ -183,10 +183,10 @@ impl PlanGraph {
                 continue;
             }
             let (a, b) = mg.graph.edge_endpoints(e).unwrap();
-            let f = mg.edge_frames(analysis, e);
-            let track = f.root.iter().map(|p| (p.x, p.z)).collect();
-            let heading = heading_of(f.local[0]);
-            let end_heading = heading_of(f.local[(f.frames - 1) * f.joints]);
+            let (root, first, last) = mg.edge_root(analysis, e);
+            let track = root.iter().map(|p| (p.x, p.z)).collect();
+            let heading = heading_of(first);
+            let end_heading = heading_of(last);
             out[a.index()].push(edges.len());
             edges.push(
                 PlanEdge::new(

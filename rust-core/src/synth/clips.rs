@@ -14,8 +14,8 @@ pub(crate) const NORMAL: f64 = 1.3;
 type Profile = Box<dyn Fn(f64) -> f64>;
 
 pub(crate) struct ClipSpec {
-    pub name: &'static str,
-    pub description: &'static str,
+    pub name: String,
+    pub description: String,
     pub duration: f64,
     pub seed: u64,
     pub heading0: f64,
@@ -51,16 +51,16 @@ fn bump(t0: f64, len: f64, integral: f64) -> Profile {
     })
 }
 
-fn straight(
-    name: &'static str,
-    description: &'static str,
+pub(crate) fn straight(
+    name: &str,
+    description: &str,
     speed: f64,
     seed: u64,
     phase0: f64,
 ) -> ClipSpec {
     ClipSpec {
-        name,
-        description,
+        name: name.to_string(),
+        description: description.to_string(),
         duration: 6.0,
         seed,
         heading0: 0.0,
@@ -79,9 +79,9 @@ fn straight(
 /// `len` seconds from `t0`, slowing by `slow` m/s through the turn. Headings are centred on
 /// +z (from −angle/2 to +angle/2): the root's Euler order has its singularity at ±90° yaw.
 #[allow(clippy::too_many_arguments)]
-fn turning(
-    name: &'static str,
-    description: &'static str,
+pub(crate) fn turning(
+    name: &str,
+    description: &str,
     angle: f64,
     t0: f64,
     len: f64,
@@ -94,8 +94,8 @@ fn turning(
         NORMAL - slow * (std::f64::consts::PI * u).sin().powi(2)
     };
     ClipSpec {
-        name,
-        description,
+        name: name.to_string(),
+        description: description.to_string(),
         duration: 6.0,
         seed,
         heading0: -angle / 2.0,
@@ -115,8 +115,8 @@ pub(crate) fn specs() -> Vec<ClipSpec> {
     // start: stands 1.5 s, the step clock spins up over 0.35 s (right foot first), the body
     // accelerates to the normal walk over 1.7 s.
     let start = ClipSpec {
-        name: "start",
-        description: "Stands still, then starts walking: the right foot steps first, and the walk speeds up to the normal pace (1.3 m/s) within about three steps.",
+        name: "start".into(),
+        description: "Stands still, then starts walking: the right foot steps first, and the walk speeds up to the normal pace (1.3 m/s) within about three steps.".into(),
         duration: 5.0,
         seed: 7,
         heading0: 0.0,
@@ -135,8 +135,8 @@ pub(crate) fn specs() -> Vec<ClipSpec> {
     let t_close = closing / f;
     let t_slow = (closing - 1.25) / f;
     let stop = ClipSpec {
-        name: "stop",
-        description: "Walking at the normal pace (1.3 m/s), slows over two steps and comes to a stop with the feet side by side, then stands.",
+        name: "stop".into(),
+        description: "Walking at the normal pace (1.3 m/s), slows over two steps and comes to a stop with the feet side by side, then stands.".into(),
         duration: 6.0,
         seed: 8,
         heading0: 0.0,
@@ -151,8 +151,8 @@ pub(crate) fn specs() -> Vec<ClipSpec> {
     };
     vec![
         ClipSpec {
-            name: "idle",
-            description: "Standing in place: breathing, slow weight shifts from foot to foot, small glances around. Feet stay planted.",
+            name: "idle".into(),
+            description: "Standing in place: breathing, slow weight shifts from foot to foot, small glances around. Feet stay planted.".into(),
             duration: 8.0,
             seed: 1,
             heading0: 0.0,

@@ -47,10 +47,13 @@
 mod clips;
 mod gait;
 mod ik;
+mod long;
 mod math;
 mod pose;
 mod rig;
 mod timeline;
+
+pub use long::{long_library, LONG_FPS};
 
 use crate::{Motion, Skeleton};
 use std::fmt::Write;
@@ -71,9 +74,18 @@ fn frame_count(seconds: f64, fps: f64) -> usize {
     (seconds * fps).round() as usize
 }
 
-/// Makes one clip, with its diagnostics.
+/// Makes one clip at the library's rate, with its diagnostics.
 fn make_clip(rig: &rig::Rig, spec: &clips::ClipSpec) -> (SynthClip, pose::Diagnostics) {
-    let frames = frame_count(spec.duration, clips::FPS);
+    make_clip_at(rig, spec, clips::FPS)
+}
+
+/// Makes one clip sampled at `fps`, with its diagnostics.
+fn make_clip_at(
+    rig: &rig::Rig,
+    spec: &clips::ClipSpec,
+    fps: f64,
+) -> (SynthClip, pose::Diagnostics) {
+    let frames = frame_count(spec.duration, fps);
     let mut rng = math::rng(spec.seed);
     let span = (-timeline::PAD - 2.0, spec.duration + timeline::PAD + 2.0);
     // Step-rate variation drifts over about a step; the rate stays positive.
@@ -86,7 +98,7 @@ fn make_clip(rig: &rig::Rig, spec: &clips::ClipSpec) -> (SynthClip, pose::Diagno
         heading0: spec.heading0,
         phase0: spec.phase0,
     };
-    let tl = timeline::Timeline::new(&drive, clips::FPS, frames);
+    let tl = timeline::Timeline::new(&drive, fps, frames);
     let (lo, hi) = tl.phase_span();
     let step_noise: Vec<math::Noise> = (0..3)
         .map(|_| math::Noise::new(&mut rng, lo - 2.0, hi + 2.0, 0.5))
@@ -114,7 +126,7 @@ fn make_clip(rig: &rig::Rig, spec: &clips::ClipSpec) -> (SynthClip, pose::Diagno
         breath_phase: math::TAU * rand::Rng::random::<f64>(&mut rng),
     };
     let inputs = pose::ClipInputs {
-        name: spec.name,
+        name: &spec.name,
         timeline: &tl,
         plants,
         walk: &*spec.walk,
@@ -122,8 +134,8 @@ fn make_clip(rig: &rig::Rig, spec: &clips::ClipSpec) -> (SynthClip, pose::Diagno
     };
     let (motion, diag) = pose::synthesize(rig, &inputs);
     let clip = SynthClip {
-        name: spec.name.to_string(),
-        description: spec.description.to_string(),
+        name: spec.name.clone(),
+        description: spec.description.clone(),
         motion,
     };
     (clip, diag)
@@ -189,7 +201,8 @@ pub fn library_readme(lib: &SynthLibrary) -> String {
         lib.skeleton.length_multiplier
     );
     let _ = writeln!(o, "## Clips\n");
-    let _ = writeln!(o, "All at {} fps, {:.1} s in all.\n", clips::FPS, total);
+    let fps = lib.clips.first().map_or(clips::FPS, |c| c.motion.fps);
+    let _ = writeln!(o, "All at {fps} fps, {total:.1} s in all.\n");
     let _ = writeln!(
         o,
         "| clip | file | frames | seconds | description |\n|---|---|---:|---:|---|"
@@ -325,7 +338,7 @@ mod tests {
         let rig = rig::Rig::new();
         for spec in clips::specs()
             .iter()
-            .filter(|s| ["walk_normal", "turn_left_90", "start"].contains(&s.name))
+            .filter(|s| ["walk_normal", "turn_left_90", "start"].contains(&s.name.as_str()))
         {
             let (clip, diag) = make_clip(&rig, spec);
             assert!(

@@ -14,6 +14,10 @@ pub(crate) struct BvhSource {
 }
 
 impl BvhSource {
+    pub(crate) fn is_of(&self, skeleton: usize) -> bool {
+        self.skeleton == skeleton
+    }
+
     /// `motion` (on this skeleton) as BVH on the first file's hierarchy, in its units.
     pub(crate) fn write(&self, motion: &walkreach::Motion) -> String {
         walkreach::bvh::write_bvh(&self.first, self.units, motion)
@@ -78,17 +82,17 @@ impl Library {
                     Some(u) => (u, format!("{u} as given")),
                     None => Units::guess(&b),
                 };
-                self.skeletons.push(b.to_skeleton(units));
+                self.skeletons.push(Some(b.to_skeleton(units)));
                 (self.skeletons.len() - 1, units, why, true)
             }
         };
         let import = b.import(units);
-        let poses = fk::motion_poses(&self.skeletons[skeleton], &import.motion);
-        self.clips.push(Clip {
+        let poses = fk::motion_poses(self.skeleton_at(skeleton), &import.motion);
+        self.clips.push(Some(Clip {
             skeleton,
             motion: import.motion,
             poses,
-        });
+        }));
         if new_skeleton {
             self.bvh_sources.push(BvhSource {
                 skeleton,

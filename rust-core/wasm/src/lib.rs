@@ -91,8 +91,10 @@ struct Clip {
 #[wasm_bindgen]
 #[derive(Default)]
 pub struct Library {
-    skeletons: Vec<Skeleton>,
-    clips: Vec<Clip>,
+    /// By id; `None` once removed (ids are never reused).
+    skeletons: Vec<Option<Skeleton>>,
+    /// By id; `None` once removed (ids are never reused).
+    clips: Vec<Option<Clip>>,
     /// The last graph build: its clips (library ids), analysis and graph.
     built: Option<Built>,
     /// Counts graph builds and re-thresholds (a plan in progress is bound to one graph).
@@ -403,7 +405,7 @@ impl Library {
     /// Parses an ASF; returns its skeleton id.
     pub fn add_skeleton(&mut self, file_name: &str, text: &str) -> Result<u32, JsError> {
         let s = parse_asf(file_name, text).map_err(js_err)?;
-        self.skeletons.push(s);
+        self.skeletons.push(Some(s));
         Ok((self.skeletons.len() - 1) as u32)
     }
 
@@ -418,12 +420,48 @@ impl Library {
         let s = self.skeleton(skeleton)?;
         let motion = parse_amc(file_name, text, s, source_fps).map_err(js_err)?;
         let poses = fk::motion_poses(s, &motion);
-        self.clips.push(Clip {
+        self.clips.push(Some(Clip {
             skeleton: skeleton as usize,
             motion,
             poses,
-        });
+        }));
         Ok((self.clips.len() - 1) as u32)
+    }
+
+    /// Removes a clip: its motion and poses are freed, its id is not used again. A graph
+    /// already built with it keeps its own copy until the next build.
+    pub fn remove_clip(&mut self, clip: u32) -> Result<(), JsError> {
+        self.clip(clip)?;
+        self.clips[clip as usize] = None;
+        Ok(())
+    }
+
+    /// `{"skeletons": n, "clips": n}`: how many of each the library holds now (not removed).
+    pub fn census(&self) -> String {
+        serde_json::json!({
+            "skeletons": self.skeletons.iter().flatten().count(),
+            "clips": self.clips.iter().flatten().count(),
+        })
+        .to_string()
+    }
+
+    /// Removes a skeleton that no clip and no built graph uses (with its BVH source).
+    pub fn remove_skeleton(&mut self, skeleton: u32) -> Result<(), JsError> {
+        let name = &self.skeleton(skeleton)?.file;
+        let id = skeleton as usize;
+        if self.clips.iter().flatten().any(|c| c.skeleton == id) {
+            return Err(JsError::new(&format!(
+                "{name}: clips still use this skeleton; remove them first"
+            )));
+        }
+        if self.built.as_ref().is_some_and(|b| b.skeleton == id) {
+            return Err(JsError::new(&format!(
+                "{name}: the graph is built on this skeleton; build another first"
+            )));
+        }
+        self.skeletons[id] = None;
+        self.bvh_sources.retain(|s| !s.is_of(id));
+        Ok(())
     }
 
     /// `{"name", "file", "joints": [...], "parents": [...], "lengths": [...]}`.
@@ -466,7 +504,7 @@ impl Library {
     /// The clip's footprints: [`footprints_json`].
     pub fn clip_footprints(&self, clip: u32) -> Result<String, JsError> {
         let c = self.clip(clip)?;
-        footprints_json(&self.skeletons[c.skeleton], &c.poses, None)
+        footprints_json(self.skeleton_at(c.skeleton), &c.poses, None)
     }
 }
 
@@ -503,11 +541,12 @@ impl Library {
         let mut clips = Vec::new();
         for &id in &clip_ids {
             let c = self.clip(id)?;
-            clips.push((&self.skeletons[c.skeleton], &c.motion));
+            clips.push((self.skeleton_at(c.skeleton), &c.motion));
         }
         let skeleton = clip_ids
             .first()
-            .map(|&id| self.clips[id as usize].skeleton)
+            .map(|&id| self.clip(id).map(|c| c.skeleton))
+            .transpose()?
             .unwrap_or(0);
         let mut obs = JsObserver::new(progress.as_ref());
         let mut analysis = graph::analyse(&clips, &p, &mut obs).map_err(js_err)?;
@@ -528,8 +567,12 @@ impl Library {
             Err(e) => (None, Some(e.to_string())),
         };
         self.generation += 1;
-        let feet = FootCleanup::new(&self.skeletons[skeleton], &analysis, CleanParams::default())
-            .map_err(|e| e.to_string());
+        let feet = FootCleanup::new(
+            self.skeleton_at(skeleton),
+            &analysis,
+            CleanParams::default(),
+        )
+        .map_err(|e| e.to_string());
         self.built = Some(Built {
             clip_ids,
             skeleton,
@@ -574,65 +617,14 @@ impl Library {
     /// current threshold gives no graph (the analysis is still there to re-threshold).
     pub fn graph_json(&self) -> Result<String, JsError> {
         let b = self.built()?;
-        let an = &b.analysis;
-        let clips: Vec<serde_json::Value> = an
-            .clips
-            .iter()
-            .map(|c| {
-                let id = b.clip_ids[c.source];
-                serde_json::json!({"id": id, "name": c.name, "frames": c.local.frames})
-            })
-            .collect();
-        let mut timings = an.timings;
-        let mut out = serde_json::json!({
-            "clips": clips,
-            "params": an.params,
-            "notes": an.notes,
-            "error": b.graph_error,
-            "threshold_note": b.threshold_note,
-            "frames": an.frames(),
-            "minima": an.minima.len(),
-            "overview": {"size": an.overview.size, "scale": an.overview.scale},
-        });
-        if let Some(g) = &b.graph {
-            timings = timings.with_graph(&g.timings);
-            let nodes: Vec<serde_json::Value> = g
-                .graph
-                .node_indices()
-                .map(|n| serde_json::json!({"clip": g.graph[n].clip, "frame": g.graph[n].frame, "kept": g.kept_nodes[n.index()]}))
-                .collect();
-            let mut kept_transition = vec![false; g.transitions.len()];
-            let edges: Vec<serde_json::Value> = g
-                .graph
-                .edge_indices()
-                .map(|e| {
-                    let (a, z) = g.graph.edge_endpoints(e).unwrap();
-                    let kept = g.kept_edges[e.index()];
-                    match g.graph[e] {
-                        Edge::Clip { clip, start, end } => serde_json::json!({"kind": "clip", "from": a.index(), "to": z.index(), "clip": clip, "start": start, "end": end, "kept": kept}),
-                        Edge::Transition { index } => {
-                            kept_transition[index] = kept;
-                            serde_json::json!({"kind": "transition", "from": a.index(), "to": z.index(), "transition": index, "kept": kept})
-                        }
-                    }
-                })
-                .collect();
-            let transitions: Vec<serde_json::Value> = g
-                .transitions
-                .iter()
-                .zip(&kept_transition)
-                .map(|(t, kept)| {
-                    let c = &t.candidate;
-                    serde_json::json!({"from": c.from, "i": c.i, "to": c.to, "j": c.j, "rms_cm": c.rms * 100.0, "kept": kept})
-                })
-                .collect();
-            out["stats"] = serde_json::to_value(g.stats).unwrap_or_default();
-            out["nodes"] = nodes.into();
-            out["edges"] = edges.into();
-            out["transitions"] = transitions.into();
-        }
-        out["timings_ms"] = serde_json::to_value(timings).unwrap_or_default();
-        Ok(out.to_string())
+        let report = graph::report::GraphReport::new(
+            &b.analysis,
+            b.graph.as_ref(),
+            &b.clip_ids,
+            b.graph_error.as_deref(),
+            b.threshold_note.as_deref(),
+        );
+        serde_json::to_string(&report).map_err(js_err)
     }
 
     /// Plans a walk along a floor path through the last graph. `points`: x0, z0, x1, z1, …
@@ -668,7 +660,7 @@ impl Library {
         let tables_ms = b.make_search(&mut obs);
         let (an, mg, sg) = b.search_parts();
         if let Some(reach) = &o.reach {
-            let skeleton = &self.skeletons[b.skeleton];
+            let skeleton = skeleton_in(&self.skeletons, b.skeleton);
             let (text, motion) = reach_json(
                 skeleton,
                 an,
@@ -695,21 +687,21 @@ impl Library {
         };
         let result =
             plan::plan_with(&sg.graph, &sg.reach, &floor, &p, None, &mut obs).map_err(js_err)?;
-        let skeleton = &self.skeletons[b.skeleton];
+        let skeleton = skeleton_in(&self.skeletons, b.skeleton);
         b.walk_reply(skeleton, &result, floor.length(), tables_ms, o.plant_feet())
     }
 
     /// The last planned walk as a pose buffer (frames × joints × 7, world coordinates).
     pub fn walk_poses(&self) -> Result<Vec<f32>, JsError> {
         let (b, w) = self.walk()?;
-        Ok(fk::forward(&self.skeletons[b.skeleton], &w.motion).to_buffer())
+        Ok(fk::forward(self.skeleton_at(b.skeleton), &w.motion).to_buffer())
     }
 
     /// The last planned walk's footprints: [`footprints_json`] (the plants its feet were held
     /// through, or those found in its motion).
     pub fn walk_footprints(&self) -> Result<String, JsError> {
         let (b, w) = self.walk()?;
-        let s = &self.skeletons[b.skeleton];
+        let s = self.skeleton_at(b.skeleton);
         footprints_json(s, &fk::forward(s, &w.motion), w.plants.as_ref())
     }
 
@@ -717,7 +709,7 @@ impl Library {
     /// in the file's `# fps:` line).
     pub fn walk_amc(&self, name: &str) -> Result<String, JsError> {
         let (b, w) = self.walk()?;
-        let s = &self.skeletons[b.skeleton];
+        let s = self.skeleton_at(b.skeleton);
         Ok(walkreach::write_amc(s, &fk::to_motion(s, &w.motion, name)))
     }
 
@@ -726,7 +718,7 @@ impl Library {
     /// graph's skeleton came from an ASF.
     pub fn walk_bvh(&self, name: &str) -> Result<String, JsError> {
         let (b, w) = self.walk()?;
-        let s = &self.skeletons[b.skeleton];
+        let s = self.skeleton_at(b.skeleton);
         let source = self.bvh_source(b.skeleton).ok_or_else(|| {
             JsError::new("BVH export writes on a BVH file's hierarchy; this walk's skeleton came from an ASF (download the AMC)")
         })?;
@@ -802,7 +794,7 @@ impl Library {
     /// each part starts.
     pub fn transition_poses(&self, index: usize, context: usize) -> Result<Vec<f32>, JsError> {
         let (b, lp) = self.transition_motion(index, context)?;
-        Ok(fk::forward(&self.skeletons[b.skeleton], &lp).to_buffer())
+        Ok(fk::forward(self.skeleton_at(b.skeleton), &lp).to_buffer())
     }
 
     /// `{"fps", "frames", "blend_start", "blend_end", "rms_cm", "from", "to", "i", "j"}` for
@@ -1027,21 +1019,37 @@ impl Library {
         };
         let id = graph::distance::FloorTransform::IDENTITY;
         graph::append_placed(&mut lp, &before, &id);
-        graph::append_placed(&mut lp, &t.blend, &id);
+        graph::append_placed(&mut lp, &an.blend(&c).0, &id);
         graph::append_placed(&mut lp, &after, &t.transform);
         Ok((b, lp))
     }
 
     fn skeleton(&self, id: u32) -> Result<&Skeleton, JsError> {
-        self.skeletons
-            .get(id as usize)
-            .ok_or_else(|| JsError::new(&format!("no skeleton with id {id}")))
+        match self.skeletons.get(id as usize) {
+            Some(Some(s)) => Ok(s),
+            Some(None) => Err(JsError::new(&format!("skeleton {id} was removed"))),
+            None => Err(JsError::new(&format!("no skeleton with id {id}"))),
+        }
     }
     fn clip(&self, id: u32) -> Result<&Clip, JsError> {
-        self.clips
-            .get(id as usize)
-            .ok_or_else(|| JsError::new(&format!("no clip with id {id}")))
+        match self.clips.get(id as usize) {
+            Some(Some(c)) => Ok(c),
+            Some(None) => Err(JsError::new(&format!("clip {id} was removed"))),
+            None => Err(JsError::new(&format!("no clip with id {id}"))),
+        }
     }
+    /// A skeleton that a clip or the built graph holds: never removed while they do
+    /// ([`Library::remove_skeleton`] refuses).
+    pub(crate) fn skeleton_at(&self, id: usize) -> &Skeleton {
+        skeleton_in(&self.skeletons, id)
+    }
+}
+
+/// [`Library::skeleton_at`] on the field alone, for use beside a borrow of another field.
+pub(crate) fn skeleton_in(skeletons: &[Option<Skeleton>], id: usize) -> &Skeleton {
+    skeletons[id]
+        .as_ref()
+        .expect("a skeleton in use is not removed")
 }
 
 #[cfg(test)]

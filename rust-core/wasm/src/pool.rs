@@ -196,7 +196,7 @@ impl Library {
         let result = job
             .session
             .finish(&sg.graph, &sg.reach, &mut JsObserver::new(None));
-        let skeleton = &self.skeletons[b.skeleton];
+        let skeleton = crate::skeleton_in(&self.skeletons, b.skeleton);
         b.walk_reply(
             skeleton,
             &result,

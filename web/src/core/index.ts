@@ -28,6 +28,7 @@ import init, {
 } from '../wasm/pkg/walkreach_wasm.js';
 import type {
   BvhAdded,
+  Census,
   WalkFormat,
   ClipInfo,
   Footprint,
@@ -43,6 +44,7 @@ import type {
 import { messageOf } from '../util';
 
 export type {
+  Census,
   ClipInfo,
   Footprint,
   GraphJson,
@@ -132,6 +134,22 @@ export class Core {
       const footprints = JSON.parse(this.library.clip_footprints(id)) as Footprint[];
       return { id, info, poses, footprints };
     });
+  }
+
+  /** Removes a clip (its motion and poses are freed; a graph built with it keeps its own copy
+   *  until the next build). */
+  removeClip(id: number): void {
+    this.call(() => this.library.remove_clip(id));
+  }
+
+  /** Removes a skeleton that no clip and no built graph uses. */
+  removeSkeleton(id: number): void {
+    this.call(() => this.library.remove_skeleton(id));
+  }
+
+  /** How many skeletons and clips the core holds now. */
+  census(): Census {
+    return this.call(() => JSON.parse(this.library.census()) as Census);
   }
 
   /**

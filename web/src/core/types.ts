@@ -16,6 +16,12 @@ export interface SkeletonInfo {
   lengths: number[];
 }
 
+/** `Library.census` parsed: what the core holds now. */
+export interface Census {
+  skeletons: number;
+  clips: number;
+}
+
 /** `Library.clip_info` parsed. */
 export interface ClipInfo {
   name: string;

@@ -321,6 +321,15 @@ export class Inspector {
     void this.build().catch(() => undefined);
   }
 
+  /** Clips left the library: the clip choice loses them, and a graph built with one of them
+   *  is built again without (it would otherwise offer walks through clips no longer listed). */
+  clipsRemoved(keys: number[]): void {
+    for (const key of keys) this.excluded.delete(key);
+    this.libraryChanged();
+    const hadOne = this.built?.entries.some((e) => keys.includes(e.key)) ?? false;
+    if (hadOne && this.currentGroup()) void this.build().catch(() => undefined);
+  }
+
   /** The core was restarted (a crash): the new worker holds no graph. Rebuild the last good one. */
   coreRestarted(): void {
     this.live = false;

@@ -3,6 +3,7 @@
 mod clips;
 mod feet;
 mod plan_bench;
+mod scale_bench;
 mod skate;
 
 use clap::{Parser, Subcommand};
@@ -168,6 +169,9 @@ enum Command {
         #[command(flatten)]
         bench: plan_bench::PlanBenchArgs,
     },
+    /// How the graph build's time and memory grow with the library: a synthetic library of
+    /// many minutes cut to each size (a Markdown table, or --json).
+    ScaleBench(scale_bench::ScaleBenchArgs),
     /// How much each clip's feet skate: the weighted contact speed (Zhang et al. 2018) and the
     /// share of frames in which a planted foot slides.
     Skate(skate::SkateArgs),
@@ -177,6 +181,13 @@ enum Command {
         out: PathBuf,
         #[arg(long)]
         json: bool,
+        /// Instead of the default library, about this many minutes of seeded walking at 30 fps
+        /// (straight walks, veers and turns in clips of 8–14 s), for scale tests and benchmarks.
+        #[arg(long)]
+        minutes: Option<f64>,
+        /// The seed of `--minutes`.
+        #[arg(long, default_value_t = 1, requires = "minutes")]
+        seed: u64,
     },
 }
 
@@ -511,7 +522,12 @@ fn main() -> ExitCode {
             joints,
             json,
         } => fk_cmd(&clips, source_fps, fps, &out, joints, json),
-        Command::Synth { out, json } => synth_cmd(&out, json),
+        Command::Synth {
+            out,
+            json,
+            minutes,
+            seed,
+        } => synth_cmd(&out, json, minutes.map(|m| (m, seed))),
         Command::Distance {
             clips,
             graph,
@@ -540,6 +556,7 @@ fn main() -> ExitCode {
             bench,
         } => plan_bench::run(&clips, &graph, &search, &bench),
         Command::Skate(a) => skate::run(&a),
+        Command::ScaleBench(a) => scale_bench::run(&a),
         Command::Reach {
             clips,
             target,
@@ -765,8 +782,16 @@ fn write_npy(out: &Path, data: &[f32], shape: &[u64]) -> Result<(), Failure> {
     Ok(())
 }
 
-fn synth_cmd(out: &Path, json: bool) -> Result<ExitCode, Failure> {
-    let lib = synth::default_library();
+fn synth_cmd(out: &Path, json: bool, long: Option<(f64, u64)>) -> Result<ExitCode, Failure> {
+    let lib = match long {
+        None => synth::default_library(),
+        Some((minutes, _)) if !(minutes.is_finite() && minutes > 0.0 && minutes <= 120.0) => {
+            return Err(Failure(format!(
+                "--minutes must be above 0 and at most 120, not {minutes}"
+            )))
+        }
+        Some((minutes, seed)) => synth::long_library(minutes * 60.0, seed),
+    };
     std::fs::create_dir_all(out)
         .map_err(|e| Failure(format!("{}: cannot create: {e}", out.display())))?;
     let write = |name: &str, text: &str| -> Result<(), Failure> {
