@@ -604,7 +604,10 @@ fn minima_from_half_the_pairs_are_those_of_every_ordered_pair() {
             for i in 0..a.frames as isize {
                 for j in 0..nb as isize {
                     let v = at(i, j);
-                    if !(v < cap) || (ai == bi && (j - (i + k as isize - 1)).abs() < min_jump) {
+                    if v.is_nan()
+                        || v >= cap
+                        || (ai == bi && (j - (i + k as isize - 1)).abs() < min_jump)
+                    {
                         continue;
                     }
                     let beaten = (-1..=1).any(|di| {
