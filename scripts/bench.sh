@@ -30,6 +30,8 @@ mkdir -p bench-results
   else
     echo "skipped the CMU benchmarks: $cmu not found"
   fi
+  echo; echo "## graph build against library size (issue 12 §5): a synthetic library cut to each size"; echo
+  "$bin" scale-bench --runs 3
   echo; echo "## locomotion planner (issue 10): the README's four paths and 50 random ones, full pruned graph at 5 cm, 30 fps"; echo
   paths=()
   for p in tools/paths/*.json; do paths+=(--path "$p"); done
