@@ -14,6 +14,12 @@
 //! Names are compared without case, without a namespace prefix (`mixamorig:`), and without
 //! `_`, `-`, `.` or spaces. A foot without a toes bone of its own name takes its only child bone
 //! (a BVH End Site).
+//!
+//! Where the names do not say (a skeleton of other names), the legs are read off the rest
+//! pose ([`legs_from_hierarchy`]): each leg is the chain from the root to one of the two lowest
+//! end points on either side, its thigh and shank the last two of its first run of bones that
+//! point down, then the foot and the toes. Forward is where the feet point (ankle to toe tip),
+//! and left is up × forward (a character facing +z has its left at +x).
 
 use crate::skeleton::Skeleton;
 use thiserror::Error;
@@ -105,8 +111,82 @@ fn find(s: &Skeleton, names: &[String]) -> Option<usize> {
     })
 }
 
-/// Both legs of `s`: left, then right.
+/// Both legs of `s`, left then right: by name ([`legs_by_name`]), else from the rest pose
+/// ([`legs_from_hierarchy`]); where neither finds them, the names' error.
 pub fn legs(s: &Skeleton) -> Result<[LegRoles; 2], RoleError> {
+    legs_by_name(s).or_else(|e| legs_from_hierarchy(s).ok_or(e))
+}
+
+/// A bone that points down in the rest pose (within about 45° of straight down).
+fn points_down(s: &Skeleton, joint: usize) -> bool {
+    s.bones[joint - 1].direction.y < -0.7
+}
+
+/// The legs from the rest pose alone, or `None` if it does not show two (see the module's
+/// note).
+pub fn legs_from_hierarchy(s: &Skeleton) -> Option<[LegRoles; 2]> {
+    let n = s.joint_count();
+    let mut rest = vec![glam::DVec3::ZERO; n];
+    for (b, bone) in s.bones.iter().enumerate() {
+        rest[b + 1] = rest[bone.parent] + bone.direction * bone.length;
+    }
+    let has_child = |j: usize| s.bones.iter().any(|b| b.parent == j);
+    // Each end point's chain from the root, as joints (bones' ends), zero-length bones left out.
+    let chain = |leaf: usize| {
+        let mut c = vec![leaf];
+        let mut j = leaf;
+        while j != 0 {
+            j = s.bones[j - 1].parent;
+            if j != 0 {
+                c.push(j);
+            }
+        }
+        c.reverse();
+        c.retain(|&j| s.bones[j - 1].length > 1e-9);
+        c
+    };
+    // A leg: the last two bones of the chain's first run pointing down, then the foot and
+    // the toes.
+    let leg = |c: &[usize]| -> Option<LegRoles> {
+        let start = c.iter().position(|&j| points_down(s, j))?;
+        let run = c[start..]
+            .iter()
+            .take_while(|&&j| points_down(s, j))
+            .count();
+        let end = start + run; // the first bone after the run
+        if run < 2 || c.len() < end + 2 {
+            return None;
+        }
+        Some(LegRoles {
+            femur: c[end - 2],
+            tibia: c[end - 1],
+            foot: c[end],
+            toes: c[end + 1],
+        })
+    };
+    let mut found: Vec<LegRoles> = (1..n)
+        .filter(|&j| !has_child(j))
+        .filter_map(|j| leg(&chain(j)))
+        .collect();
+    // Lowest toe tips first; a chain found from two end points once.
+    found.sort_by(|a, b| rest[a.toes].y.total_cmp(&rest[b.toes].y));
+    found.dedup_by_key(|l| l.foot);
+    let forward = found.iter().take(2).fold(glam::DVec3::ZERO, |f, l| {
+        f + (rest[l.toes] - rest[l.tibia]) * glam::DVec3::new(1.0, 0.0, 1.0)
+    });
+    let left = glam::DVec3::Y.cross(forward.normalize_or_zero());
+    let side = |l: &LegRoles| (rest[l.femur] - rest[0]).dot(left);
+    let a = *found.first()?;
+    // The lowest leg on the other side of the body.
+    let b = *found
+        .iter()
+        .skip(1)
+        .find(|l| side(l) * side(&a) < 0.0 && l.femur != a.femur)?;
+    Some(if side(&a) > 0.0 { [a, b] } else { [b, a] })
+}
+
+/// Both legs of `s` by the names of the conventions: left, then right.
+pub fn legs_by_name(s: &Skeleton) -> Result<[LegRoles; 2], RoleError> {
     let side = |k: usize| -> Result<LegRoles, RoleError> {
         let side_name = if k == 0 { "left" } else { "right" };
         let missing = |role: LegBone, names: Vec<String>| RoleError {

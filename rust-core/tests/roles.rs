@@ -5,7 +5,7 @@ mod common;
 use common::*;
 use walkreach::bvh::Units;
 use walkreach::quality::{FootJoints, FootPoints};
-use walkreach::roles::legs;
+use walkreach::roles::{legs, legs_by_name, legs_from_hierarchy};
 use walkreach::{parse_bvh, Skeleton};
 
 fn bvh_skeleton(name: &str, units: Units) -> Skeleton {
@@ -99,4 +99,57 @@ fn cmu_asf_legs_are_found_too() {
         names(&s, [l.femur, l.tibia, l.foot, l.toes]),
         ["lfemur", "ltibia", "lfoot", "ltoes"]
     );
+}
+
+/// Every bone renamed `b1`, `b2`, …: no convention's names are left to go by.
+fn renamed(mut s: Skeleton) -> Skeleton {
+    for (n, b) in s.bones.iter_mut().enumerate() {
+        b.name = format!("b{}", n + 1);
+    }
+    s
+}
+
+/// The rest pose gives the legs the names give, on every layout here, and a skeleton whose
+/// names say nothing gets them from it.
+#[test]
+fn legs_from_the_rest_pose_are_those_the_names_give() {
+    let mut skeletons = vec![
+        ("walker.asf".to_string(), default_library().0),
+        (
+            "cmu_style.bvh".into(),
+            bvh_skeleton("cmu_style.bvh", Units::CmuConversion),
+        ),
+        (
+            "mixamo_style.bvh".into(),
+            bvh_skeleton("mixamo_style.bvh", Units::Centimetres),
+        ),
+        (
+            "lafan1_style.bvh".into(),
+            bvh_skeleton("lafan1_style.bvh", Units::Centimetres),
+        ),
+    ];
+    if let Some(dir) = cmu_or_skip("legs_from_the_rest_pose (CMU 16.asf)") {
+        let s = walkreach::parse_asf("16.asf", &read(&dir, "16.asf")).unwrap();
+        skeletons.push(("16.asf".into(), s));
+    }
+    for (file, s) in skeletons {
+        let by_name = legs_by_name(&s).unwrap_or_else(|e| panic!("{file}: {e}"));
+        assert_eq!(legs_from_hierarchy(&s), Some(by_name), "{file}");
+        let anonymous = renamed(s);
+        assert!(legs_by_name(&anonymous).is_err(), "{file}");
+        assert_eq!(legs(&anonymous).unwrap(), by_name, "{file} renamed");
+        assert!(FootJoints::of(&anonymous).is_ok(), "{file} renamed");
+    }
+}
+
+/// A skeleton with no legs in its rest pose (every bone level) keeps the names' message.
+#[test]
+fn no_legs_by_name_or_pose_says_what_it_looked_for() {
+    let mut s = renamed(default_library().0);
+    for b in &mut s.bones {
+        b.direction = glam::DVec3::X;
+    }
+    assert_eq!(legs_from_hierarchy(&s), None);
+    let e = legs(&s).unwrap_err().to_string();
+    assert!(e.contains("no bone for the left thigh"), "{e}");
 }
