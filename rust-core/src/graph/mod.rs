@@ -41,6 +41,7 @@ const STRIP: usize = 256;
 
 /// Options of the construction.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct GraphParams {
     /// Working rate (fps); clips are resampled as `walkreach fk --fps` does.
     pub fps: f64,
@@ -48,7 +49,7 @@ pub struct GraphParams {
     pub window: usize,
     /// Transition threshold, RMS cm.
     pub threshold_cm: f64,
-    /// One weight per joint (root first, then the ASF's bones); `None` = all 1.
+    /// One weight per joint (root first, then the skeleton's bones); `None` (null) = all 1.
     pub weights: Option<Vec<f64>>,
     /// Within one clip, a transition must jump at least this far (s), or it is trivial.
     pub min_jump_s: f64,
@@ -150,13 +151,20 @@ pub struct Overview {
     pub cells: Vec<f32>,
 }
 
-/// Milliseconds per stage.
+/// Milliseconds per stage of a build.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
+#[cfg_attr(feature = "ts", ts(rename = "GraphTimings"))]
 pub struct Timings {
+    /// Forward kinematics at the working rate.
     pub fk: f64,
+    /// The distance pass (wall time, split from the minima's in proportion to their work).
     pub distance: f64,
+    /// Local minima and their floor transforms.
     pub minima: f64,
+    /// Transitions' corrected transforms (their blended frames are made when played).
     pub blend: f64,
+    /// The largest strongly connected component.
     pub prune: f64,
     pub total: f64,
 }
@@ -394,14 +402,19 @@ pub struct BlendTrack {
 
 /// Counts for the inspector and the CLI.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct GraphStats {
+    /// Frames of all graph clips at the working rate.
     pub frames: usize,
     pub clips: usize,
+    /// Local minima of D (up to 50 cm).
     pub minima: usize,
+    /// Minima under the threshold.
     pub candidates: usize,
     pub transitions: usize,
     pub nodes_before: usize,
     pub edges_before: usize,
+    /// In the largest strongly connected component.
     pub nodes_after: usize,
     pub edges_after: usize,
     pub transitions_after: usize,

@@ -5,52 +5,75 @@
 use super::{Analysis, Edge, GraphParams, GraphStats, MotionGraph, Timings};
 use serde::Serialize;
 
-/// A built graph's report. `clip_ids[n]`: the caller's id of the analysis's source clip `n`.
+/// `Library.graph_json` parsed. Without a graph at this threshold, `error` says why, and
+/// `stats`, `nodes`, `edges`, `transitions` are absent.
 #[derive(Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
+#[cfg_attr(feature = "ts", ts(rename = "GraphJson"))]
 pub struct GraphReport<'a> {
     pub clips: Vec<ClipReport<'a>>,
     pub params: &'a GraphParams,
+    /// Clips left out (shorter than the window).
     pub notes: &'a [String],
     /// Why the threshold gives no graph, if it does not.
     pub error: Option<&'a str>,
     /// Where the threshold was chosen for the one asked: what and why.
     pub threshold_note: Option<&'a str>,
+    /// Frames of all graph clips at the working rate (also when there is no graph).
     pub frames: usize,
     pub minima: usize,
     pub overview: OverviewReport,
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "ts", ts(optional))]
     pub stats: Option<GraphStats>,
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "ts", ts(optional))]
     pub nodes: Option<Vec<NodeReport>>,
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "ts", ts(optional))]
     pub edges: Option<Vec<EdgeReport>>,
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "ts", ts(optional))]
     pub transitions: Option<Vec<TransitionReport>>,
     pub timings_ms: Timings,
 }
 
+/// A clip of the graph. `id` is the core clip id it was built from. Frames at the working rate.
 #[derive(Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
+#[cfg_attr(feature = "ts", ts(rename = "GraphClip"))]
 pub struct ClipReport<'a> {
     pub id: u32,
     pub name: &'a str,
     pub frames: usize,
 }
 
+/// The overview image: `size` × `size` cells, `scale` frames per cell.
 #[derive(Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
+#[cfg_attr(feature = "ts", ts(rename = "GraphOverview"))]
 pub struct OverviewReport {
     pub size: usize,
     pub scale: f64,
 }
 
+/// A node: about to play frame `frame` of clip `clip`.
 #[derive(Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
+#[cfg_attr(feature = "ts", ts(rename = "GraphNode"))]
 pub struct NodeReport {
     pub clip: usize,
     pub frame: usize,
+    /// In the largest strongly connected component.
     pub kept: bool,
 }
 
+/// An edge: frames `start…end` of one clip between consecutive nodes, or transition
+/// `transition` (an index into `GraphJson.transitions`).
 #[derive(Serialize)]
 #[serde(tag = "kind", rename_all = "lowercase")]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
+#[cfg_attr(feature = "ts", ts(rename = "GraphEdge"))]
 pub enum EdgeReport {
     Clip {
         from: usize,
@@ -68,7 +91,10 @@ pub enum EdgeReport {
     },
 }
 
+/// A transition A_i → B_j: `from`/`to` index `GraphJson.clips`; `i`, `j` are frames.
 #[derive(Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
+#[cfg_attr(feature = "ts", ts(rename = "GraphTransition"))]
 pub struct TransitionReport {
     pub from: usize,
     pub i: usize,
@@ -175,4 +201,35 @@ impl<'a> GraphReport<'a> {
         }
         report
     }
+}
+
+/// The TypeScript declarations of this report, as `web/src/core/generated/graph.ts` holds them
+/// (`tests/ts_types.rs` checks the file is current).
+#[cfg(feature = "ts")]
+pub fn typescript() -> String {
+    use ts_rs::TS;
+    let cfg = ts_rs::Config::default();
+    let decls = [
+        GraphReport::decl(&cfg),
+        ClipReport::decl(&cfg),
+        OverviewReport::decl(&cfg),
+        NodeReport::decl(&cfg),
+        EdgeReport::decl(&cfg),
+        TransitionReport::decl(&cfg),
+        GraphParams::decl(&cfg),
+        GraphStats::decl(&cfg),
+        Timings::decl(&cfg),
+    ];
+    let mut out = String::from(
+        "// Generated from rust-core/src/graph/report.rs by ts-rs: do not edit. To rewrite it:\n\
+         // WALKREACH_WRITE_TS=1 cargo test -p walkreach --test ts_types\n\n",
+    );
+    for d in decls {
+        out.push_str("export ");
+        out.push_str(&d);
+        out.push_str("\n\n");
+    }
+    out.truncate(out.trim_end().len());
+    out.push('\n');
+    out
 }

@@ -65,93 +65,19 @@ export interface GraphParamsIn {
   auto_threshold?: boolean;
 }
 
-export interface GraphParams extends GraphParamsIn {
-  /** Within one clip, a transition must jump at least this far (s). */
-  min_jump_s: number;
-  naive: boolean;
-}
-
-/** A clip of the graph. `id` is the core clip id it was built from. Frames at the working rate. */
-export interface GraphClip {
-  id: number;
-  name: string;
-  frames: number;
-}
-
-export interface GraphStats {
-  /** Frames of all graph clips at the working rate. */
-  frames: number;
-  clips: number;
-  /** Local minima of D (up to 50 cm). */
-  minima: number;
-  /** Minima under the threshold. */
-  candidates: number;
-  transitions: number;
-  nodes_before: number;
-  edges_before: number;
-  /** In the largest strongly connected component. */
-  nodes_after: number;
-  edges_after: number;
-  transitions_after: number;
-  /** Frames of the clips the kept component plays. */
-  frames_after: number;
-}
-
-/** Milliseconds per stage, measured inside the worker by the core. */
-export interface GraphTimings {
-  fk: number;
-  distance: number;
-  minima: number;
-  blend: number;
-  prune: number;
-  total: number;
-}
-
-/** A frame where a transition leaves or arrives (or a clip ends). `clip` indexes `GraphJson.clips`. */
-export interface GraphNode {
-  clip: number;
-  frame: number;
-  /** In the largest strongly connected component. */
-  kept: boolean;
-}
-
-export type GraphEdge =
-  /** Frames start…end of one clip, between consecutive nodes. */
-  | { kind: 'clip'; from: number; to: number; clip: number; start: number; end: number; kept: boolean }
-  /** Transition `transition` (an index into `GraphJson.transitions`). */
-  | { kind: 'transition'; from: number; to: number; transition: number; kept: boolean };
-
-/** A transition A_i → B_j: `from`/`to` index `GraphJson.clips`; `i`, `j` are frames. */
-export interface GraphTransition {
-  from: number;
-  i: number;
-  to: number;
-  j: number;
-  rms_cm: number;
-  kept: boolean;
-}
-
-/** `Library.graph_json` parsed. Without a graph at this threshold, `error` says why, and
- *  `stats`, `nodes`, `edges`, `transitions` are absent. */
-export interface GraphJson {
-  clips: GraphClip[];
-  params: GraphParams;
-  /** Clips left out (shorter than the window). */
-  notes: string[];
-  error: string | null;
-  /** The threshold was chosen for the one asked (`auto_threshold`): what and why, in words. */
-  threshold_note: string | null;
-  /** Frames of all graph clips at the working rate (also when there is no graph). */
-  frames: number;
-  minima: number;
-  /** The overview image: `size` × `size` cells, `scale` frames per cell. */
-  overview: { size: number; scale: number };
-  stats?: GraphStats;
-  nodes?: GraphNode[];
-  edges?: GraphEdge[];
-  transitions?: GraphTransition[];
-  timings_ms: GraphTimings;
-}
+// The graph report (`Library.graph_json`): generated from the core's structs, see
+// rust-core/src/graph/report.rs.
+export type {
+  GraphClip,
+  GraphEdge,
+  GraphJson,
+  GraphNode,
+  GraphOverview,
+  GraphParams,
+  GraphStats,
+  GraphTimings,
+  GraphTransition,
+} from './generated/graph';
 
 /** Shape of a pair matrix: rows, columns, and frames per row and per column (1 unless a clip
  *  is longer than 4096 frames, when the core min-pools the matrix to at most 1024 a side). */

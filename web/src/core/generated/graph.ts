@@ -1,0 +1,104 @@
+// Generated from rust-core/src/graph/report.rs by ts-rs: do not edit. To rewrite it:
+// WALKREACH_WRITE_TS=1 cargo test -p walkreach --test ts_types
+
+export type GraphJson = { clips: Array<GraphClip>, params: GraphParams, 
+/**
+ * Clips left out (shorter than the window).
+ */
+notes: Array<string>, 
+/**
+ * Why the threshold gives no graph, if it does not.
+ */
+error: string | null, 
+/**
+ * Where the threshold was chosen for the one asked: what and why.
+ */
+threshold_note: string | null, 
+/**
+ * Frames of all graph clips at the working rate (also when there is no graph).
+ */
+frames: number, minima: number, overview: GraphOverview, stats?: GraphStats, nodes?: Array<GraphNode>, edges?: Array<GraphEdge>, transitions?: Array<GraphTransition>, timings_ms: GraphTimings, };
+
+export type GraphClip = { id: number, name: string, frames: number, };
+
+export type GraphOverview = { size: number, scale: number, };
+
+export type GraphNode = { clip: number, frame: number, 
+/**
+ * In the largest strongly connected component.
+ */
+kept: boolean, };
+
+export type GraphEdge = { "kind": "clip", from: number, to: number, clip: number, start: number, end: number, kept: boolean, } | { "kind": "transition", from: number, to: number, transition: number, kept: boolean, };
+
+export type GraphTransition = { from: number, i: number, to: number, j: number, rms_cm: number, kept: boolean, };
+
+export type GraphParams = { 
+/**
+ * Working rate (fps); clips are resampled as `walkreach fk --fps` does.
+ */
+fps: number, 
+/**
+ * Window k in frames at the working rate (Kovar: about 1/3 s).
+ */
+window: number, 
+/**
+ * Transition threshold, RMS cm.
+ */
+threshold_cm: number, 
+/**
+ * One weight per joint (root first, then the skeleton's bones); `None` (null) = all 1.
+ */
+weights: Array<number> | null, 
+/**
+ * Within one clip, a transition must jump at least this far (s), or it is trivial.
+ */
+min_jump_s: number, 
+/**
+ * Use the brute-force distance (the test oracle).
+ */
+naive: boolean, };
+
+export type GraphStats = { 
+/**
+ * Frames of all graph clips at the working rate.
+ */
+frames: number, clips: number, 
+/**
+ * Local minima of D (up to 50 cm).
+ */
+minima: number, 
+/**
+ * Minima under the threshold.
+ */
+candidates: number, transitions: number, nodes_before: number, edges_before: number, 
+/**
+ * In the largest strongly connected component.
+ */
+nodes_after: number, edges_after: number, transitions_after: number, 
+/**
+ * Frames of the clips the kept component plays (at the working rate).
+ */
+frames_after: number, };
+
+export type GraphTimings = { 
+/**
+ * Forward kinematics at the working rate.
+ */
+fk: number, 
+/**
+ * The distance pass (wall time, split from the minima's in proportion to their work).
+ */
+distance: number, 
+/**
+ * Local minima and their floor transforms.
+ */
+minima: number, 
+/**
+ * Transitions' corrected transforms (their blended frames are made when played).
+ */
+blend: number, 
+/**
+ * The largest strongly connected component.
+ */
+prune: number, total: number, };
