@@ -581,8 +581,31 @@ fn an_edges_last_frame_is_the_last_of_its_frames() {
 #[test]
 fn minima_from_half_the_pairs_are_those_of_every_ordered_pair() {
     let (s, ms) = default_library();
+    same_minima_as_every_ordered_pair(&s, &ms);
+}
+
+/// The same on clips whose last strip of rows has no full window (260 frames: strips of 256
+/// rows, then 4 rows past na − k), in a library small enough that an overview cell is a frame.
+#[test]
+fn minima_of_clips_that_end_inside_a_strip() {
+    let lib = walkreach::synth::long_library(30.0, 5);
+    let cut = |m: &Motion, frames: usize| {
+        let mut c = m.clone();
+        c.frames = frames;
+        c.values.truncate(frames * m.channels);
+        c
+    };
+    let ms = vec![
+        cut(&lib.clips[0].motion, 260),
+        cut(&lib.clips[1].motion, 200),
+    ];
+    assert!(ms.iter().all(|m| m.fps == 30.0));
+    same_minima_as_every_ordered_pair(&lib.skeleton, &ms);
+}
+
+fn same_minima_as_every_ordered_pair(s: &Skeleton, ms: &[Motion]) {
     let p = GraphParams::default();
-    let clips: Vec<_> = ms.iter().map(|m| (&s, m)).collect();
+    let clips: Vec<_> = ms.iter().map(|m| (s, m)).collect();
     let an = analyse(&clips, &p, &mut Silent).unwrap();
     let k = p.window;
     let w = vec![1.0; s.joint_count()];
@@ -626,7 +649,7 @@ fn minima_from_half_the_pairs_are_those_of_every_ordered_pair() {
     }
     expect.sort_unstable();
     let got: Vec<_> = an.minima.iter().map(|c| (c.from, c.i, c.to, c.j)).collect();
-    assert!(got.len() > 1000, "{} minima", got.len());
+    assert!(got.len() > 100, "{} minima", got.len());
     let lost: Vec<_> = expect
         .iter()
         .filter(|m| got.binary_search(m).is_err())

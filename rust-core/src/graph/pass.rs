@@ -181,11 +181,13 @@ impl Pass<'_> {
             cell(ob),
             cell(ob + nb - 1),
         );
+        // The rows with an A window are those up to na − k; a last strip may hold none.
+        let windowed = u.r0..u.r1.min((a.frames + 1).saturating_sub(k));
         let mut rev = Cells::new(
             cell(ob),
             cell(ob + nb - 1),
-            cell(oa + u.r0 + k - 1),
-            cell(oa + (u.r1 + k - 1).min(a.frames) - 1),
+            cell(oa + windowed.start + k - 1),
+            cell(oa + windowed.end.max(windowed.start + 1) + k - 2),
         );
         // Runs of columns that share a cell, each way: min-pool a run at once.
         let runs = |of: &dyn Fn(usize) -> usize| {
@@ -219,7 +221,7 @@ impl Pass<'_> {
             for run in &fwd_runs {
                 fwd.min(fwd_row, run.0, pool(run));
             }
-            if both && i + k <= a.frames {
+            if both && windowed.contains(&i) {
                 let rev_col = cell(oa + i + k - 1);
                 for run in &rev_runs {
                     rev.min(run.0, rev_col, pool(run));
@@ -235,8 +237,8 @@ impl Pass<'_> {
                 }
                 let trivial = !both
                     && (j as isize - (i as isize + k as isize - 1)).abs() < self.min_jump.max(1);
-                let fwd_min = !trivial && is_local_min(&s.dist, nb, v, r, j, Order::RowMajor);
-                let rev_min = both && is_local_min(&s.dist, nb, v, r, j, Order::Transposed);
+                let [own, reverse] = local_min(&s.dist, nb, v, r, j);
+                let (fwd_min, rev_min) = (own && !trivial, reverse && both);
                 if !(fwd_min || rev_min) {
                     continue;
                 }
@@ -311,19 +313,13 @@ impl Cells {
     }
 }
 
-/// Which order ties are broken in: the strip's own (A → B), or that of the reverse pair's
-/// matrix (B → A), where a neighbour at (di, dj) in the strip sits at (dj, di).
-#[derive(Clone, Copy, PartialEq)]
-enum Order {
-    RowMajor,
-    Transposed,
-}
-
-/// A minimum in its 3×3 neighbourhood within a strip (`r` is the row inside it); ties go to
-/// the first in row-major order of the matrix `order` names, so a flat valley yields one
-/// candidate, not many.
-fn is_local_min(strip: &[f32], nb: usize, v: f32, r: usize, j: usize, order: Order) -> bool {
+/// Whether v at (r, j) of a strip is a minimum in its 3×3 neighbourhood, for the strip's own
+/// matrix and for the reverse pair's, where a neighbour at (dr, dj) sits at (dj, dr). Ties go
+/// to the first in each matrix's row-major order, so a flat valley yields one candidate, not
+/// many. One pass over the neighbours answers both.
+fn local_min(strip: &[f32], nb: usize, v: f32, r: usize, j: usize) -> [bool; 2] {
     let rows = strip.len() / nb;
+    let [mut own, mut reverse] = [true, true];
     for dr in -1isize..=1 {
         let rr = r as isize + dr;
         if rr < 0 || rr >= rows as isize {
@@ -337,14 +333,17 @@ fn is_local_min(strip: &[f32], nb: usize, v: f32, r: usize, j: usize, order: Ord
             }
             let w = row[jj as usize];
             // NaN compares false both ways: never beats v.
-            let earlier = match order {
-                Order::RowMajor => dr < 0 || (dr == 0 && dj < 0),
-                Order::Transposed => dj < 0 || (dj == 0 && dr < 0),
-            };
-            if w < v || (earlier && w == v) {
-                return false;
+            if w < v {
+                return [false, false];
+            }
+            if w == v {
+                own &= !(dr < 0 || (dr == 0 && dj < 0));
+                reverse &= !(dj < 0 || (dj == 0 && dr < 0));
+                if !(own || reverse) {
+                    return [false, false];
+                }
             }
         }
     }
-    true
+    [own, reverse]
 }
