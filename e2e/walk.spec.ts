@@ -374,6 +374,34 @@ test('the walk downloads as AMC: one frame block per frame, rate stated and skel
   expect(blocks[0]!.trim()).toBe('1');
 });
 
+test('a walk on ASF clips downloads as BVH too: a joint per bone, every frame, at the working rate', async ({ page }) => {
+  await openWithGraph(page);
+  await page.getByTestId('walk-toggle').click();
+  await expect(page.getByTestId('walk-download-bvh')).toBeDisabled();
+  await page.evaluate(() => window.__walkreach!.drawPath([[0, 0], [0, 3], [1, 5]], { smooth: true }));
+  const w = (await walk(page))!;
+  expect(w.error).toBeNull();
+  await expect(page.getByTestId('walk-download-note')).toContainText('the BVH has a joint per bone, in metres');
+  const [download] = await Promise.all([page.waitForEvent('download'), page.getByTestId('walk-download-bvh').click()]);
+  expect(download.suggestedFilename()).toBe('walk.bvh');
+  const chunks: Buffer[] = [];
+  for await (const chunk of await download.createReadStream()) chunks.push(chunk as Buffer);
+  const lines = Buffer.concat(chunks).toString('utf8').split('\n');
+  expect(lines[0]).toBe('HIERARCHY');
+  expect(lines[1]).toBe('ROOT Hips');
+  // The hierarchy's channel total is every frame line's length.
+  const channels = lines
+    .filter((l) => l.trim().startsWith('CHANNELS'))
+    .reduce((n, l) => n + Number(l.trim().split(/\s+/)[1]), 0);
+  expect(lines.some((l) => l.trim() === 'JOINT LeftUpLeg')).toBe(true);
+  const motion = lines.indexOf('MOTION');
+  expect(lines[motion + 1]).toBe(`Frames: ${w.result!.frames}`);
+  expect(Number(lines[motion + 2]!.split(':')[1])).toBeCloseTo(1 / w.result!.fps, 6);
+  const frames = lines.slice(motion + 3).filter((l) => l.trim() !== '');
+  expect(frames.length).toBe(w.result!.frames);
+  for (const f of frames) expect(f.trim().split(' ').length).toBe(channels);
+});
+
 test('without a graph (a threshold with no transitions) Walk says to build one first', async ({ page }) => {
   await openWithGraph(page, false);
   await page.evaluate(() => window.__walkreach!.setThreshold(0.1));

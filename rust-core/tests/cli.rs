@@ -653,18 +653,41 @@ fn a_walk_planned_on_bvh_clips_is_written_as_bvh_on_their_hierarchy() {
             .collect::<Vec<_>>()
     };
     assert_eq!(shape(&walk), shape(&source));
-    // From an ASF skeleton, BVH export is refused in words (not yet built), nothing written.
+    // From an ASF skeleton, BVH export writes a joint per bone (in metres) that reads back to
+    // the AMC's joint positions.
     let lib = library_args();
     let asf_out = d.join("asf.bvh").display().to_string();
-    let mut args: Vec<&str> = vec!["plan"];
-    args.extend(lib.iter().map(String::as_str));
-    args.extend(["--path", &path, "--out", &asf_out]);
-    let o = walkreach(&args);
-    assert_eq!(o.status.code(), Some(1));
-    assert!(
-        stderr(&o).contains("from an ASF skeleton it is not built yet"),
-        "{}",
-        stderr(&o)
+    let amc_out = d.join("asf.amc").display().to_string();
+    for out in [&asf_out, &amc_out] {
+        let mut args: Vec<&str> = vec!["plan"];
+        args.extend(lib.iter().map(String::as_str));
+        args.extend(["--path", &path, "--out", out]);
+        let o = walkreach(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let asf = library_dir().join("walker.asf");
+    let s = walkreach::parse_asf("walker.asf", &std::fs::read_to_string(asf).unwrap()).unwrap();
+    let amc = walkreach::parse_amc(
+        "asf.amc",
+        &std::fs::read_to_string(&amc_out).unwrap(),
+        &s,
+        120.0,
+    )
+    .unwrap();
+    let walk =
+        walkreach::parse_bvh("asf.bvh", &std::fs::read_to_string(&asf_out).unwrap()).unwrap();
+    assert_eq!(walk.joints[0].name, "Hips");
+    assert_eq!((walk.frames, walk.fps()), (amc.frames, amc.fps));
+    let back = walk.import(walkreach::Units::Metres);
+    let layout = walkreach::bvh::SkeletonLayout::new(&s, walkreach::Units::Metres);
+    let (p, q) = (
+        walkreach::fk::motion_poses(&s, &amc),
+        walkreach::fk::motion_poses(&back.skeleton, &back.motion),
     );
-    assert!(!Path::new(&asf_out).exists());
+    for f in 0..amc.frames {
+        for j in 0..s.joint_count() {
+            let e = p.position(f, j).distance(q.position(f, layout.joint_of[j]));
+            assert!(e < 2e-4, "frame {f} joint {j}: {e} m");
+        }
+    }
 }

@@ -57,16 +57,18 @@
 //! BVH states no length unit: see [`Units`] and [`Units::guess`].
 
 mod convert;
+mod from_skeleton;
 mod library;
 mod parse;
 mod units;
 mod write;
 
 pub use convert::BvhImport;
+pub use from_skeleton::SkeletonLayout;
 pub use library::{read_library, same_skeleton, BvhLibrary, SAME_BONE_M};
 pub use parse::parse_bvh;
 pub use units::Units;
-pub use write::write_bvh;
+pub use write::{bvh_text, write_bvh, write_skeleton_bvh};
 
 use crate::skeleton::Channel;
 use glam::DVec3;

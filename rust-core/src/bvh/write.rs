@@ -6,23 +6,24 @@
 //! first, where siblings carry copies of their parent's rotation); channels no slot comes from are
 //! written as the conversion read them: a non-root joint's position channels as its rigid bone
 //! (the first frame's place), a childless joint's rotation (which moves no point) as 0.
+//!
+//! A motion on a skeleton that came from no BVH (an ASF's) is written on the hierarchy
+//! [`SkeletonLayout`] makes of it ([`write_skeleton_bvh`]).
 
 use super::convert::{axis, Source};
+use super::from_skeleton::SkeletonLayout;
 use super::{channel_name, Bvh, Units};
 use crate::amc::Motion;
+use crate::skeleton::Skeleton;
 use std::fmt::Write;
 
 /// `motion` (in [`Bvh::to_skeleton`]'s layout of `layout`, lengths in metres) as BVH text in
 /// `layout`'s hierarchy and `units`.
 pub fn write_bvh(layout: &Bvh, units: Units, motion: &Motion) -> String {
     let m = units.metres_per_unit();
-    let mut o = String::with_capacity(motion.frames * layout.channel_count() * 10 + 4096);
-    o.push_str("HIERARCHY\n");
-    write_hierarchy(&mut o, layout);
-    let _ = writeln!(o, "MOTION\nFrames: {}", motion.frames);
-    let _ = writeln!(o, "Frame Time: {:.7}", 1.0 / motion.fps);
+    let n = layout.channel_count();
     // For every file channel: the motion slot it is read from, or its constant value.
-    let mut from: Vec<Option<(usize, Source)>> = vec![None; layout.channel_count()];
+    let mut from: Vec<Option<(usize, Source)>> = vec![None; n];
     for (slot, s) in layout.sources().into_iter().enumerate() {
         let i = match s {
             Source::Rotation(i) | Source::Position(i, _) => i,
@@ -32,7 +33,7 @@ pub fn write_bvh(layout: &Bvh, units: Units, motion: &Motion) -> String {
         }
     }
     let first = layout.frame(0);
-    let mut constant = vec![0.0; layout.channel_count()];
+    let mut constant = vec![0.0; n];
     for (k, j) in layout.joints.iter().enumerate().skip(1) {
         let place = layout.local_offset(k, first);
         for (i, c) in j.channels.iter().enumerate() {
@@ -41,18 +42,43 @@ pub fn write_bvh(layout: &Bvh, units: Units, motion: &Motion) -> String {
             }
         }
     }
+    let mut values = Vec::with_capacity(motion.frames * n);
     for f in 0..motion.frames {
         let row = motion.frame(f);
-        for (i, src) in from.iter().enumerate() {
-            let v = match src {
-                Some((slot, Source::Rotation(_))) => row[*slot].to_degrees(),
-                Some((slot, Source::Position(_, offset))) => row[*slot] / m - offset,
-                None => constant[i],
-            };
+        values.extend(from.iter().enumerate().map(|(i, src)| match src {
+            Some((slot, Source::Rotation(_))) => row[*slot].to_degrees(),
+            Some((slot, Source::Position(_, offset))) => row[*slot] / m - offset,
+            None => constant[i],
+        }));
+    }
+    bvh_text(&Bvh {
+        frames: motion.frames,
+        frame_time: 1.0 / motion.fps,
+        values,
+        ..layout.clone()
+    })
+}
+
+/// `motion` on any skeleton `s` (an ASF's) as BVH text on the hierarchy
+/// [`SkeletonLayout`] makes of it, lengths in `units`.
+pub fn write_skeleton_bvh(s: &Skeleton, units: Units, motion: &Motion) -> String {
+    bvh_text(&SkeletonLayout::new(s, units).with_motion(s, units, motion))
+}
+
+/// A whole BVH file's text: the hierarchy, then the `MOTION` table as `b` holds it.
+pub fn bvh_text(b: &Bvh) -> String {
+    let n = b.channel_count();
+    let mut o = String::with_capacity(b.frames * n * 10 + 4096);
+    o.push_str("HIERARCHY\n");
+    write_hierarchy(&mut o, b);
+    let _ = writeln!(o, "MOTION\nFrames: {}", b.frames);
+    let _ = writeln!(o, "Frame Time: {:.7}", b.frame_time);
+    for f in 0..b.frames {
+        for (i, v) in b.frame(f).unwrap_or(&[]).iter().enumerate() {
             if i > 0 {
                 o.push(' ');
             }
-            let _ = write!(o, "{}", compact(v));
+            let _ = write!(o, "{}", compact(*v));
         }
         o.push('\n');
     }

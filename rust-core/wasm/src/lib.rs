@@ -713,16 +713,17 @@ impl Library {
         Ok(walkreach::write_amc(s, &fk::to_motion(s, &w.motion, name)))
     }
 
-    /// The last planned walk as BVH text on the hierarchy of the graph's skeleton's first BVH
-    /// file (its channel orders and units, `Frame Time` at the working rate); throws when the
-    /// graph's skeleton came from an ASF.
+    /// The last planned walk as BVH text (`Frame Time` at the working rate): on the hierarchy of
+    /// the graph's skeleton's first BVH file (its channel orders and units), or, for an ASF
+    /// skeleton, on a joint per bone in metres ([`walkreach::bvh::SkeletonLayout`]).
     pub fn walk_bvh(&self, name: &str) -> Result<String, JsError> {
         let (b, w) = self.walk()?;
         let s = self.skeleton_at(b.skeleton);
-        let source = self.bvh_source(b.skeleton).ok_or_else(|| {
-            JsError::new("BVH export writes on a BVH file's hierarchy; this walk's skeleton came from an ASF (download the AMC)")
-        })?;
-        Ok(source.write(&fk::to_motion(s, &w.motion, name)))
+        let motion = fk::to_motion(s, &w.motion, name);
+        Ok(match self.bvh_source(b.skeleton) {
+            Some(source) => source.write(&motion),
+            None => walkreach::bvh::write_skeleton_bvh(s, walkreach::bvh::Units::Metres, &motion),
+        })
     }
 
     /// The overview image of the whole distance matrix: size × size RMS metres (NaN: no window).

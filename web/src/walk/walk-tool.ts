@@ -182,6 +182,7 @@ export class WalkTool {
     stats: byId<HTMLDListElement>('walk-stats'),
     notes: byId<HTMLUListElement>('walk-notes'),
     download: byId<HTMLButtonElement>('walk-download'),
+    downloadBvh: byId<HTMLButtonElement>('walk-download-bvh'),
     downloadNote: byId<HTMLSpanElement>('walk-download-note'),
     horizon: byId<HTMLInputElement>('walk-horizon'),
     advice: byId<HTMLDivElement>('walk-advice'),
@@ -241,7 +242,8 @@ export class WalkTool {
     ui.clear.addEventListener('click', () => this.clear());
     ui.fit.addEventListener('click', () => this.frame());
     ui.plan.addEventListener('click', () => this.requestPlan(true));
-    ui.download.addEventListener('click', () => void this.download());
+    ui.download.addEventListener('click', () => void this.download(this.walkFormat()));
+    ui.downloadBvh.addEventListener('click', () => void this.download('bvh'));
     ui.adviceButton.addEventListener('click', () => void this.planWithoutStanding());
     for (const input of [ui.horizon, ui.commit, ui.tolerance, ui.taskCap, ui.exact, ui.workers, ui.plantFeet, ui.arrive]) {
       input.addEventListener('change', () => {
@@ -846,15 +848,15 @@ export class WalkTool {
     for (const resolve of this.waiters.splice(0)) resolve();
   }
 
-  /** The walk downloads as BVH when its skeleton came from BVH files, else as AMC. */
+  /** The walk downloads as BVH when its skeleton came from BVH files, else as AMC (and, from
+   *  the second button, as BVH with a joint per ASF bone). */
   private walkFormat(): WalkFormat {
     return this.host.graphSkeleton()?.bvhUnits ? 'bvh' : 'amc';
   }
 
-  private async download(): Promise<void> {
+  private async download(format: WalkFormat): Promise<void> {
     const plan = this.result;
     if (!plan) return;
-    const format = this.walkFormat();
     try {
       const text = await this.host.client.walkFile('walk', format);
       const url = URL.createObjectURL(new Blob([text], { type: 'text/plain' }));
@@ -888,10 +890,13 @@ export class WalkTool {
     ui.download.disabled = !this.result;
     const format = this.walkFormat();
     ui.download.textContent = `Download walk.${format}`;
+    // From an ASF, BVH too: the core writes a joint per bone, in metres.
+    ui.downloadBvh.hidden = format === 'bvh';
+    ui.downloadBvh.disabled = !this.result;
     ui.downloadNote.textContent = this.result
       ? format === 'bvh'
         ? `at ${this.result.fps} fps, on ${this.skeletonFile}'s hierarchy and units`
-        : `at ${this.result.fps} fps (stated in the file), on ${this.skeletonFile}`
+        : `at ${this.result.fps} fps (stated in the file), on ${this.skeletonFile}; the BVH has a joint per bone, in metres`
       : 'Plan a walk first.';
     const d = this.dawdling;
     ui.advice.hidden = !d || !this.result;

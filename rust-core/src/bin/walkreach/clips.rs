@@ -3,7 +3,7 @@
 
 use super::Failure;
 use std::path::{Path, PathBuf};
-use walkreach::bvh::{read_library, write_bvh, Units};
+use walkreach::bvh::{read_library, write_bvh, write_skeleton_bvh, Units};
 use walkreach::{parse_amc, parse_asf, parse_bvh, write_amc, Motion, Skeleton};
 
 /// A skeleton and the clips to build a motion graph from.
@@ -56,7 +56,8 @@ impl ClipArgs {
     }
 
     /// Writes `m` (a motion on the loaded skeleton `s`) to `out`: BVH for a `.bvh` name, on the
-    /// hierarchy of the first --bvh file, in its units; else AMC.
+    /// hierarchy of the first --bvh file in its units, or from an ASF a joint per bone in metres
+    /// ([`SkeletonLayout`](walkreach::bvh::SkeletonLayout)); else AMC.
     pub fn write_motion(&self, s: &Skeleton, m: &Motion, out: &Path) -> Result<(), Failure> {
         let is_bvh = out
             .extension()
@@ -64,16 +65,14 @@ impl ClipArgs {
         let text = if !is_bvh {
             write_amc(s, m)
         } else {
-            let Some(first) = self.bvh.first() else {
-                return Err(Failure(format!(
-                    "{}: BVH export writes on the hierarchy of --bvh files; from an ASF \
-                     skeleton it is not built yet (write .amc)",
-                    out.display()
-                )));
-            };
-            let layout = parse_bvh(&file_name(first), &read(first)?)?;
-            let units = self.units.unwrap_or_else(|| Units::guess(&layout).0);
-            write_bvh(&layout, units, m)
+            match self.bvh.first() {
+                Some(first) => {
+                    let layout = parse_bvh(&file_name(first), &read(first)?)?;
+                    let units = self.units.unwrap_or_else(|| Units::guess(&layout).0);
+                    write_bvh(&layout, units, m)
+                }
+                None => write_skeleton_bvh(s, Units::Metres, m),
+            }
         };
         std::fs::write(out, text)
             .map_err(|e| Failure(format!("{}: cannot write: {e}", out.display())))
