@@ -69,7 +69,7 @@ test('the planner on the default library, four paths, default and exact', async 
   await expect.poll(() => page.evaluate(() => window.__walkreach!.graph!.building)).toBe(false);
   // The first plan on a graph makes the search's tables: time it apart.
   await page.evaluate(() => window.__walkreach!.drawPath([[0, 0], [0, 1]]));
-  const tablesMs = (await page.evaluate(() => window.__walkreach!.walk))!.result!.tables_ms;
+  const tablesMs = (await page.evaluate(() => window.__walkreach!.walk))!.result!.timings_ms.tables;
   await page.locator('.walk-settings summary').click();
   // Switching re-plans the path on the floor: wait for that before planning the next one.
   const settled = async (): Promise<void> => {

@@ -530,6 +530,7 @@ impl<'a> Parser<'a> {
                 dofs: b.dofs,
                 limits,
                 parent: usize::MAX,
+                twin_of: None,
             });
         }
         // Hierarchy: every bone gets exactly one parent.
@@ -620,6 +621,7 @@ impl<'a> Parser<'a> {
             bones,
             parents,
             eval_order,
+            roles: Default::default(),
         })
     }
 }

@@ -14,6 +14,7 @@ pub mod fk;
 pub mod footskate;
 pub mod graph;
 pub mod ik;
+pub mod info;
 pub mod library;
 mod par;
 pub mod plan;

@@ -197,8 +197,11 @@ pub fn plant_runs(planted: &[bool], fps: f64, o: &PlantParams) -> Vec<std::ops::
 /// Where a plant left its mark: the foot's heel (the ankle) and toe tip on the floor (x, z) at
 /// the plant's middle frame, for drawing footprints.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct Footprint {
     pub left: bool,
+    /// The frames it stands: [start, end).
+    #[cfg_attr(feature = "ts", ts(type = "{ start: number, end: number }"))]
     pub frames: std::ops::Range<usize>,
     pub heel: [f64; 2],
     pub toe: [f64; 2],
@@ -231,6 +234,7 @@ pub fn footprints(p: &Poses, feet: &FootPoints, plants: &Plants) -> Vec<Footprin
 
 /// How much a motion's feet skate (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct Skate {
     /// Weighted contact speed, cm/s.
     pub contact_speed_cm_s: f64,

@@ -43,6 +43,7 @@
 
 mod motion;
 mod placement;
+pub mod report;
 
 pub use motion::{RELAX_CONE_DEG, RELAX_ELBOW_DEG};
 pub use placement::{
@@ -66,7 +67,9 @@ use std::sync::Mutex;
 use thiserror::Error;
 
 /// Which hand reaches.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub enum Hand {
     Left,
     Right,
@@ -157,6 +160,8 @@ pub enum ReachError {
 
 /// One placement FABRIK was tried at.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
+#[cfg_attr(feature = "ts", ts(rename = "ReachCandidate"))]
 pub struct Candidate {
     /// Frame of the planned walk, for placements on it (the chosen one, and every frame tried
     /// when reaching on the move); `None` for the ends of branches the search left.
@@ -492,6 +497,7 @@ fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
 
 /// How the reach ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub enum ReachResult {
     /// FABRIK converged at a placement; the motion ends with the hand on the target.
     Reached,

@@ -114,6 +114,11 @@ pub struct Bone {
     pub limits: Vec<(f64, f64)>,
     /// Parent joint index (0 = root).
     pub parent: usize,
+    /// The bone whose rotation this one shares, if any: a BVH joint's rotation turns all its
+    /// children, so the bones leaving one BVH joint carry copies of its channels (the first
+    /// bone holds them, [`crate::bvh`]); whatever turns one must turn its twins. `None` in an
+    /// ASF, whose bones turn on their own.
+    pub twin_of: Option<usize>,
 }
 
 impl Bone {
@@ -161,9 +166,28 @@ pub struct Skeleton {
     pub parents: Vec<Option<usize>>,
     /// Joints in an order where every parent comes before its children.
     pub eval_order: Vec<usize>,
+    /// Roles the user set by hand (none from a file): [`crate::roles`] takes them first.
+    pub roles: crate::roles::RoleJoints,
 }
 
 impl Skeleton {
+    /// Gives each bone of `changed` (bone indices) its new local rotation in `local` (one
+    /// frame's, joint-indexed) to its twins ([`Bone::twin_of`]), so that a BVH joint turns
+    /// all its children as one. Nothing changes on an ASF skeleton.
+    pub fn share_rotations(&self, local: &mut [DQuat], changed: impl IntoIterator<Item = usize>) {
+        for c in changed {
+            let Some(bone) = self.bones.get(c) else {
+                continue;
+            };
+            let head = bone.twin_of.unwrap_or(c);
+            for (b, other) in self.bones.iter().enumerate() {
+                if b != c && (b == head || other.twin_of == Some(head)) {
+                    local[b + 1] = local[c + 1];
+                }
+            }
+        }
+    }
+
     /// Number of joints (root + bones).
     pub fn joint_count(&self) -> usize {
         self.bones.len() + 1

@@ -383,12 +383,22 @@ fn reach_walks_to_a_target_and_writes_an_amc_that_ends_on_it() {
     args.extend(["--target", "0.4,1.0,3", "--out", &out, "--json"].map(String::from));
     let o = walkreach(&args.iter().map(String::as_str).collect::<Vec<_>>());
     assert!(o.status.success(), "{}", stderr(&o));
+    // The report the page gets: the walk's fields, and the reach's under "reach".
     let j = json(&o);
-    assert_eq!(j["result"], "Reached");
-    assert_eq!(j["status"], "Converged");
-    assert!(j["error_mm"].as_f64().unwrap() < 1.0, "{j}");
-    assert!(j["placement"]["frame"].as_u64().unwrap() > 0);
-    assert!(j["iterations"].as_u64().is_some() && j["timings_ms"]["ik"].is_number());
+    let r = &j["reach"];
+    assert_eq!(r["result"], "Reached");
+    assert_eq!(r["status"], "Converged");
+    assert!(r["error_mm"].as_f64().unwrap() < 1.0, "{j}");
+    assert!(r["placement"].as_u64().unwrap() > 0);
+    assert!(r["iterations"].as_u64().is_some() && r["ik_ms"].is_number());
+    assert!(!r["trace"].as_array().unwrap().is_empty());
+    assert!(j["timings_ms"]["graph"].is_number() && j["timings_ms"]["plan"].is_number());
+    assert_eq!(j["frames"], j["motion_frames"]);
+    assert!(j["edges"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|e| e["kind"].is_string()));
     let text = std::fs::read_to_string(&out).unwrap();
     assert!(text.contains(":DEGREES"));
     // Out of reach: a status, words, a non-zero exit.
@@ -397,7 +407,7 @@ fn reach_walks_to_a_target_and_writes_an_amc_that_ends_on_it() {
     args.extend(["--target", "0,4,3", "--json"].map(String::from));
     let o = walkreach(&args.iter().map(String::as_str).collect::<Vec<_>>());
     assert!(!o.status.success());
-    assert_eq!(json(&o)["result"], "OutOfReach");
+    assert_eq!(json(&o)["reach"]["result"], "OutOfReach");
     // A NaN or malformed target: words, non-zero.
     for t in ["nan,1,2", "1,2", "a,b,c", "0,-1,3"] {
         let mut args: Vec<String> = vec!["reach".into()];

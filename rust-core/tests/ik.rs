@@ -368,12 +368,9 @@ fn arm_chain_is_the_paper_chain() {
         &parse_amc("tiny.amc", TINY_AMC, &tiny, 120.0).unwrap(),
     );
     let err = ArmChain::from_pose(&tiny, &tiny_lp, 0, Side::Right).unwrap_err();
-    assert_eq!(
-        err,
-        IkError::MissingBone {
-            name: "lowerback".into()
-        }
-    );
+    assert!(matches!(err, IkError::Roles(_)), "{err:?}");
+    let words = err.to_string();
+    assert!(words.contains("right"), "{words}");
     assert!(matches!(
         ArmChain::from_pose(&s, &lp, 5, Side::Left),
         Err(IkError::Frame { .. })

@@ -594,12 +594,12 @@ fn cli_reach(
 fn the_exported_amc_holds_the_whole_reach() {
     let (s, _) = default_library();
     let (j, lp) = cli_reach(&LIBRARY_CLIPS, "0.4,1,3", &["--give-back"]);
-    assert_eq!(j["result"], "Reached", "{j}");
-    assert_eq!(j["on_the_move"], false);
-    let at = j["placement"]["frame"].as_u64().unwrap() as usize;
-    let hold_from = j["hold_from"].as_u64().unwrap() as usize;
-    let hold_to = j["hold_to"].as_u64().unwrap() as usize;
-    let side = if j["hand"] == "Left" {
+    assert_eq!(j["reach"]["result"], "Reached", "{j}");
+    assert_eq!(j["reach"]["on_the_move"], false);
+    let at = j["reach"]["placement"].as_u64().unwrap() as usize;
+    let hold_from = j["reach"]["hold_from"].as_u64().unwrap() as usize;
+    let hold_to = j["reach"]["hold_to"].as_u64().unwrap() as usize;
+    let side = if j["reach"]["hand"] == "Left" {
         Side::Left
     } else {
         Side::Right
@@ -656,10 +656,10 @@ fn the_exported_amc_holds_the_whole_reach() {
         .filter(|n| !["idle", "start", "stop"].contains(n))
         .collect();
     let (j, lp) = cli_reach(&walks, "3,1,2", &[]);
-    assert_eq!(j["result"], "Reached", "{j}");
-    assert_eq!(j["on_the_move"], true);
-    let reach_from = j["reach_from"].as_u64().unwrap() as usize;
-    let hold_from = j["hold_from"].as_u64().unwrap() as usize;
+    assert_eq!(j["reach"]["result"], "Reached", "{j}");
+    assert_eq!(j["reach"]["on_the_move"], true);
+    let reach_from = j["reach"]["reach_from"].as_u64().unwrap() as usize;
+    let hold_from = j["reach"]["hold_from"].as_u64().unwrap() as usize;
     let p = fk::forward(&s, &lp);
     for f in reach_from + 1..lp.frames {
         let (a, b) = (lp.root[f - 1], lp.root[f]);
@@ -668,7 +668,7 @@ fn the_exported_amc_holds_the_whole_reach() {
             "the root stops at {f}"
         );
     }
-    let side = if j["hand"] == "Left" {
+    let side = if j["reach"]["hand"] == "Left" {
         Side::Left
     } else {
         Side::Right

@@ -6,16 +6,7 @@ use common::*;
 use walkreach::bvh::Units;
 use walkreach::quality::{FootJoints, FootPoints};
 use walkreach::roles::{legs, legs_by_name, legs_from_hierarchy};
-use walkreach::{parse_bvh, Skeleton};
-
-fn bvh_skeleton(name: &str, units: Units) -> Skeleton {
-    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data/bvh")
-        .join(name);
-    parse_bvh(name, &std::fs::read_to_string(p).unwrap())
-        .unwrap()
-        .to_skeleton(units)
-}
+use walkreach::Skeleton;
 
 fn names(s: &Skeleton, joints: [usize; 4]) -> [String; 4] {
     joints.map(|j| s.joint_names()[j].to_string())

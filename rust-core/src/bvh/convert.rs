@@ -175,7 +175,12 @@ impl Bvh {
                     .filter(|c| c.is_rotation())
                     .collect()
             };
+            // The first bone leaving the same BVH joint holds its rotation.
+            let twin_of = (parent != 0)
+                .then(|| bones.iter().position(|b: &Bone| b.parent == parent))
+                .flatten();
             bones.push(Bone {
+                twin_of,
                 name: j.name.clone(),
                 id: Some(k as i64),
                 direction,
@@ -207,6 +212,7 @@ impl Bvh {
             parents,
             eval_order: (0..=bones.len()).collect(),
             bones,
+            roles: Default::default(),
         }
     }
 

@@ -52,6 +52,7 @@ impl Default for CleanParams {
 
 /// What a cleanup did.
 #[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct CleanReport {
     /// Largest horizontal offset a foot was moved by (m).
     pub max_offset_m: f64,

@@ -220,13 +220,20 @@ pub fn typescript() -> String {
         GraphStats::decl(&cfg),
         Timings::decl(&cfg),
     ];
-    let mut out = String::from(
-        "// Generated from rust-core/src/graph/report.rs by ts-rs: do not edit. To rewrite it:\n\
-         // WALKREACH_WRITE_TS=1 cargo test -p walkreach --test ts_types\n\n",
+    declarations("rust-core/src/graph/report.rs", &decls)
+}
+
+/// A generated TypeScript file: a header naming `source` and how to rewrite it, then each
+/// declaration exported.
+#[cfg(feature = "ts")]
+pub fn declarations(source: &str, decls: &[String]) -> String {
+    let mut out = format!(
+        "// Generated from {source} by ts-rs: do not edit. To rewrite it:\n\
+         // WALKREACH_WRITE_TS=1 cargo test -p walkreach --test ts_types\n\n"
     );
     for d in decls {
         out.push_str("export ");
-        out.push_str(&d);
+        out.push_str(d);
         out.push_str("\n\n");
     }
     out.truncate(out.trim_end().len());

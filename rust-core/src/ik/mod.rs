@@ -97,7 +97,7 @@ mod arm;
 mod chain;
 mod rot;
 
-pub use arm::{arm_bone_names, ArmChain, ARM_BONES, ARM_POINTS, ARM_SHOULDER, ARM_SOLVED_BONES};
+pub use arm::{ArmChain, ARM_BONES, ARM_POINTS, ARM_SHOULDER, ARM_SOLVED_BONES, HUMAN_ELBOW_DEG};
 pub use chain::{Chain, ChainError};
 /// The vector and quaternion types of the API (glam's), for callers without glam.
 pub use glam::{DQuat, DVec3};
@@ -109,6 +109,7 @@ use crate::skeleton::Skeleton;
 
 /// Which arm.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub enum Side {
     Left,
     Right,
@@ -116,6 +117,7 @@ pub enum Side {
 
 /// How a solve ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub enum ReachStatus {
     /// The hand is within the tolerance of the target.
     Converged,
@@ -165,6 +167,7 @@ impl Outcome {
 
 /// What a step of [`ArmChain::solve_traced`] shows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub enum TraceKind {
     /// The starting pose (iteration 0).
     Start,
@@ -272,11 +275,12 @@ impl Default for IkOptions {
 /// Why a reach could not even be set up.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum IkError {
-    #[error("the skeleton has no bone '{name}' (the arm chain needs CMU bone names)")]
-    MissingBone { name: String },
-    #[error("bone '{bone}' is not attached to the previous bone of the arm chain")]
-    NotAChain { bone: String },
-    #[error("bone '{bone}' has {dofs} rotational dofs; the elbow must be a one-dof hinge")]
+    #[error(transparent)]
+    Roles(#[from] crate::roles::ArmRoleError),
+    #[error(
+        "bone '{bone}' has {dofs} rotational dofs; the elbow must be a one-dof hinge (ASF) or \
+         turn about three axes (BVH)"
+    )]
     HingeDofs { bone: String, dofs: usize },
     #[error("frame {frame} is not in the poses ({frames} frames, or another skeleton's)")]
     Frame { frame: usize, frames: usize },
@@ -369,22 +373,24 @@ pub fn solution(
     outcome: Outcome,
     target: DVec3,
 ) -> ReachSolution {
+    let (locals, globals) = (chain.bone_locals(), chain.bone_globals());
     let bones = chain
         .bones()
         .iter()
         .enumerate()
+        .filter(|&(k, _)| !chain.is_phantom(k))
         .map(|(k, &b)| {
             let bone = &skeleton.bones[b];
-            let amc = if k < ARM_SOLVED_BONES {
+            let amc = if k < ARM_SOLVED_BONES && chain.angles_are_dofs(k) {
                 chain.angles()[k][..bone.dofs.len()].to_vec()
             } else {
-                bone.dof_angles(chain.locals()[k])
+                bone.dof_angles(locals[k])
             };
             ReachBone {
                 bone: b,
                 name: bone.name.clone(),
-                local: chain.locals()[k],
-                global: chain.globals()[k],
+                local: locals[k],
+                global: globals[k],
                 amc,
             }
         })

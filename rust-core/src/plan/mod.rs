@@ -42,6 +42,7 @@ mod bound;
 mod exec;
 mod graph;
 mod path;
+pub mod report;
 mod run;
 mod search;
 pub mod suite;
@@ -208,10 +209,12 @@ pub const DEFAULT_TASK_CAP: u64 = 5_000;
 /// walk is within `capped_cm` of mean deviation of that horizon's best (the worst over the
 /// `capped` horizons that stopped so).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct Guarantee {
     pub tolerance_cm: f64,
     pub tolerance_share: f64,
     /// The task cap (expansions; 0: none).
+    #[cfg_attr(feature = "ts", ts(type = "number"))]
     pub task_cap: u64,
     /// Horizons that stopped at the task cap, and the largest gap among them (cm of mean
     /// deviation over the horizon).
@@ -266,13 +269,17 @@ impl std::fmt::Display for Guarantee {
 
 /// Search statistics.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct SearchStats {
     /// Walks extended by one edge (children evaluated).
+    #[cfg_attr(feature = "ts", ts(type = "number"))]
     pub expanded: u64,
     /// Walks abandoned because their f, plus the bound on what must follow, reached the cut
     /// line.
+    #[cfg_attr(feature = "ts", ts(type = "number"))]
     pub cut: u64,
     /// Horizon searches whose prefix was committed.
+    #[cfg_attr(feature = "ts", ts(type = "number"))]
     pub committed_steps: u64,
     pub ms: f64,
     /// Threads the search ran on.

@@ -104,6 +104,7 @@ fn cut(m: &mut LocalPoses, frames: usize) {
 /// How a planned walk's motion ends.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub enum Ending {
     /// Standing at the path's end, facing `turned_deg` from the way it ends: the plan arrived
     /// ([`super::Arrival`]), and the walk's last `settle_s` were shifted `moved_m` onto the end
@@ -115,7 +116,10 @@ pub enum Ending {
     },
     /// At the double support (both feet planted) nearest where the walk reaches the path's
     /// end: `shift` frames after it (before it if negative).
-    DoubleSupport { shift: i64 },
+    DoubleSupport {
+        #[cfg_attr(feature = "ts", ts(type = "number"))]
+        shift: i64,
+    },
     /// At the walk's goal (the manipulation planner's placement, [`super::Goal`]).
     Goal,
     /// Where the walk reaches the path's end (no double support within

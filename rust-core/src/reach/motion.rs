@@ -19,7 +19,7 @@
 use super::placement::{attempt, global_rotation, Attempt, Tried};
 use super::{reach_duration, ReachParams, GAZE_LEAD_S, GAZE_S};
 use crate::fk::{LocalPoses, Poses};
-use crate::ik::{arm_bone_names, ArmChain, IkError, ReachSolution, Side, ARM_SHOULDER};
+use crate::ik::{ArmChain, IkError, ReachSolution, Side, ARM_SHOULDER};
 use crate::skeleton::Skeleton;
 use glam::{DQuat, DVec3};
 
@@ -59,10 +59,11 @@ fn travel_direction(root: &[DVec3]) -> DVec3 {
 type Turn = (usize, Vec<f64>, Vec<f64>);
 
 /// The neck bones' dof angles that turn the head from facing `facing` (the walk's heading)
-/// toward `target`, spread evenly over lowerneck, upperneck and head, within their limits:
-/// (bone, angles in `base`, angles to turn to). `reached`: the frame's locals with the reach
-/// applied (the spine's bend moves the head too); `before` and `poses`: the two frames' world
-/// poses. Empty on a skeleton without those bones.
+/// toward `target`, spread evenly over the bones that turn the head ([`crate::roles::head`]:
+/// lowerneck, upperneck and head in an ASF), within their limits: (bone, angles in `base`,
+/// angles to turn to). `reached`: the frame's locals with the reach applied (the spine's bend
+/// moves the head too); `before` and `poses`: the two frames' world poses. Empty on a
+/// skeleton without a neck and a head.
 fn gaze(
     skeleton: &Skeleton,
     (base, before): (&[DQuat], &Poses),
@@ -70,19 +71,17 @@ fn gaze(
     facing: DVec3,
     target: DVec3,
 ) -> Vec<Turn> {
-    let bones: Vec<usize> = ["lowerneck", "upperneck", "head"]
-        .iter()
-        .filter_map(|n| skeleton.joint_index(n).map(|j| j - 1))
-        .collect();
-    if bones.len() != 3 {
+    let Some(joints) = crate::roles::head(skeleton).filter(|h| !h.is_empty()) else {
         return Vec::new();
-    }
+    };
+    let bones: Vec<usize> = joints.iter().map(|j| j - 1).collect();
     let at = |j: usize| poses.position(0, j).as_dvec3();
     // The head faced the walk's heading; the reach's spine has turned it since.
-    let head = bones[2] + 1;
+    let head = *joints.last().expect("a head bone");
     let facing =
         (poses.rotations[head].as_dquat() * before.rotations[head].as_dquat().inverse()) * facing;
-    let (neck_top, head_top) = (at(bones[1] + 1), at(bones[2] + 1));
+    // The eyes: halfway along the head's bone.
+    let (neck_top, head_top) = (at(skeleton.bones[head - 1].parent), at(head));
     let eye = neck_top + 0.5 * (head_top - neck_top);
     let Some(look) = (target - eye).try_normalize() else {
         return Vec::new();
@@ -90,7 +89,7 @@ fn gaze(
     let turn = DQuat::from_rotation_arc(facing, look);
     let (axis, angle) = turn.to_axis_angle();
     let turn = DQuat::from_axis_angle(axis, angle.min(GAZE_MAX));
-    let step = DQuat::IDENTITY.slerp(turn, 1.0 / 3.0);
+    let step = DQuat::IDENTITY.slerp(turn, 1.0 / bones.len() as f64);
     bones
         .into_iter()
         .map(|bone| {
@@ -127,14 +126,10 @@ fn relaxed_arm(
     reached: &[DQuat],
     side: Side,
 ) -> Vec<Turn> {
-    let names = arm_bone_names(side);
-    let (Some(clavicle), Some(humerus), Some(radius)) = (
-        skeleton.bone_index(&names[3]),
-        skeleton.bone_index(&names[4]),
-        skeleton.bone_index(&names[5]),
-    ) else {
+    let Ok(arm) = crate::roles::arm(skeleton, side) else {
         return Vec::new();
     };
+    let (clavicle, humerus, radius) = (arm.clavicle - 1, arm.humerus - 1, arm.radius - 1);
     let hb = &skeleton.bones[humerus];
     let g = walked.rotations[humerus + 1].as_dquat();
     let dir = g * hb.direction.normalize();
@@ -152,6 +147,10 @@ fn relaxed_arm(
     let from = hb.dof_angles(base[humerus + 1]);
     let to = in_limits(hb, &from, hb.dof_angles(parent.inverse() * g));
     let rb = &skeleton.bones[radius];
+    if rb.dofs.len() != 1 {
+        // A BVH elbow turns about three axes: its bend is not one angle to clamp.
+        return vec![(humerus, from, to)];
+    }
     let elbow_from = rb.dof_angles(base[radius + 1]);
     let (lo, hi) = (
         RELAX_ELBOW_DEG.0.to_radians(),
@@ -215,6 +214,7 @@ fn turn(skeleton: &Skeleton, frame: &mut [DQuat], turns: &[Turn], w: f64) {
     for (bone, a0, a1) in turns {
         frame[bone + 1] = skeleton.bones[*bone].local_rotation(&blend_angles(a0, a1, w));
     }
+    skeleton.share_rotations(frame, turns.iter().map(|t| t.0));
 }
 
 /// The chain's bones `w` of the way from `frame`'s angles to the solution's.
@@ -231,6 +231,7 @@ fn toward(skeleton: &Skeleton, frame: &mut [DQuat], s: &ReachSolution, w: f64) {
             ))
         };
     }
+    skeleton.share_rotations(frame, s.bones.iter().map(|b| b.bone));
 }
 
 /// The reach on a body that has stopped: `motion` is the walk up to and including the
@@ -264,6 +265,7 @@ pub(super) fn stopped(
     for b in &solution.bones {
         reached[b.bone + 1] = b.local;
     }
+    skeleton.share_rotations(&mut reached, solution.bones.iter().map(|b| b.bone));
     let facing = travel_direction(&motion.root[..=at]);
     let neck = gaze(
         skeleton,
@@ -351,9 +353,7 @@ pub(super) fn on_the_move(
     }
     let ease = ((ease_s * fps).round() as usize).max(1);
     let hold = (p.hold_s * fps).round() as usize;
-    let has_neck = ["lowerneck", "upperneck", "head"]
-        .iter()
-        .all(|n| skeleton.joint_index(n).is_some());
+    let has_neck = crate::roles::head(skeleton).is_some_and(|h| !h.is_empty());
     let lead = if has_neck {
         (GAZE_LEAD_S * fps).round() as usize
     } else {
@@ -423,6 +423,7 @@ pub(super) fn on_the_move(
         };
         if let Some(s) = &s {
             s.apply_to_frame(&mut frame);
+            skeleton.share_rotations(&mut frame, s.bones.iter().map(|b| b.bone));
         }
         if has_neck {
             let root = walk.root[f];

@@ -37,6 +37,16 @@ pub fn cmu_walks(
     (s, ms)
 }
 
+/// The skeleton of a BVH test file (`tests/data/bvh`) in `units`.
+pub fn bvh_skeleton(name: &str, units: walkreach::Units) -> walkreach::Skeleton {
+    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/bvh")
+        .join(name);
+    walkreach::parse_bvh(name, &std::fs::read_to_string(p).unwrap())
+        .unwrap()
+        .to_skeleton(units)
+}
+
 /// The analysis of clips `ms` on `s` and their pruned motion graph at 5 cm (default options).
 pub fn graph_of(
     s: &walkreach::Skeleton,

@@ -31,20 +31,6 @@ impl Library {
     }
 }
 
-/// What [`Library::add_bvh`] did.
-#[derive(serde::Serialize)]
-struct AddedBvh {
-    skeleton: usize,
-    /// The skeleton was made for this file (else an earlier file's was reused).
-    new_skeleton: bool,
-    clip: usize,
-    /// `cm`, `m`, `in` or `cmu`, and why (given, or the guess's reasoning).
-    units: &'static str,
-    units_reason: String,
-    /// What the conversion approximated, in words.
-    warnings: Vec<String>,
-}
-
 #[wasm_bindgen]
 impl Library {
     /// Reads a BVH file: its skeleton (an earlier BVH skeleton's when the hierarchy is the same;
@@ -100,7 +86,7 @@ impl Library {
                 units,
             });
         }
-        let added = AddedBvh {
+        let added = walkreach::info::BvhAdded {
             skeleton,
             new_skeleton,
             clip: self.clips.len() - 1,

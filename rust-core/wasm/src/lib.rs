@@ -12,9 +12,8 @@ mod bvh;
 pub mod ik;
 mod pool;
 use std::sync::Mutex;
-use walkreach::footskate::{CleanParams, CleanReport, FootCleanup};
-use walkreach::graph::{self, Analysis, Edge, GraphParams, MotionGraph, Observer};
-use walkreach::quality::Skate;
+use walkreach::footskate::{CleanParams, FootCleanup};
+use walkreach::graph::{self, Analysis, MotionGraph, Observer};
 use walkreach::{fk, parse_amc, parse_asf, Motion, Poses, Skeleton};
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
@@ -135,124 +134,16 @@ struct SearchGraph {
     reach: walkreach::plan::Reach,
 }
 
-/// The options `plan_walk` reads (every one optional).
-#[derive(serde::Deserialize, Default)]
-#[serde(default)]
-struct WalkOptions {
-    horizon_s: Option<f64>,
-    commit_s: Option<f64>,
-    max_expansions: Option<u64>,
-    max_ms: Option<f64>,
-    min_speed: Option<f64>,
-    /// Exact branch and bound (the default search settles within its tolerance).
-    exact: bool,
-    tolerance_cm: Option<f64>,
-    /// Expansions a task of a horizon may take (0: no cap).
-    task_cap: Option<u64>,
-    /// Hold the feet where they land (footskate cleanup); default on.
-    plant_feet: Option<bool>,
-    /// End standing at the path's end where the library can stand; default on.
-    arrive: Option<bool>,
-    reach: Option<serde_json::Value>,
+pub(crate) use walkreach::plan::report::WalkOptions;
+
+/// The options of `plan_walk`, read from JSON (an unknown field or a wrong type refused, in
+/// words).
+pub(crate) fn walk_options(params_json: &str) -> Result<WalkOptions, JsError> {
+    WalkOptions::from_json(params_json).map_err(|e| JsError::new(&e))
 }
 
-/// A plain walk as `plan_walk` returns it (see docs/wasm-api.md).
-#[derive(serde::Serialize)]
-struct WalkReport<'a> {
-    edges: Vec<serde_json::Value>,
-    f: f64,
-    mean_deviation_cm: f64,
-    max_deviation_cm: f64,
-    end_mean_deviation_cm: f64,
-    end_max_deviation_cm: f64,
-    arc_length_m: f64,
-    path_length_m: f64,
-    frames: usize,
-    fps: f64,
-    stats: &'a walkreach::plan::SearchStats,
-    /// The guarantee in words.
-    guarantee: String,
-    /// Time to make the search's tables, if this plan made them (ms).
-    tables_ms: Option<f64>,
-    notes: &'a [String],
-    /// How much the feet of the motion shown skate, and of the walk as the graph plays it
-    /// (the same when the feet are not held); `None` on a skeleton without feet.
-    skate: Option<Skate>,
-    raw_skate: Option<Skate>,
-    /// What the footskate cleanup did, if it ran.
-    cleanup: Option<CleanReport>,
-    /// How the motion ends (`None` for a walk-and-reach, whose reach says).
-    ending: Option<walkreach::plan::Ending>,
-    /// Frames of the motion shown (a walk that ends at a double support may end a few
-    /// frames before or after `frames`, where it reaches the path's end).
-    motion_frames: usize,
-}
-
-impl<'a> WalkReport<'a> {
-    /// The report of `plan` on `pg`, along a path `path_length_m` long.
-    fn of(
-        mg: &MotionGraph,
-        pg: &walkreach::plan::PlanGraph,
-        plan: &'a walkreach::plan::Plan,
-        path_length_m: f64,
-        fps: f64,
-        tables_ms: Option<f64>,
-    ) -> WalkReport<'a> {
-        WalkReport {
-            edges: walk_edges(mg, pg, plan),
-            f: plan.f,
-            mean_deviation_cm: plan.mean_deviation_cm,
-            max_deviation_cm: plan.max_deviation_cm,
-            end_mean_deviation_cm: plan.end_mean_deviation_cm,
-            end_max_deviation_cm: plan.end_max_deviation_cm,
-            arc_length_m: plan.arc_length,
-            path_length_m,
-            frames: plan.frames,
-            fps,
-            stats: &plan.stats,
-            guarantee: plan.stats.guarantee.to_string(),
-            tables_ms,
-            notes: &plan.notes,
-            skate: None,
-            raw_skate: None,
-            cleanup: None,
-            ending: None,
-            motion_frames: plan.frames,
-        }
-    }
-}
-
-/// A walk-and-reach as `plan_walk` returns it: the walk's report (the walk cut at the
-/// placement, its frames the whole motion's, its notes the reach's) and a `reach` object.
-#[derive(serde::Serialize)]
-struct ReachReport<'a> {
-    #[serde(flatten)]
-    walk: WalkReport<'a>,
-    reach: serde_json::Value,
-}
-
-/// The walk's motion-graph edges as the page lists them.
-fn walk_edges(
-    mg: &MotionGraph,
-    pg: &walkreach::plan::PlanGraph,
-    result: &walkreach::plan::Plan,
-) -> Vec<serde_json::Value> {
-    result
-        .edges
-        .iter()
-        .flat_map(|&e| pg.edges[e].source.iter().copied())
-        .map(|e| match mg.graph[e] {
-            Edge::Clip { clip, start, end } => serde_json::json!({"kind": "clip", "clip": clip, "start": start, "end": end}),
-            Edge::Transition { index } => {
-                let c = mg.transitions[index].candidate;
-                serde_json::json!({"kind": "transition", "transition": index, "from": c.from, "i": c.i, "to": c.to, "j": c.j, "rms_cm": c.rms * 100.0})
-            }
-        })
-        .collect()
-}
-
-/// A walk-and-reach (`plan_walk` with a `reach` option): its [`ReachReport`] as JSON, and
-/// the whole body's motion.
+/// A walk-and-reach (`plan_walk` with a `reach` option): its
+/// [`walkreach::reach::report::ReachReport`] as JSON, and the whole body's motion.
 #[allow(clippy::too_many_arguments)]
 fn reach_json(
     skeleton: &walkreach::Skeleton,
@@ -261,86 +152,27 @@ fn reach_json(
     pg: &walkreach::plan::PlanGraph,
     tables: &walkreach::plan::Reach,
     floor: Option<&walkreach::plan::FloorPath>,
-    reach: &serde_json::Value,
+    reach: &walkreach::plan::report::ReachOptions,
     plan: walkreach::plan::PlanParams,
     plant_feet: bool,
     tables_ms: Option<f64>,
     obs: &mut JsObserver,
 ) -> Result<(String, walkreach::LocalPoses), JsError> {
-    use walkreach::reach::{self as r, Hand, ReachParams};
-    let t: Vec<f64> = reach["target"]
-        .as_array()
-        .map(|a| a.iter().map(|x| x.as_f64().unwrap_or(f64::NAN)).collect())
-        .unwrap_or_default();
-    if t.len() != 3 {
-        return Err(JsError::new("the reach target must be [x, y, z] in metres"));
-    }
-    let hand = match reach["hand"].as_str().unwrap_or("auto") {
-        "left" => Hand::Left,
-        "right" => Hand::Right,
-        "auto" => Hand::Auto,
-        other => {
-            return Err(JsError::new(&format!(
-                "hand must be left, right or auto, not {other}"
-            )))
-        }
-    };
+    use walkreach::reach::{self as r, report::ReachReport, ReachParams};
     let p = ReachParams {
         plan,
-        hand,
-        give_back: reach["give_back"].as_bool().unwrap_or(false),
+        hand: reach.hand,
+        give_back: reach.give_back.unwrap_or(false),
         plant_feet,
         ..ReachParams::default()
     };
-    let target = glam::DVec3::new(t[0], t[1], t[2]);
+    let [x, y, z] = reach.target;
+    let target = glam::DVec3::new(x, y, z);
     let res =
         r::plan_reach(skeleton, an, mg, pg, tables, target, floor, &p, obs).map_err(js_err)?;
-    let w = &res.walk;
-    let sol = res.solution.as_ref();
-    // FABRIK pass by pass at the placement, for the page's teaching view: the same solve, from
-    // the walk's own pose there (on the move, the motion's frame there already reaches).
-    let trace: Vec<serde_json::Value> = match (res.placement_pose.as_ref(), sol) {
-        (Some(pose), Some(s)) => {
-            let mut chain =
-                walkreach::ik::ArmChain::from_pose(skeleton, pose, 0, s.side).map_err(js_err)?;
-            let (_, steps) = chain.solve_traced(target, &p.ik);
-            steps
-                .iter()
-                .map(|t| {
-                    serde_json::json!({
-                        "label": t.label, "kind": t.kind, "iteration": t.iteration,
-                        "error_mm": t.error_m * 1000.0,
-                        "points": t.points.iter().map(|q| q.to_array()).collect::<Vec<_>>(),
-                    })
-                })
-                .collect()
-        }
-        _ => Vec::new(),
-    };
-    let walk = WalkReport {
-        frames: res.motion.frames,
-        motion_frames: res.motion.frames,
-        notes: &res.notes,
-        ..WalkReport::of(mg, pg, w, res.path.length(), an.params.fps, tables_ms)
-    };
-    let reach_report = serde_json::json!({
-        "result": res.result, "message": res.message, "target": t,
-        "path": res.path.points.iter().map(|q| [q.0, q.1]).collect::<Vec<_>>(),
-        "placement": res.placement, "walk_frames": res.walk_frames,
-        "hold_from": res.hold_from, "hold_to": res.hold_to,
-        "hand": sol.map(|s| s.side), "status": sol.map(|s| s.status),
-        "iterations": sol.map(|s| s.iterations), "error_mm": sol.map(|s| s.error_m * 1000.0),
-        "chain_joints": sol.map(|s| s.joints.to_vec()),
-        "chain": sol.map(|s| s.positions.iter().map(|q| q.to_array()).collect::<Vec<_>>()),
-        "candidates": res.candidates, "tried": res.tried, "reach_m": res.reach_m,
-        "ik_ms": res.ik_ms,
-        "trace": trace,
-    });
-    let text = serde_json::to_string(&ReachReport {
-        walk,
-        reach: reach_report,
-    })
-    .map_err(js_err)?;
+    let mut report = ReachReport::new(skeleton, an, mg, pg, &res, target, &p).map_err(js_err)?;
+    report.walk = report.walk.with_timings(None, tables_ms);
+    let text = serde_json::to_string(&report).map_err(js_err)?;
     Ok((text, res.motion))
 }
 
@@ -438,11 +270,38 @@ impl Library {
 
     /// `{"skeletons": n, "clips": n}`: how many of each the library holds now (not removed).
     pub fn census(&self) -> String {
-        serde_json::json!({
-            "skeletons": self.skeletons.iter().flatten().count(),
-            "clips": self.clips.iter().flatten().count(),
-        })
-        .to_string()
+        let census = walkreach::info::Census {
+            skeletons: self.skeletons.iter().flatten().count(),
+            clips: self.clips.iter().flatten().count(),
+        };
+        serde_json::to_string(&census).unwrap_or_default()
+    }
+
+    /// The roles the planners find on skeleton `skeleton` (legs, arms, head), with the joints
+    /// picked by hand: [`walkreach::roles::RolesReport`] as JSON.
+    pub fn skeleton_roles(&self, skeleton: u32) -> Result<String, JsError> {
+        let s = self.skeleton(skeleton)?;
+        serde_json::to_string(&walkreach::roles::RolesReport::of(s)).map_err(js_err)
+    }
+
+    /// Sets the joints picked by hand for skeleton `skeleton`'s roles
+    /// ([`walkreach::roles::RoleJoints`] as JSON: each limb's wrist, ankle or head top, null
+    /// to find it from the names and the rest pose), and returns [`Library::skeleton_roles`].
+    /// Throws, changing nothing, for a joint the skeleton does not have. Plans use the new
+    /// roles at once; a graph built before keeps the feet it found until it is built again.
+    pub fn set_skeleton_roles(
+        &mut self,
+        skeleton: u32,
+        picked_json: &str,
+    ) -> Result<String, JsError> {
+        let picked: walkreach::roles::RoleJoints =
+            serde_json::from_str(picked_json).map_err(|e| JsError::new(&format!("roles: {e}")))?;
+        let s = self.skeleton(skeleton)?;
+        picked.check(s).map_err(|e| JsError::new(&e))?;
+        if let Some(Some(s)) = self.skeletons.get_mut(skeleton as usize) {
+            s.roles = picked;
+        }
+        self.skeleton_roles(skeleton)
     }
 
     /// Removes a skeleton that no clip and no built graph uses (with its BVH source).
@@ -467,33 +326,13 @@ impl Library {
     /// `{"name", "file", "joints": [...], "parents": [...], "lengths": [...]}`.
     pub fn skeleton_info(&self, skeleton: u32) -> Result<String, JsError> {
         let s = self.skeleton(skeleton)?;
-        let parents: Vec<i64> = s
-            .parents
-            .iter()
-            .map(|p| p.map_or(-1, |p| p as i64))
-            .collect();
-        Ok(serde_json::json!({
-            "name": s.name,
-            "file": s.file,
-            "joints": s.joint_names(),
-            "parents": parents,
-            "lengths": s.joint_lengths(),
-        })
-        .to_string())
+        serde_json::to_string(&walkreach::info::SkeletonInfo::of(s)).map_err(js_err)
     }
 
     /// `{"name", "file", "skeleton", "frames", "fps", "duration"}`.
     pub fn clip_info(&self, clip: u32) -> Result<String, JsError> {
         let c = self.clip(clip)?;
-        Ok(serde_json::json!({
-            "name": c.motion.name,
-            "file": c.motion.file,
-            "skeleton": c.skeleton,
-            "frames": c.motion.frames,
-            "fps": c.motion.fps,
-            "duration": c.motion.duration(),
-        })
-        .to_string())
+        serde_json::to_string(&walkreach::info::ClipInfo::of(&c.motion, c.skeleton)).map_err(js_err)
     }
 
     /// frames × joints × 7 floats (see the module docs).
@@ -521,23 +360,10 @@ impl Library {
         params_json: &str,
         progress: Option<js_sys::Function>,
     ) -> Result<String, JsError> {
-        let v: serde_json::Value = serde_json::from_str(params_json)
-            .map_err(|e| JsError::new(&format!("graph options: {e}")))?;
-        let mut p = GraphParams::default();
-        if let Some(f) = v["fps"].as_f64() {
-            p.fps = f;
-            p.window = ((f / 3.0).round() as usize).max(2);
-        }
-        if let Some(k) = v["window"].as_u64() {
-            p.window = k as usize;
-        }
-        if let Some(t) = v["threshold_cm"].as_f64() {
-            p.threshold_cm = t;
-        }
-        if let Some(w) = v["weights"].as_array() {
-            p.weights = Some(w.iter().map(|x| x.as_f64().unwrap_or(f64::NAN)).collect());
-        }
-        let auto = v["auto_threshold"].as_bool().unwrap_or(false);
+        let o =
+            walkreach::info::GraphOptions::from_json(params_json).map_err(|e| JsError::new(&e))?;
+        let mut p = o.params();
+        let auto = o.auto_threshold.unwrap_or(false);
         let mut clips = Vec::new();
         for &id in &clip_ids {
             let c = self.clip(id)?;
@@ -642,7 +468,7 @@ impl Library {
         progress: Option<js_sys::Function>,
     ) -> Result<String, JsError> {
         use walkreach::plan;
-        let o = WalkOptions::parse(params_json)?;
+        let o = walk_options(params_json)?;
         let pts = floor_points(&points)?;
         // A walk-and-reach may come without a path (a direct approach).
         let floor = if o.reach.is_some() && pts.is_empty() {
@@ -805,46 +631,18 @@ impl Library {
         let g = b.graph.as_ref().unwrap();
         let c = g.transitions[index].candidate;
         let before = context.min(c.i);
-        Ok(serde_json::json!({
-            "fps": lp.fps, "frames": lp.frames, "blend_start": before, "blend_end": before + b.analysis.params.window,
-            "rms_cm": c.rms * 100.0, "from": c.from, "to": c.to, "i": c.i, "j": c.j,
-        })
-        .to_string())
-    }
-}
-
-impl WalkOptions {
-    /// The search's options: the defaults at the graph's rate `fps`, as the options set them.
-    fn params(&self, fps: f64) -> walkreach::plan::PlanParams {
-        use walkreach::plan;
-        let mut p = plan::PlanParams {
-            fps,
-            ..plan::PlanParams::default()
+        let info = walkreach::info::TransitionInfo {
+            fps: lp.fps,
+            frames: lp.frames,
+            blend_start: before,
+            blend_end: before + b.analysis.params.window,
+            rms_cm: c.rms * 100.0,
+            from: c.from,
+            to: c.to,
+            i: c.i,
+            j: c.j,
         };
-        if self.reach.is_some() {
-            p.horizon_s = walkreach::reach::REACH_HORIZON_S;
-        }
-        p.horizon_s = self.horizon_s.unwrap_or(p.horizon_s);
-        p.commit_s = self.commit_s.unwrap_or(p.commit_s);
-        p.max_expansions = self.max_expansions.unwrap_or(p.max_expansions);
-        p.max_ms = self.max_ms.unwrap_or(p.max_ms);
-        p.min_speed = self.min_speed.unwrap_or(p.min_speed);
-        p.tolerance_cm = self.tolerance_cm.unwrap_or(p.tolerance_cm);
-        p.task_cap = self.task_cap.unwrap_or(p.task_cap);
-        p.arrive = self.arrive.unwrap_or(p.arrive);
-        if self.exact {
-            p = p.exact();
-        }
-        p
-    }
-
-    /// Whether the feet are held where they land (the default).
-    fn plant_feet(&self) -> bool {
-        self.plant_feet.unwrap_or(true)
-    }
-
-    fn parse(params_json: &str) -> Result<WalkOptions, JsError> {
-        serde_json::from_str(params_json).map_err(|e| JsError::new(&format!("walk options: {e}")))
+        serde_json::to_string(&info).map_err(js_err)
     }
 }
 
@@ -915,21 +713,10 @@ impl Built {
         let (an, mg, sg) = self.search_parts();
         let feet = self.feet.as_ref().ok().filter(|_| plant_feet);
         let w = walkreach::plan::synthesize_walk(an, mg, &sg.graph, result, skeleton, feet);
-        let report = WalkReport {
-            skate: w.skate,
-            raw_skate: w.raw_skate,
-            cleanup: w.cleanup,
-            ending: Some(w.ending),
-            motion_frames: w.motion.frames,
-            ..WalkReport::of(
-                mg,
-                &sg.graph,
-                result,
-                path_length_m,
-                an.params.fps,
-                tables_ms,
-            )
-        };
+        let report =
+            walkreach::plan::report::WalkReport::new(an, mg, &sg.graph, result, path_length_m)
+                .with_motion(&w)
+                .with_timings(None, tables_ms);
         let text = serde_json::to_string(&report).map_err(js_err)?;
         self.walk = Some(Walked {
             motion: w.motion,

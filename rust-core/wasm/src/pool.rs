@@ -9,7 +9,7 @@
 //! to [`Library::plan_finish`] (which consumes it) or dropped with `free()`. It is bound to
 //! the graph it began on: once the graph is rebuilt or re-thresholded, it is refused.
 
-use crate::{floor_points, js_err, search_frames, JsObserver, Library, WalkOptions};
+use crate::{floor_points, js_err, search_frames, walk_options, JsObserver, Library};
 use walkreach::plan::{self, Found, PlanGraph, Reach, Session, Wave, Worker};
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
@@ -104,7 +104,7 @@ impl Library {
         params_json: &str,
         width: usize,
     ) -> Result<PlanJob, JsError> {
-        let o = WalkOptions::parse(params_json)?;
+        let o = walk_options(params_json)?;
         if o.reach.is_some() {
             return Err(JsError::new(
                 "a walk-and-reach is planned in one worker: use plan_walk",

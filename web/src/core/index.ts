@@ -27,6 +27,7 @@ import init, {
   take_panic_message,
 } from '../wasm/pkg/walkreach_wasm.js';
 import type {
+  BvhReply,
   BvhAdded,
   Census,
   WalkFormat,
@@ -341,14 +342,4 @@ function guard<T>(body: () => T): T {
     }
     throw new CoreError(messageOf(thrown));
   }
-}
-
-/** `Library.add_bvh`'s reply. */
-interface BvhReply {
-  skeleton: number;
-  new_skeleton: boolean;
-  clip: number;
-  units: string;
-  units_reason: string;
-  warnings: string[];
 }

@@ -954,7 +954,7 @@ export class WalkTool {
       ['Walk', `${r.frames} frames = ${seconds.toFixed(2)} s at ${r.fps} fps; ${pieces} clip piece${pieces === 1 ? '' : 's'}, ${transitions} transition${transitions === 1 ? '' : 's'}`],
       ['Search', `${number.format(r.stats.expanded)} expanded · ${number.format(r.stats.cut)} cut · ${r.stats.committed_steps} commits · ${r.stats.ms.toFixed(0)} ms · ${r.stats.threads} worker${r.stats.threads === 1 ? '' : 's'}`, 'walk-search',
         'Expanded: walks extended by one edge. Cut: walks abandoned because their f, plus a lower bound on what the rest must cost, reached the best complete walk (less the tolerance). Commits: horizon searches whose first part was kept. Workers: how many searched the tasks of each horizon side by side. Time measured by the core in the worker' +
-          (r.tables_ms !== null ? `; the search's tables for this graph took ${r.tables_ms.toFixed(0)} ms, once` : '') + '.'],
+          (r.timings_ms.tables !== null ? `; the search's tables for this graph took ${r.timings_ms.tables.toFixed(0)} ms, once` : '') + '.'],
       ['Guarantee', capitalize(r.guarantee), 'walk-guarantee',
         r.stats.guarantee.tolerance_cm === 0 && r.stats.guarantee.tolerance_share === 0
           ? 'Exact branch and bound: no walk of any horizon is better than the one kept'

@@ -429,6 +429,7 @@ fn reach_cmd(a: ReachArgs) -> Result<ExitCode, Failure> {
     };
     let pg = a.search.graph(&an, &mg);
     let tables = walkreach::plan::Reach::new(&pg, params.plan.horizon_frames());
+    let t_tables = clock.now_ms() - t_graph;
     let r = reach::plan_reach(
         &s,
         &an,
@@ -440,7 +441,6 @@ fn reach_cmd(a: ReachArgs) -> Result<ExitCode, Failure> {
         &params,
         &mut clock,
     )?;
-    let t_total = clock.now_ms();
     if let Some(out) = a.out {
         let name = out
             .file_stem()
@@ -449,31 +449,14 @@ fn reach_cmd(a: ReachArgs) -> Result<ExitCode, Failure> {
         let m = fk::to_motion(&s, &r.motion, &name);
         a.clips.write_motion(&s, &m, out)?;
     }
-    let sol = r.solution.as_ref();
-    let placement = r.placement.map(|k| {
-        let p = r.motion.root[k];
-        json!({"frame": k, "time_s": k as f64 / gp.fps, "root": [p.x, p.y, p.z]})
-    });
     let reached = r.result == reach::ReachResult::Reached;
     if a.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&json!({
-                "result": r.result, "message": r.message, "target": [target.x, target.y, target.z],
-                "placement": placement, "hand": sol.map(|s| s.side),
-                "status": sol.map(|s| s.status), "iterations": sol.map(|s| s.iterations),
-                "error_mm": sol.map(|s| s.error_m * 1000.0),
-                "hand_position": sol.map(|s| s.hand().to_array()),
-                "candidates": r.candidates.len(), "tried": r.tried, "reach_m": r.reach_m,
-                "walk": {"frames": r.walk_frames, "mean_deviation_cm": r.walk.mean_deviation_cm,
-                         "max_deviation_cm": r.walk.max_deviation_cm, "stats": r.walk.stats},
-                "on_the_move": r.on_the_move, "lean_deg": r.lean_deg,
-                "frames": r.motion.frames, "reach_from": r.reach_from, "hold_from": r.hold_from,
-                "hold_to": r.hold_to, "fps": gp.fps,
-                "timings_ms": {"graph": t_graph, "plan": r.walk.stats.ms, "ik": r.ik_ms, "total": t_total},
-                "notes": r.notes,
-            }))?
-        );
+        let report = reach::report::ReachReport::new(&s, &an, &mg, &pg, &r, target, &params)?;
+        let report = reach::report::ReachReport {
+            walk: report.walk.with_timings(Some(t_graph), Some(t_tables)),
+            ..report
+        };
+        println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         eprintln!("{}", r.message);
         eprintln!(
@@ -1088,33 +1071,17 @@ fn plan_cmd(
         );
         clips.write_motion(&s, &m, out)?;
     }
-    let edges: Vec<Value> = result
-        .edges
-        .iter()
-        .flat_map(|&e| pg.edges[e].source.iter().copied())
-        .map(|e| match mg.graph[e] {
-            graph::Edge::Clip { clip, start, end } => json!({"kind": "clip", "clip": an.clips[clip].name, "start": start, "end": end}),
-            graph::Edge::Transition { index } => {
-                let c = mg.transitions[index].candidate;
-                json!({"kind": "transition", "from": an.clips[c.from].name, "i": c.i, "to": an.clips[c.to].name, "j": c.j, "rms_cm": c.rms * 100.0})
-            }
-        })
-        .collect();
     for n in &result.notes {
         eprintln!("note: {n}");
     }
     if json {
         println!(
             "{}",
-            serde_json::to_string_pretty(&json!({
-                "edges": edges, "f": result.f, "mean_deviation_cm": result.mean_deviation_cm, "max_deviation_cm": result.max_deviation_cm,
-                "end_mean_deviation_cm": result.end_mean_deviation_cm, "end_max_deviation_cm": result.end_max_deviation_cm,
-                "arc_length_m": result.arc_length, "path_length_m": floor.length(), "frames": result.frames, "fps": p.fps,
-                "timings_ms": {"graph": t_graph, "tables": t_tables, "plan": result.stats.ms}, "stats": result.stats,
-                "guarantee": result.stats.guarantee.to_string(), "notes": result.notes, "skate": feet.skate,
-                "raw_skate": feet.raw_skate, "cleanup": feet.cleanup, "ending": feet.ending,
-                "motion_frames": motion.frames,
-            }))?
+            serde_json::to_string_pretty(
+                &plan::report::WalkReport::new(&an, &mg, &pg, &result, floor.length())
+                    .with_motion(&feet)
+                    .with_timings(Some(t_graph), Some(t_tables))
+            )?
         );
     } else {
         eprintln!(

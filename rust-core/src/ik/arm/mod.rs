@@ -78,24 +78,6 @@ enum Event {
     LeastLean,
 }
 
-/// The chain's bone names for a side: the spine is shared, the arm is `l*` or `r*`.
-pub fn arm_bone_names(side: Side) -> [String; ARM_BONES] {
-    let s = match side {
-        Side::Left => "l",
-        Side::Right => "r",
-    };
-    [
-        "lowerback".to_string(),
-        "upperback".to_string(),
-        "thorax".to_string(),
-        format!("{s}clavicle"),
-        format!("{s}humerus"),
-        format!("{s}radius"),
-        format!("{s}wrist"),
-        format!("{s}hand"),
-    ]
-}
-
 /// What the solver needs of one skeleton bone.
 #[derive(Debug, Clone, PartialEq)]
 struct Link {
@@ -111,9 +93,84 @@ struct Link {
     /// ASF limits, radians (infinite where the file says so).
     limit_lo: [f64; 3],
     limit_hi: [f64; 3],
+    /// The elbow of a BVH skeleton (three dofs about the rest axes) solved as a hinge: the
+    /// chain's radius turns about the axis its bend shows in the frame, `c`·x, by the one dof;
+    /// what the frame's elbow turns besides (a twist about the forearm, `twist`) is carried by
+    /// the wrist. `twist` is the identity for every other bone.
+    twist: DQuat,
+    hinge_set: bool,
+    /// No skeleton bone: the hand point of a wrist that ends the arm (length 0, no dofs).
+    phantom: bool,
 }
 
+/// The human elbow's flexion range (American Academy of Orthopaedic Surgeons, "Joint Motion:
+/// Method of Measuring and Recording", 1965: 0–150°), for elbows whose file states no limits.
+pub const HUMAN_ELBOW_DEG: (f64, f64) = (0.0, 150.0);
+
 impl Link {
+    /// Skeleton bone `b` as a link: its first three rotation dofs and their limits.
+    fn of(skeleton: &Skeleton, b: usize) -> Link {
+        let bone = &skeleton.bones[b];
+        let mut dofs = [Channel::Rx; 3];
+        let mut lo = [0.0; 3];
+        let mut hi = [0.0; 3];
+        let rot: Vec<usize> = (0..bone.dofs.len())
+            .filter(|&k| bone.dofs[k].is_rotation())
+            .take(3)
+            .collect();
+        for (i, &k) in rot.iter().enumerate() {
+            dofs[i] = bone.dofs[k];
+            let (l, h) = bone
+                .limits
+                .get(k)
+                .copied()
+                .unwrap_or((-f64::INFINITY, f64::INFINITY));
+            lo[i] = l.min(h);
+            hi[i] = h.max(l);
+        }
+        Link {
+            bone: b,
+            dir: bone.direction.try_normalize().unwrap_or(DVec3::X),
+            length: bone.length.max(0.0),
+            c: bone.axis_rotation,
+            c_inv: bone.axis_rotation.inverse(),
+            dofs,
+            ndof: rot.len(),
+            limit_lo: lo,
+            limit_hi: hi,
+            twist: DQuat::IDENTITY,
+            hinge_set: false,
+            phantom: false,
+        }
+    }
+
+    /// Makes this three-dof elbow a hinge for the frame's local rotation `local`: the axis
+    /// n ⟂ the forearm's rest and current directions (in the upper arm's frame), so that
+    /// L = R_n(θ₀)·T with T a twist about the forearm's own axis; where the arm is straight,
+    /// n = forearm × forward (+z, the core's facing), so that the hinge bends the hand forward.
+    /// Its range is [`HUMAN_ELBOW_DEG`] (a three-dof elbow's own limits, if any, are not a
+    /// hinge's).
+    fn set_hinge(&mut self, local: DQuat) {
+        let d = self.dir;
+        let now = local * d;
+        let n = d
+            .cross(now)
+            .try_normalize()
+            .filter(|_| d.cross(now).length() > 1e-3)
+            .or_else(|| d.cross(DVec3::Z).try_normalize())
+            .unwrap_or_else(|| d.any_orthonormal_vector());
+        let theta = d.cross(now).dot(n).atan2(d.dot(now));
+        let bend = DQuat::from_axis_angle(n, theta);
+        self.twist = (bend.inverse() * local).normalize();
+        self.c = DQuat::from_rotation_arc(DVec3::X, n);
+        self.c_inv = self.c.inverse();
+        self.dofs = [Channel::Rx; 3];
+        self.ndof = 1;
+        self.limit_lo = [HUMAN_ELBOW_DEG.0.to_radians(), 0.0, 0.0];
+        self.limit_hi = [HUMAN_ELBOW_DEG.1.to_radians(), 0.0, 0.0];
+        self.hinge_set = true;
+    }
+
     fn dofs(&self) -> &[Channel] {
         &self.dofs[..self.ndof]
     }
@@ -139,6 +196,9 @@ struct State {
 pub struct ArmChain {
     side: Side,
     links: [Link; ARM_BONES],
+    /// The joint the chain starts at: the root, or the end of the bones below the spine's
+    /// three.
+    base_joint: usize,
     /// The root's global rotation (the chain's root does not move or turn).
     root_g: DQuat,
     /// Σd, metres.
@@ -198,11 +258,12 @@ impl ArmChain {
         std::array::from_fn(|k| self.links[k].bone)
     }
 
-    /// Joint indices of the chain's points: the root (0), then each bone's end.
+    /// Joint indices of the chain's points: its base (the root, or the top of the bones below
+    /// the spine's three), then each bone's end.
     pub fn joints(&self) -> [usize; ARM_POINTS] {
         std::array::from_fn(|k| {
             if k == 0 {
-                0
+                self.base_joint
             } else {
                 self.links[k - 1].bone + 1
             }

@@ -4,8 +4,10 @@
 use super::*;
 
 impl ArmChain {
-    /// Reads the chain of `side` from `skeleton` and frame `frame` of `poses`. Fails when a
-    /// bone is missing, the bones do not form that path, or the radius is not a one-dof hinge.
+    /// Reads the chain of `side` from `skeleton` and frame `frame` of `poses`, its bones found
+    /// by role ([`crate::roles::arm`]). Fails when the skeleton has no such arm, or its elbow
+    /// has neither one dof (a hinge, ASF) nor three (BVH: a hinge is set in the plane the arm
+    /// bends in, see [`Link::twist`]).
     pub fn from_pose(
         skeleton: &Skeleton,
         poses: &LocalPoses,
@@ -18,59 +20,52 @@ impl ArmChain {
                 frames: poses.frames,
             });
         }
-        let names = arm_bone_names(side);
-        let mut links = Vec::with_capacity(ARM_BONES);
-        let mut parent_joint = 0;
-        for name in &names {
-            let b = skeleton
-                .bone_index(name)
-                .ok_or_else(|| IkError::MissingBone { name: name.clone() })?;
-            let bone = &skeleton.bones[b];
-            if bone.parent != parent_joint {
-                return Err(IkError::NotAChain { bone: name.clone() });
-            }
-            parent_joint = b + 1;
-            let mut dofs = [Channel::Rx; 3];
-            let mut lo = [0.0; 3];
-            let mut hi = [0.0; 3];
-            let rot: Vec<usize> = (0..bone.dofs.len())
-                .filter(|&k| bone.dofs[k].is_rotation())
-                .take(3)
-                .collect();
-            for (i, &k) in rot.iter().enumerate() {
-                dofs[i] = bone.dofs[k];
-                let (l, h) = bone
-                    .limits
-                    .get(k)
-                    .copied()
-                    .unwrap_or((-f64::INFINITY, f64::INFINITY));
-                lo[i] = l.min(h);
-                hi[i] = h.max(l);
-            }
-            let dir = bone.direction.try_normalize().unwrap_or(DVec3::X);
-            links.push(Link {
-                bone: b,
-                dir,
-                length: bone.length.max(0.0),
-                c: bone.axis_rotation,
-                c_inv: bone.axis_rotation.inverse(),
-                dofs,
-                ndof: rot.len(),
-                limit_lo: lo,
-                limit_hi: hi,
-            });
-        }
-        let links: [Link; ARM_BONES] = links.try_into().expect("eight links");
-        if links[RADIUS].ndof != 1 {
-            return Err(IkError::HingeDofs {
-                bone: names[RADIUS].clone(),
-                dofs: links[RADIUS].ndof,
-            });
-        }
+        let roles = crate::roles::arm(skeleton, side)?;
         let base = frame * poses.joints;
-        let root_g = poses.local[base].normalize();
+        let local_of = |j: usize| poses.local[base + j].normalize();
+        let mut links = Vec::with_capacity(ARM_BONES);
+        for j in roles.joints() {
+            links.push(Link::of(skeleton, j - 1));
+        }
+        while links.len() < ARM_BONES {
+            // An arm that ends early (at a BVH End Site, or at the wrist point): the hand is a
+            // point at its end.
+            let mut point = links.last().expect("the forearm").clone();
+            point.length = 0.0;
+            point.ndof = 0;
+            point.twist = DQuat::IDENTITY;
+            point.hinge_set = false;
+            point.phantom = true;
+            links.push(point);
+        }
+        let mut links: [Link; ARM_BONES] = links.try_into().expect("eight links");
+        match links[RADIUS].ndof {
+            1 => {}
+            3 => links[RADIUS].set_hinge(local_of(roles.radius)),
+            dofs => {
+                return Err(IkError::HingeDofs {
+                    bone: skeleton.bones[roles.radius - 1].name.clone(),
+                    dofs,
+                })
+            }
+        }
+        // Where the chain starts and how its base is turned: the root, or the end of the bones
+        // below the spine's three (which keep the frame's pose).
+        let chain_base = skeleton.bones[roles.spine[0] - 1].parent;
+        let mut below = Vec::new();
+        let mut j = chain_base;
+        while j != 0 {
+            below.push(j);
+            j = skeleton.bones[j - 1].parent;
+        }
+        let (mut root_g, mut root_p) = (local_of(0), poses.root[frame]);
+        for &j in below.iter().rev() {
+            let bone = &skeleton.bones[j - 1];
+            root_g = (root_g * local_of(j)).normalize();
+            root_p += bone.length * (root_g * bone.direction);
+        }
         let mut start = State {
-            p: [poses.root[frame]; ARM_POINTS],
+            p: [root_p; ARM_POINTS],
             g: [DQuat::IDENTITY; ARM_BONES],
             local: [DQuat::IDENTITY; ARM_BONES],
             angles: [[0.0; 3]; ARM_BONES],
@@ -78,6 +73,7 @@ impl ArmChain {
         let hinge = links[RADIUS].dofs[0];
         let mut chain = ArmChain {
             side,
+            base_joint: chain_base,
             reach: links.iter().map(|l| l.length).sum(),
             cone: None,
             active_cone: None,
@@ -96,11 +92,22 @@ impl ArmChain {
             links,
         };
         // The starting pose: the solved bones' angles read from the frame, the wrist and hand
-        // as given; and the same with the angles clamped into the limits.
+        // as given; and the same with the angles clamped into the limits. A set hinge's twist
+        // moves from the radius to the wrist (the same globals from the wrist on).
         let mut clamped = start;
         for k in 0..ARM_BONES {
             let link = &chain.links[k];
-            let local = poses.local[base + link.bone + 1].normalize();
+            let read = if link.phantom {
+                DQuat::IDENTITY
+            } else {
+                local_of(link.bone + 1)
+            };
+            let before = if k > 0 {
+                chain.links[k - 1].twist
+            } else {
+                DQuat::IDENTITY
+            };
+            let local = untwist(before, read, link.twist);
             if k < ARM_SOLVED_BONES {
                 let mut a = [0.0; 3];
                 decompose_into(link.c_inv * local * link.c, link.dofs(), &mut a);
@@ -129,6 +136,47 @@ impl ArmChain {
         chain.cone = Cone::from_limits(h.c_inv * h.dir, h.dofs(), &h.limit_lo, &h.limit_hi);
         chain.prepare(&IkOptions::default());
         Ok(chain)
+    }
+
+    /// The skeleton's local rotations of the chain's bones after the last solve (a set hinge's
+    /// twist given back to the radius), for writing into a motion.
+    pub fn bone_locals(&self) -> [DQuat; ARM_BONES] {
+        std::array::from_fn(|k| {
+            let before = if k > 0 {
+                self.links[k - 1].twist
+            } else {
+                DQuat::IDENTITY
+            };
+            untwist(
+                before.inverse(),
+                self.state.local[k],
+                self.links[k].twist.inverse(),
+            )
+        })
+    }
+
+    /// The skeleton's global rotations of the chain's bones after the last solve.
+    pub fn bone_globals(&self) -> [DQuat; ARM_BONES] {
+        std::array::from_fn(|k| {
+            untwist(
+                DQuat::IDENTITY,
+                self.state.g[k],
+                self.links[k].twist.inverse(),
+            )
+        })
+    }
+
+    /// Whether chain bone `k` stands for no skeleton bone (the hand point of a wrist that ends
+    /// the arm).
+    pub fn is_phantom(&self, k: usize) -> bool {
+        self.links[k].phantom
+    }
+
+    /// Whether the chain's angles of bone `k` are its skeleton dofs' as they stand (a set
+    /// hinge's are not, nor those of the wrist after it).
+    pub fn angles_are_dofs(&self, k: usize) -> bool {
+        let twisted = |k: usize| self.links[k].twist != DQuat::IDENTITY;
+        !(self.links[k].hinge_set || twisted(k) || (k > 0 && twisted(k - 1)))
     }
 
     pub(super) fn start_for(&self, options: &IkOptions) -> &State {
@@ -275,5 +323,15 @@ impl ArmChain {
         self.set_local(&mut s, WRIST, wrist);
         self.set_local(&mut s, HAND, hand);
         s.p
+    }
+}
+
+/// `before · q · after⁻¹`, normalised; `q` itself (to the bit) where both are the identity, as
+/// on every bone but a set hinge and the one after it.
+fn untwist(before: DQuat, q: DQuat, after: DQuat) -> DQuat {
+    if before == DQuat::IDENTITY && after == DQuat::IDENTITY {
+        q
+    } else {
+        (before * q * after.inverse()).normalize()
     }
 }

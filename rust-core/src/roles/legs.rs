@@ -1,8 +1,7 @@
-//! What the planners need of a skeleton, by role rather than by name (issue 12 §2): each leg's
-//! thigh, shank, foot and toes, found by the names the common conventions give them.
+//! The legs: each leg's thigh, shank, foot and toes (what foot plants and held feet need), by
+//! the names the conventions give them, else from the rest pose.
 //!
-//! A role is a *bone* of the core's skeleton, given as the joint at its end (bone `b` is joint
-//! `b + 1`, see [`crate::skeleton`]). The conventions name different things:
+//! The conventions name different things:
 //!
 //! * ASF (CMU) names bones: `lfemur` is the thigh, `ltibia` the shank, `lfoot` the foot (ankle →
 //!   ball), `ltoes` the toes.
@@ -21,6 +20,7 @@
 //! point down, then the foot and the toes. Forward is where the feet point (ankle to toe tip),
 //! and left is up × forward (a character facing +z has its left at +x).
 
+use super::{find, in_line_child, parent, rest_positions};
 use crate::skeleton::Skeleton;
 use thiserror::Error;
 
@@ -91,30 +91,50 @@ pub struct RoleError {
     pub names: Vec<String>,
 }
 
-/// A name as compared: no namespace, no separators, lower case.
-fn key(name: &str) -> String {
-    let bare = name.rsplit(':').next().unwrap_or(name);
-    bare.chars()
-        .filter(|c| !matches!(c, '_' | '-' | '.' | ' '))
-        .flat_map(char::to_lowercase)
-        .collect()
-}
-
-/// The joint of the bone named as one of `names`, if any.
-fn find(s: &Skeleton, names: &[String]) -> Option<usize> {
-    let wanted: Vec<String> = names.iter().map(|n| key(n)).collect();
-    wanted.iter().find_map(|w| {
-        s.bones
-            .iter()
-            .position(|b| key(&b.name) == *w)
-            .map(|b| b + 1)
-    })
-}
-
-/// Both legs of `s`, left then right: by name ([`legs_by_name`]), else from the rest pose
-/// ([`legs_from_hierarchy`]); where neither finds them, the names' error.
+/// Both legs of `s`, left then right: from the ankles the user picked
+/// ([`super::RoleJoints`]), else by name ([`legs_by_name`]), else from the rest pose
+/// ([`legs_from_hierarchy`]); where none finds them, the names' error.
 pub fn legs(s: &Skeleton) -> Result<[LegRoles; 2], RoleError> {
-    legs_by_name(s).or_else(|e| legs_from_hierarchy(s).ok_or(e))
+    let n = s.joint_count();
+    let picked = [s.roles.left_ankle, s.roles.right_ankle].map(|a| a.filter(|&a| a > 0 && a < n));
+    let search = || legs_by_name(s).or_else(|e| legs_from_hierarchy(s).ok_or(e));
+    match picked {
+        [Some(l), Some(r)] => Ok([from_ankle(s, 0, l)?, from_ankle(s, 1, r)?]),
+        [Some(l), None] => Ok([from_ankle(s, 0, l)?, search()?[1]]),
+        [None, Some(r)] => Ok([search()?[0], from_ankle(s, 1, r)?]),
+        [None, None] => search(),
+    }
+}
+
+/// The leg whose ankle (the shank's end) is joint `ankle`: the thigh above the shank, the
+/// foot and toes the children most in line below it.
+fn from_ankle(s: &Skeleton, side: usize, ankle: usize) -> Result<LegRoles, RoleError> {
+    let side_name = if side == 0 { "left" } else { "right" };
+    let missing = |role: LegBone| RoleError {
+        side: side_name,
+        role,
+        names: vec![format!(
+            "a bone {} the joint '{}' picked as the ankle",
+            if role == LegBone::Thigh {
+                "above"
+            } else {
+                "below"
+            },
+            s.bones[ankle - 1].name
+        )],
+    };
+    let femur = parent(s, ankle);
+    if femur == 0 {
+        return Err(missing(LegBone::Thigh));
+    }
+    let foot = in_line_child(s, ankle).ok_or_else(|| missing(LegBone::Foot))?;
+    let toes = in_line_child(s, foot).ok_or_else(|| missing(LegBone::Toes))?;
+    Ok(LegRoles {
+        femur,
+        tibia: ankle,
+        foot,
+        toes,
+    })
 }
 
 /// A bone that points down in the rest pose (within about 45° of straight down).
@@ -126,10 +146,7 @@ fn points_down(s: &Skeleton, joint: usize) -> bool {
 /// note).
 pub fn legs_from_hierarchy(s: &Skeleton) -> Option<[LegRoles; 2]> {
     let n = s.joint_count();
-    let mut rest = vec![glam::DVec3::ZERO; n];
-    for (b, bone) in s.bones.iter().enumerate() {
-        rest[b + 1] = rest[bone.parent] + bone.direction * bone.length;
-    }
+    let rest = rest_positions(s);
     let has_child = |j: usize| s.bones.iter().any(|b| b.parent == j);
     // Each end point's chain from the root, as joints (bones' ends), zero-length bones left out.
     let chain = |leaf: usize| {
@@ -231,13 +248,6 @@ pub fn legs_by_name(s: &Skeleton) -> Result<[LegRoles; 2], RoleError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn names_compare_without_namespace_case_or_separators() {
-        assert_eq!(key("mixamorig:LeftToe_Base"), "lefttoebase");
-        assert_eq!(key("Left Leg"), "leftleg");
-        assert_eq!(key("lfemur"), "lfemur");
-    }
 
     #[test]
     fn each_side_looks_for_both_conventions() {
