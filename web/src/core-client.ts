@@ -12,7 +12,7 @@ import type {
   TransitionInfo,
   WalkParamsIn,
   WalkPlan, PairShape } from './core/types';
-import type { BvhAdded, Census, WalkFormat } from './core/types';
+import type { BvhAdded, Census, RoleJoints, RolesReport, WalkFormat } from './core/types';
 import type { AddedClip, AddedSkeleton, BvhRequest, ClipRequest, FromWorker, PlanDebug, TextFile, ToWorker } from './protocol';
 
 /** The core rejected a file; `message` is the core's own and names file and line. */
@@ -145,6 +145,15 @@ export class CoreClient {
   }
 
   /** How many skeletons and clips the core holds. */
+  /** The roles of skeleton `skeleton` (core id), after setting `picked` if given. Rejects with
+   *  the core's words for a joint the skeleton lacks (nothing changed). */
+  roles(skeleton: number, picked: RoleJoints | null = null): Promise<RolesReport> {
+    return this.request<RolesReport>(
+      (requestId) => ({ type: 'roles', requestId, skeleton, picked }),
+      (message) => (message.type === 'roles' ? message.report : undefined),
+    );
+  }
+
   census(): Promise<Census> {
     if (this.dead) return Promise.reject(new CrashError('the core is not running'));
     return this.request<Census>(
@@ -323,6 +332,7 @@ export class CoreClient {
       case 'walk':
       case 'walkAmc':
       case 'census':
+      case 'roles':
         this.settle(message.requestId)?.accept(message);
         return;
       case 'error': {

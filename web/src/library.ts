@@ -7,7 +7,7 @@
  * one worker instance and are renewed when the core restarts.
  */
 
-import type { ClipInfo, Footprint, PoseBuffer, SkeletonInfo } from './core/types';
+import type { ClipInfo, Footprint, PoseBuffer, RoleJoints, SkeletonInfo } from './core/types';
 import type { SkeletonRef, TextFile } from './protocol';
 
 /** Where a clip came from: the built-in library (public/clips/) or files the user added. */
@@ -21,6 +21,8 @@ export interface SkeletonEntry {
   file: TextFile;
   /** A BVH skeleton's length unit ("cm", "m", "in", "cmu"); null for an ASF. */
   bvhUnits: string | null;
+  /** The joints the user picked for its roles (see roles-panel.ts); absent: none. */
+  roles?: RoleJoints;
 }
 
 export interface ClipEntry {

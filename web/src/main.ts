@@ -27,6 +27,7 @@ import { Player, type Playable } from './player';
 import type { BvhAdded } from './core/types';
 import type { AddedClip, ClipRequest, TextFile } from './protocol';
 import { FOLLOW_HEIGHT, FOLLOW_RESUME_S, FOLLOW_SETTLE_S, type FollowMotion } from './follow-camera';
+import { RolesPanel } from './roles-panel';
 import { expose } from './testing';
 import { TransitionOverlay } from './transition-overlay';
 import { Viewer, type ClipViewOptions } from './viewer';
@@ -194,6 +195,12 @@ async function restartCore(): Promise<void> {
   } catch (thrown) {
     if (thrown instanceof CrashError) return; // onCrash has taken over again
     showError(`After the restart, the library could not be re-added: ${messageOf(thrown)}`);
+  }
+  try {
+    await rolesPanel.coreRestarted();
+  } catch (thrown) {
+    if (thrown instanceof CrashError) return;
+    showError(`After the restart, the skeletons' roles could not be set again: ${messageOf(thrown)}`);
   }
   restarting = false;
   showCrash(crashMessage ?? 'unknown', 'The core was restarted and the library re-added; your view was kept.', true);
@@ -502,6 +509,7 @@ function show(clip: Playable, skeleton: SkeletonEntry, play: boolean, view: Clip
   shownWalk = null;
   viewer.setFollowMotion(null);
   viewer.setSkeleton(skeleton.info);
+  void rolesPanel.show(skeleton);
   player.load(clip, skeleton.info.joints.length);
   const { path, height } = player.rootPath();
   viewer.setClip(path, height, view);
@@ -633,6 +641,17 @@ const inspector = new Inspector({
   enqueue,
   coreUp: () => !restarting && !coreDown,
   play: playTransition,
+});
+
+// ---------------------------------------------------------------------------------------------
+// The skeleton's roles
+
+const rolesPanel = new RolesPanel({
+  client,
+  library,
+  setRoleColours: (skeleton, colours) => viewer.setRoleColours(skeleton, colours),
+  colouredBones: () => viewer.roleColouredBones,
+  rolesChanged: (entry) => inspector.rolesChanged(entry.key),
 });
 
 function setInspectorOpen(open: boolean): void {
@@ -788,6 +807,10 @@ expose({
     return reachTool.reachFor(target, hand);
   },
   census: () => client.census(),
+  get roles() {
+    return rolesPanel.state;
+  },
+  pickRole: (limb, joint) => rolesPanel.pick(limb, joint),
   camera: {
     get follow() {
       return viewer.followEnabled;

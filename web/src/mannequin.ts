@@ -36,6 +36,8 @@ const RADII: [part: RegExp, start: number, end: number][] = [
 const PAIRED =
   /^(hipjoint|hip|femur|thigh|upleg|tibia|shin|calf|leg|foot|ankle|toe|clavicle|shoulder|collar|humerus|upperarm|arm|radius|forearm|wrist|hand|finger|thumb)/;
 const HEAD = /head$/;
+/** A bone no role claims, in the roles view. */
+const UNASSIGNED = 0x8a8f98;
 /** Bones shorter than this are not drawn (CMU has a few zero-length bones). */
 const MIN_LENGTH = 0.01;
 
@@ -99,6 +101,10 @@ export class Mannequin {
   private readonly materials: THREE.MeshStandardMaterial[] = [];
   private tint: number | null = null;
   private readonly geometries: THREE.BufferGeometry[] = [];
+  /** The roles view: a material per colour, and each bone's own to go back to. */
+  private roleMaterials: Map<number, THREE.MeshStandardMaterial> | null = null;
+  private readonly ownMaterial = new Map<number, THREE.MeshStandardMaterial>();
+  private roleColours = 0;
 
   constructor(readonly skeleton: SkeletonInfo) {
     const material = (color: number): THREE.MeshStandardMaterial => {
@@ -155,6 +161,37 @@ export class Mannequin {
       // The head sphere sits a little above the head bone's middle, on its axis.
       this.head.mesh.position.lerpVectors(scratchA, scratchB, 0.6);
     }
+  }
+
+  /** Draws the bones of `colours` (joint → colour: the bone that ends at that joint) in those
+   *  colours and every other bone grey (the roles view), or gives each its own again (null). */
+  setRoleColours(colours: ReadonlyMap<number, number> | null): void {
+    if (!this.roleMaterials) {
+      this.roleMaterials = new Map();
+      for (const limb of this.limbs) this.ownMaterial.set(limb.joint, limb.mesh.material as THREE.MeshStandardMaterial);
+      if (this.head) this.ownMaterial.set(this.head.joint, this.head.mesh.material as THREE.MeshStandardMaterial);
+    }
+    const material = (color: number): THREE.MeshStandardMaterial => {
+      let m = this.roleMaterials!.get(color);
+      if (!m) {
+        m = new THREE.MeshStandardMaterial({ color, roughness: 0.55, metalness: 0.0 });
+        this.roleMaterials!.set(color, m);
+        this.materials.push(m);
+      }
+      return m;
+    };
+    const meshes = [...this.limbs, ...(this.head ? [this.head] : [])];
+    for (const part of meshes) {
+      part.mesh.material = colours
+        ? material(colours.get(part.joint) ?? UNASSIGNED)
+        : this.ownMaterial.get(part.joint)!;
+    }
+    this.roleColours = colours ? meshes.filter((p) => colours.has(p.joint)).length : 0;
+  }
+
+  /** How many bones the roles view colours now (0 when it is off), for tests. */
+  get roleColouredBones(): number {
+    return this.roleColours;
   }
 
   /** Tints the whole body (e.g. while a transition blends), or removes the tint with null. */

@@ -30,6 +30,8 @@ import type {
   GraphJson,
   GraphParamsIn,
   PairMinimum,
+  RoleJoints,
+  RolesReport,
   SkeletonInfo,
   TransitionInfo,
   WalkParamsIn,
@@ -74,6 +76,9 @@ export type ToWorker =
   | { type: 'remove'; requestId: number; clips: number[]; skeletons: number[] }
   /** Replies `census`: how many skeletons and clips the core holds. */
   | { type: 'census'; requestId: number }
+  /** The roles of skeleton `skeleton` (core id), after setting `picked` if given (a joint the
+   *  skeleton lacks replies `error`, nothing changed). Replies `roles`. */
+  | { type: 'roles'; requestId: number; skeleton: number; picked: RoleJoints | null }
   /** Builds the motion graph over these core clip ids (one skeleton). Replies `graph`, with
    *  `graphProgress` messages before. `debugPanic` (tests): the core panics once the build has
    *  started, exercising the crash path of a build. */
@@ -134,5 +139,6 @@ export type FromWorker =
   | { type: 'walk'; requestId: number; plan: WalkPlan; poses: Float32Array; workerMs: number }
   | { type: 'walkAmc'; requestId: number; text: string }
   | { type: 'census'; requestId: number; census: Census }
+  | { type: 'roles'; requestId: number; report: RolesReport }
   /** The core trapped (a Rust panic). The instance is unusable: the page must start a new worker. */
   | { type: 'crashed'; message: string; requestId: number | null };

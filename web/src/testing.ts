@@ -7,6 +7,8 @@ import type { BuildOptions, BuildTimings, GraphStateView } from './inspector/ins
 import type { ClipSource } from './library';
 import type { WalkStateView } from './walk/walk-tool';
 import type { ReachStateView } from './reach/reach-tool';
+import type { RolesStateView } from './roles-panel';
+import type { RoleJoints } from './core/types';
 
 /** The locomotion planner as the page shows it (see walk/walk-tool.ts). */
 export interface WalkHooks extends WalkStateView {
@@ -144,6 +146,10 @@ export interface WalkreachTestHooks {
   readonly camera: CameraHooks;
   /** How many skeletons and clips the worker's core holds now (asked of the worker). */
   census(): Promise<{ skeletons: number; clips: number }>;
+  /** The roles panel: the skeleton shown, the core's roles report, the colouring. */
+  readonly roles: RolesStateView;
+  /** Picks `joint` for a limb (null: found again from the names and the rest pose). */
+  pickRole(limb: keyof RoleJoints, joint: number | null): Promise<void>;
 }
 
 declare global {

@@ -88,6 +88,7 @@ export class Viewer {
   private readonly controls: OrbitControls;
   private readonly sun = new THREE.DirectionalLight(0xffffff, 2.2);
   private mannequin: Mannequin | null = null;
+  private roleColours: { skeleton: SkeletonInfo; colours: ReadonlyMap<number, number> } | null = null;
   private trail: THREE.Line | null = null;
   /** Footprints of the motion shown (where its feet are planted), and whether they are drawn. */
   private readonly footprints = new THREE.Group();
@@ -199,6 +200,7 @@ export class Viewer {
     }
     this.mannequin = new Mannequin(skeleton);
     this.scene.add(this.mannequin.group);
+    if (this.roleColours?.skeleton === skeleton) this.mannequin.setRoleColours(this.roleColours.colours);
   }
 
   /** The canvas the view draws on (pointer input for the path tool). */
@@ -565,6 +567,18 @@ export class Viewer {
   /** How many footprints are drawn now (0 when hidden), for tests. */
   get footprintCount(): number {
     return this.footprints.visible ? this.footprints.children.length : 0;
+  }
+
+  /** Colours the mannequin's bones by role (joint → colour; null: their own colours). Kept for
+   *  the skeleton it was given for, and dropped when another skeleton is shown. */
+  setRoleColours(skeleton: SkeletonInfo, colours: ReadonlyMap<number, number> | null): void {
+    this.roleColours = colours ? { skeleton, colours } : null;
+    if (this.mannequin?.skeleton === skeleton) this.mannequin.setRoleColours(colours);
+  }
+
+  /** How many bones the roles view colours now, for tests. */
+  get roleColouredBones(): number {
+    return this.mannequin?.roleColouredBones ?? 0;
   }
 
   /** Tints the mannequin (null: its own colours). */

@@ -35,6 +35,15 @@ function handle(core: Core, message: ToWorker): void | Promise<void> {
     case 'add':
       addBatch(core, message);
       return;
+    case 'roles':
+      try {
+        const { skeleton, picked } = message;
+        const report = picked ? core.setSkeletonRoles(skeleton, picked) : core.skeletonRoles(skeleton);
+        post({ type: 'roles', requestId: message.requestId, report });
+      } catch (thrown) {
+        failed(message.requestId, thrown);
+      }
+      return;
     case 'remove':
     case 'census':
       try {

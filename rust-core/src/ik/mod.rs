@@ -1,6 +1,14 @@
 //! FABRIK reaching (Aristidou & Lasenby 2011) with model constraints (Aristidou, Chrysanthou
 //! & Lasenby 2016), on the arm chain of the paper: root → lowerback → upperback → thorax →
-//! clavicle → humerus → radius → wrist → hand.
+//! clavicle → humerus → radius → wrist → hand (CMU's ASF names; on any skeleton the bones
+//! with those roles, [`crate::roles::arm`]).
+//!
+//! On a BVH skeleton the chain may start above rigid bones (its P1 is the first spine bone's
+//! start), a hand that ends at an End Site or at the wrist is a point, the limits are the
+//! file's (none) but for the elbow: its three dofs are solved as a hinge in the plane the arm
+//! bends in, within the human flexion range [`HUMAN_ELBOW_DEG`] (its twist about the forearm
+//! carried by the wrist, so the hand's orientation is kept). The shoulder has no cone there
+//! (BVH states no limits); the spine and clavicle keep their caps around the start.
 //!
 //! # The chain
 //!

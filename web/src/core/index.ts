@@ -28,6 +28,8 @@ import init, {
 } from '../wasm/pkg/walkreach_wasm.js';
 import type {
   BvhReply,
+  RoleJoints,
+  RolesReport,
   BvhAdded,
   Census,
   WalkFormat,
@@ -146,6 +148,18 @@ export class Core {
   /** Removes a skeleton that no clip and no built graph uses. */
   removeSkeleton(id: number): void {
     this.call(() => this.library.remove_skeleton(id));
+  }
+
+  /** The roles the planners find on skeleton `id` (legs, arms, head), and the joints picked. */
+  skeletonRoles(id: number): RolesReport {
+    return this.call(() => JSON.parse(this.library.skeleton_roles(id)) as RolesReport);
+  }
+
+  /** Sets the joints picked by hand for skeleton `id`'s roles (null: found from the names and
+   *  the rest pose) and returns the roles found with them. Throws `CoreError`, changing
+   *  nothing, for a joint the skeleton does not have. */
+  setSkeletonRoles(id: number, picked: RoleJoints): RolesReport {
+    return this.call(() => JSON.parse(this.library.set_skeleton_roles(id, JSON.stringify(picked))) as RolesReport);
   }
 
   /** How many skeletons and clips the core holds now. */

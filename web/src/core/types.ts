@@ -12,6 +12,9 @@ export type {
   ClipInfo,
   Footprint,
   GraphParamsIn,
+  RoleFound,
+  RoleJoints,
+  RolesReport,
   SkeletonInfo,
   TransitionInfo,
 } from './generated/library';

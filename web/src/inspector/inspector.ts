@@ -330,6 +330,12 @@ export class Inspector {
     if (hadOne && this.currentGroup()) void this.build().catch(() => undefined);
   }
 
+  /** The user picked a role's joint on skeleton `skeletonKey`: a graph built on it found its
+   *  feet plants with the old legs, so it is built again. */
+  rolesChanged(skeletonKey: number): void {
+    if (this.built?.skeleton.key === skeletonKey && this.currentGroup()) void this.build().catch(() => undefined);
+  }
+
   /** The core was restarted (a crash): the new worker holds no graph. Rebuild the last good one. */
   coreRestarted(): void {
     this.live = false;
