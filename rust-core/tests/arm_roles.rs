@@ -9,7 +9,7 @@ use common::*;
 use glam::DVec3;
 use walkreach::bvh::{read_library, write_skeleton_bvh, Units};
 use walkreach::graph::Silent;
-use walkreach::ik::{ArmChain, IkOptions, ReachStatus, Side, HUMAN_ELBOW_DEG};
+use walkreach::ik::{ArmChain, IkOptions, ReachStatus, Side, HUMAN_ELBOW_DEG, HUMAN_SHOULDER_DEG};
 use walkreach::reach::{self, ReachParams, ReachResult};
 use walkreach::roles::{arm, arm_by_name, arm_from_hierarchy, head, ArmRoles};
 use walkreach::{fk, parse_bvh, Skeleton};
@@ -199,6 +199,7 @@ fn a_skeleton_without_arms_says_what_it_looked_for() {
 /// solve written back into the frame puts the hand where the chain has it.
 #[test]
 fn chains_read_on_any_skeleton_place_the_hand_where_the_frame_does() {
+    let mut in_cone = 0;
     for (file, s) in layouts() {
         // The skeleton's rest pose, turned a little at every dof (a bent arm, a leant spine).
         let mut m = walkreach::Motion {
@@ -256,11 +257,26 @@ fn chains_read_on_any_skeleton_place_the_hand_where_the_frame_does() {
             let (lo, hi) = chain.elbow_limits();
             assert!(chain.elbow_angle() >= lo - 1e-9 && chain.elbow_angle() <= hi + 1e-9);
             if s.bones[chain.bones()[5]].dofs.len() == 3 {
+                // BVH: the human elbow's range, and the human shoulder's cone, kept.
                 assert_eq!(
                     (lo.to_degrees(), hi.to_degrees()),
                     HUMAN_ELBOW_DEG,
                     "{file}"
                 );
+                let cone = chain.shoulder_cone().expect("a human shoulder cone");
+                let axes = [cone.a_pos, cone.a_neg, cone.b_pos, cone.b_neg].map(f64::to_degrees);
+                for (a, b) in axes.iter().zip(HUMAN_SHOULDER_DEG) {
+                    assert!((a - b).abs() < 1e-9, "{file}: {axes:?}");
+                }
+                let arm = chain.humerus_axis_direction(&chain.angles()[4]);
+                let start = chain.humerus_axis_direction(&chain.start_angles()[4]);
+                if cone.contains(start, 0.0) {
+                    assert!(
+                        cone.contains(arm, 1e-6),
+                        "{file} {side:?}: the upper arm left the cone"
+                    );
+                    in_cone += 1;
+                }
             }
             // Written into the frame as dof angles (what a motion stores), the hand is there.
             let sol = walkreach::ik::solution(&s, &chain, out, target);
@@ -289,6 +305,8 @@ fn chains_read_on_any_skeleton_place_the_hand_where_the_frame_does() {
             assert!(h.distance(target) < 2e-3, "{file} {side:?}");
         }
     }
+    // Every BVH chain here started inside the human shoulder cone and stayed in it.
+    assert_eq!(in_cone, 6);
 }
 
 /// The default library written as BVH (CMU's conversion layout) and read back as BVH clips:

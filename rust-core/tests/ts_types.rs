@@ -32,3 +32,8 @@ fn the_pages_plan_and_reach_types_are_generated_from_the_core() {
 fn the_pages_library_types_are_generated_from_the_core() {
     check("library.ts", walkreach::info::typescript());
 }
+
+#[test]
+fn the_ik_bench_types_are_generated_from_the_core() {
+    check("ik.ts", walkreach::ik::report::typescript());
+}

@@ -7,8 +7,9 @@
 //! start), a hand that ends at an End Site or at the wrist is a point, the limits are the
 //! file's (none) but for the elbow: its three dofs are solved as a hinge in the plane the arm
 //! bends in, within the human flexion range [`HUMAN_ELBOW_DEG`] (its twist about the forearm
-//! carried by the wrist, so the hand's orientation is kept). The shoulder has no cone there
-//! (BVH states no limits); the spine and clavicle keep their caps around the start.
+//! carried by the wrist, so the hand's orientation is kept); the upper arm swings inside a
+//! human shoulder's cone, [`HUMAN_SHOULDER_DEG`] about the arm held out to the side; the
+//! spine and clavicle keep their caps around the start.
 //!
 //! # The chain
 //!
@@ -103,9 +104,13 @@
 
 mod arm;
 mod chain;
+pub mod report;
 mod rot;
 
-pub use arm::{ArmChain, ARM_BONES, ARM_POINTS, ARM_SHOULDER, ARM_SOLVED_BONES, HUMAN_ELBOW_DEG};
+pub use arm::{
+    ArmChain, ARM_BONES, ARM_POINTS, ARM_SHOULDER, ARM_SOLVED_BONES, HUMAN_ELBOW_DEG,
+    HUMAN_SHOULDER_DEG,
+};
 pub use chain::{Chain, ChainError};
 /// The vector and quaternion types of the API (glam's), for callers without glam.
 pub use glam::{DQuat, DVec3};
@@ -418,6 +423,8 @@ pub fn solution(
 
 /// What [`bench_solves`] or [`bench_chain`] measured.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
+#[cfg_attr(feature = "ts", ts(rename = "IkBenchReport"))]
 pub struct BenchReport {
     pub solves: usize,
     /// Median, mean and 99th-percentile wall time of one [`ArmChain::solve`], microseconds,

@@ -13,11 +13,7 @@
 //! const b = JSON.parse(arm.bench_targets(targets, 1000)); // {success_rate, mean_us, median_us, …}
 //! ```
 
-use serde_json::{json, Value};
-use walkreach::ik::{
-    self, ArmChain, DQuat, DVec3, IkOptions, Outcome, ReachStatus, Side, SpineMode, TraceKind,
-    ARM_POINTS,
-};
+use walkreach::ik::{self, report, ArmChain, DVec3, IkOptions, Side};
 use walkreach::{local_poses, parse_amc, parse_asf, Motion, Skeleton};
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
@@ -38,49 +34,6 @@ fn side_of(side: &str) -> Result<Side, JsError> {
             "side must be \"left\" or \"right\", not \"{other}\""
         ))),
     }
-}
-
-fn status_name(status: ReachStatus) -> &'static str {
-    match status {
-        ReachStatus::Converged => "converged",
-        ReachStatus::Unreachable => "unreachable",
-        ReachStatus::Stalled => "stalled",
-        ReachStatus::Capped => "capped",
-        ReachStatus::InvalidTarget => "invalid-target",
-    }
-}
-
-fn kind_name(kind: TraceKind) -> &'static str {
-    match kind {
-        TraceKind::Start => "start",
-        TraceKind::Forward => "forward",
-        TraceKind::Backward => "backward",
-        TraceKind::Best => "best",
-        TraceKind::LeastSquares => "least-squares",
-    }
-}
-
-fn v3(v: DVec3) -> [f64; 3] {
-    v.to_array()
-}
-
-fn q4(q: DQuat) -> [f64; 4] {
-    q.to_array()
-}
-
-fn points(p: &[DVec3; ARM_POINTS]) -> Vec<[f64; 3]> {
-    p.iter().map(|v| v3(*v)).collect()
-}
-
-/// The outcome's fields every answer starts with.
-fn outcome_json(out: &Outcome) -> Value {
-    json!({
-        "status": status_name(out.status),
-        "success": out.status.is_success(),
-        "iterations": out.iterations,
-        "polishSteps": out.polish_steps,
-        "errorM": out.error_m,
-    })
 }
 
 /// `performance.now` of the global scope (window or worker), as a callable.
@@ -227,92 +180,16 @@ impl IkArm {
 
     /// The solver's options as JSON (see `set_options`).
     pub fn options(&self) -> String {
-        let o = &self.options;
-        json!({
-            "tolerance_m": o.tolerance_m, "max_iterations": o.max_iterations,
-            "stall_fraction": o.stall_fraction, "stall_iterations": o.stall_iterations,
-            "spine_cap_deg": o.spine_cap_deg, "clavicle_cap_deg": o.clavicle_cap_deg,
-            "shoulder_cone": o.shoulder_cone,
-            "spine": match o.spine { SpineMode::Coherent => "coherent", SpineMode::PerBone => "per-bone" },
-            "widen_limits_to_start": o.widen_limits_to_start, "polish_steps": o.polish_steps,
-            "crawl_fraction": o.crawl_fraction,
-        })
-        .to_string()
+        serde_json::to_string(&report::OptionsReport::of(&self.options)).unwrap_or_default()
     }
 
     /// Changes some options: a JSON object with any of the keys `options()` lists (others
     /// are refused, as are values of the wrong type or out of range). Throws and keeps the
     /// options as they were on a bad key or value.
     pub fn set_options(&mut self, json: &str) -> Result<(), JsError> {
-        let v: Value =
+        let given: report::OptionsReport =
             serde_json::from_str(json).map_err(|e| JsError::new(&format!("options: {e}")))?;
-        let map = v
-            .as_object()
-            .ok_or_else(|| JsError::new("options must be a JSON object"))?;
-        let mut o = self.options;
-        let bad = |k: &str, want: &str| JsError::new(&format!("option {k} must be {want}"));
-        for (k, val) in map {
-            let num = || val.as_f64().filter(|x| x.is_finite());
-            let count = || val.as_u64().map(|x| x as usize);
-            match k.as_str() {
-                "tolerance_m" => {
-                    o.tolerance_m = num()
-                        .filter(|x| *x > 0.0)
-                        .ok_or_else(|| bad(k, "a positive number"))?
-                }
-                "max_iterations" => {
-                    o.max_iterations = count()
-                        .filter(|x| (1..=10_000).contains(x))
-                        .ok_or_else(|| bad(k, "an integer 1…10000"))?
-                }
-                "stall_fraction" => {
-                    o.stall_fraction = num()
-                        .filter(|x| (0.0..1.0).contains(x))
-                        .ok_or_else(|| bad(k, "a number in [0, 1)"))?
-                }
-                "stall_iterations" => {
-                    o.stall_iterations = count()
-                        .filter(|x| *x >= 1)
-                        .ok_or_else(|| bad(k, "an integer ≥ 1"))?
-                }
-                "spine_cap_deg" => {
-                    o.spine_cap_deg = num()
-                        .filter(|x| *x >= 0.0)
-                        .ok_or_else(|| bad(k, "a number ≥ 0"))?
-                }
-                "clavicle_cap_deg" => {
-                    o.clavicle_cap_deg = num()
-                        .filter(|x| *x >= 0.0)
-                        .ok_or_else(|| bad(k, "a number ≥ 0"))?
-                }
-                "shoulder_cone" => {
-                    o.shoulder_cone = val.as_bool().ok_or_else(|| bad(k, "true or false"))?
-                }
-                "widen_limits_to_start" => {
-                    o.widen_limits_to_start =
-                        val.as_bool().ok_or_else(|| bad(k, "true or false"))?
-                }
-                "spine" => {
-                    o.spine = match val.as_str() {
-                        Some("coherent") => SpineMode::Coherent,
-                        Some("per-bone") => SpineMode::PerBone,
-                        _ => return Err(bad(k, "\"coherent\" or \"per-bone\"")),
-                    }
-                }
-                "polish_steps" => {
-                    o.polish_steps = count()
-                        .filter(|x| *x <= 10_000)
-                        .ok_or_else(|| bad(k, "an integer 0…10000"))?
-                }
-                "crawl_fraction" => {
-                    o.crawl_fraction = num()
-                        .filter(|x| (0.0..1.0).contains(x))
-                        .ok_or_else(|| bad(k, "a number in [0, 1)"))?
-                }
-                other => return Err(JsError::new(&format!("unknown option {other}"))),
-            }
-        }
-        self.options = o;
+        self.options = given.apply(&self.options).map_err(|e| JsError::new(&e))?;
         Ok(())
     }
 
@@ -326,46 +203,12 @@ impl IkArm {
     /// ending at point k + 1; its local rotation is C·M(angles)·C⁻¹, M composed with the
     /// first dof applied first. The wrist and hand are not solved (they keep their start).
     pub fn chain_json(&self) -> String {
-        let (lo, hi) = self.chain.ranges(&self.options);
-        let start = self.chain.start_positions();
-        let bones = self.chain.bones();
-        let locals = self.chain.start_locals();
-        let links: Vec<Value> = (0..ik::ARM_BONES)
-            .map(|k| {
-                let bone = &self.skeleton.bones[bones[k]];
-                let rot: Vec<&'static str> = bone
-                    .dofs
-                    .iter()
-                    .filter(|c| c.is_rotation())
-                    .take(3)
-                    .map(|c| c.name())
-                    .collect();
-                let n = rot.len();
-                let solved = k < ik::ARM_SOLVED_BONES;
-                let angles = if solved {
-                    self.chain.start_angles()[k][..n].to_vec()
-                } else {
-                    Vec::new()
-                };
-                json!({
-                    "name": bone.name, "bone": bones[k], "length": bone.length,
-                    "direction": v3(bone.direction.normalize_or_zero()),
-                    "axis": q4(bone.axis_rotation), "dofs": rot,
-                    "lo": lo[k][..n].to_vec(), "hi": hi[k][..n].to_vec(),
-                    "startAngles": angles, "startLocal": q4(locals[k]), "solved": solved,
-                })
-            })
-            .collect();
-        json!({
-            "side": match self.chain.side() { Side::Left => "left", Side::Right => "right" },
-            "reach": self.chain.reach(),
-            "rootPosition": v3(start[0]),
-            "rootRotation": q4(self.chain.root_rotation()),
-            "startPoints": points(start),
-            "links": links,
-            "tolerance_m": self.options.tolerance_m,
-        })
-        .to_string()
+        serde_json::to_string(&report::ChainReport::of(
+            &self.skeleton,
+            &self.chain,
+            &self.options,
+        ))
+        .unwrap_or_default()
     }
 
     /// Solves one reach from the start pose. JSON: `{status: "converged" | "unreachable" |
@@ -378,18 +221,8 @@ impl IkArm {
         let target = IkArm::target(x, y, z);
         let out = self.chain.solve(target, &self.options);
         let sol = ik::solution(&self.skeleton, &self.chain, out, target);
-        let mut v = outcome_json(&out);
-        v["target"] = json!([x, y, z]);
-        v["points"] = json!(points(&sol.positions));
-        v["bones"] = sol
-            .bones
-            .iter()
-            .map(|b| {
-                json!({"name": b.name, "bone": b.bone, "local": q4(b.local),
-                       "global": q4(b.global), "amc": b.amc})
-            })
-            .collect();
-        v.to_string()
+        serde_json::to_string(&report::SolveReport::solved(&out, [x, y, z], &sol))
+            .unwrap_or_default()
     }
 
     /// Solves one reach and answers only |hand − target| in metres (NaN for a NaN or
@@ -419,17 +252,13 @@ impl IkArm {
     pub fn trace(&mut self, x: f64, y: f64, z: f64) -> String {
         let target = IkArm::target(x, y, z);
         let (out, steps) = self.chain.solve_traced(target, &self.options);
-        let mut v = outcome_json(&out);
-        v["target"] = json!([x, y, z]);
-        v["points"] = json!(points(self.chain.positions()));
-        v["steps"] = steps
-            .iter()
-            .map(|s| {
-                json!({"kind": kind_name(s.kind), "iteration": s.iteration, "label": s.label,
-                       "errorM": s.error_m, "points": points(&s.points)})
-            })
-            .collect();
-        v.to_string()
+        serde_json::to_string(&report::SolveReport::traced(
+            &out,
+            [x, y, z],
+            &self.chain,
+            &steps,
+        ))
+        .unwrap_or_default()
     }
 
     /// `n` random reachable targets, seeded (the same on every platform): the hand
@@ -496,10 +325,5 @@ fn check_count(n: u32) -> Result<(), JsError> {
 }
 
 fn bench_json(r: &ik::BenchReport) -> String {
-    json!({
-        "solves": r.solves, "median_us": r.median_us, "mean_us": r.mean_us, "p99_us": r.p99_us,
-        "timed_solves": r.timed_solves, "batch_mean_us": r.batch_mean_us, "success_rate": r.success_rate,
-        "median_iterations": r.median_iterations, "max_converged_error_m": r.max_converged_error_m,
-    })
-    .to_string()
+    serde_json::to_string(r).unwrap_or_default()
 }

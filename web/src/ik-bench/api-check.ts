@@ -3,6 +3,7 @@
  * asserts them): the answer shapes of `solve` and `trace`, the trace's invariants, and that
  * bad input gives a status or a thrown Error with a message, never a trap.
  */
+import type { IkSolve } from '../core/generated/ik';
 import { IkArm } from '../wasm/pkg/walkreach_wasm.js';
 
 export interface ApiCheck {
@@ -13,20 +14,9 @@ export interface ApiCheck {
 
 type V3 = [number, number, number];
 
-interface SolveJson {
-  status: string;
-  success: boolean;
-  iterations: number;
-  polishSteps: number;
-  errorM: number | null;
-  target: V3;
-  points: V3[];
-  bones?: { name: string; bone: number; local: number[]; global: number[]; amc: number[] }[];
-}
-
-interface TraceJson extends SolveJson {
-  steps: { kind: string; iteration: number; label: string; errorM: number | null; points: V3[] }[];
-}
+/** `solve` and `trace` answer this (generated from rust-core/src/ik/report.rs). */
+type SolveJson = IkSolve;
+type TraceJson = IkSolve & { steps: NonNullable<IkSolve['steps']> };
 
 const dist = (a: V3, b: V3): number => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
 
@@ -92,7 +82,7 @@ export function checkApi(arm: IkArm, asfText: string, targets: Float64Array, sta
   check('a NaN target is the status invalid-target', nan.status === 'invalid-target' && !nan.success && nan.errorM === null);
   check('solve_error of an infinite target is NaN', Number.isNaN(arm.solve_error(Infinity, 0, 0)));
   const bad: [string, () => unknown, RegExp][] = [
-    ['an unknown option', () => arm.set_options('{"tolerance": 1}'), /unknown option tolerance/],
+    ['an unknown option', () => arm.set_options('{"tolerance": 1}'), /unknown field `tolerance`/],
     ['a bad option value', () => arm.set_options('{"tolerance_m": -1}'), /tolerance_m must be/],
     ['targets not in threes', () => arm.bench_targets(new Float64Array(4), 0), /multiple of 3/],
     ['too many targets', () => arm.random_targets(4_000_000_000, 1), /more than 1000000/],

@@ -8,6 +8,7 @@
  *
  * Results: the table on the page and `window.__ikBench` (read by e2e/bench/ik.bench.ts).
  */
+import type { IkBenchReport } from '../core/generated/ik';
 import init, { IkArm } from '../wasm/pkg/walkreach_wasm.js';
 import { Vector3 } from 'three';
 import { type ApiCheck, checkApi } from './api-check';
@@ -46,15 +47,7 @@ export interface IkBenchResults {
   rig: { startErrorM: number; angleErrorRad: number; links: number; ccdLinks: number };
   walkreach: SolverResult;
   /** walkreach timed inside wasm (`IkArm.bench_targets`): batch and per-target numbers. */
-  walkreachWasm: {
-    batch_mean_us: number;
-    mean_us: number;
-    median_us: number;
-    p99_us: number;
-    timed_solves: number;
-    success_rate: number;
-    median_iterations: number;
-  };
+  walkreachWasm: IkBenchReport;
   ccd: (SolverResult & { iteration: number })[];
   /** Checks of the wasm API's answers and errors (api-check.ts). */
   api: ApiCheck[];

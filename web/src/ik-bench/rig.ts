@@ -29,31 +29,9 @@ import { CCDIKSolver, type IK } from 'three/examples/jsm/animation/CCDIKSolver.j
 type V3 = [number, number, number];
 type Q4 = [number, number, number, number];
 
-/** One bone of `IkArm.chain_json()`. */
-export interface ChainLink {
-  name: string;
-  bone: number;
-  length: number;
-  direction: V3;
-  axis: Q4;
-  dofs: ('rx' | 'ry' | 'rz')[];
-  lo: number[];
-  hi: number[];
-  startAngles: number[];
-  startLocal: Q4;
-  solved: boolean;
-}
-
-/** `IkArm.chain_json()`. */
-export interface ChainJson {
-  side: 'left' | 'right';
-  reach: number;
-  rootPosition: V3;
-  rootRotation: Q4;
-  startPoints: V3[];
-  links: ChainLink[];
-  tolerance_m: number;
-}
+/** `IkArm.chain_json()` and its links (generated from rust-core/src/ik/report.rs). */
+export type { ChainJson, ChainLink } from '../core/generated/ik';
+import type { ChainJson } from '../core/generated/ik';
 
 const q = (a: Q4): Quaternion => new Quaternion(a[0], a[1], a[2], a[3]);
 const v = (a: V3): Vector3 => new Vector3(a[0], a[1], a[2]);

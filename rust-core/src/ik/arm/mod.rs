@@ -107,7 +107,38 @@ struct Link {
 /// Method of Measuring and Recording", 1965: 0–150°), for elbows whose file states no limits.
 pub const HUMAN_ELBOW_DEG: (f64, f64) = (0.0, 150.0);
 
+/// The human shoulder's swing for an upper arm whose file states no limits, degrees from the
+/// arm held out to the side (American Academy of Orthopaedic Surgeons 1965: horizontal flexion
+/// 135°, horizontal extension 45°, abduction to 180° from the side, i.e. 90° above the
+/// horizontal; down to the side and 20° across the body, 110°): forward, back, up, down.
+pub const HUMAN_SHOULDER_DEG: [f64; 4] = [135.0, 45.0, 90.0, 110.0];
+
+/// The human shoulder's cone ([`HUMAN_SHOULDER_DEG`]) for the upper arm of `side` in its axis
+/// frame: a BVH rest frame (world axes, the body facing +z, its left at +x).
+fn human_shoulder_cone(side: Side) -> Cone {
+    let out = match side {
+        Side::Left => DVec3::X,
+        Side::Right => DVec3::NEG_X,
+    };
+    let [forward, back, up, down] = HUMAN_SHOULDER_DEG.map(f64::to_radians);
+    Cone {
+        u: out,
+        t1: DVec3::Z,
+        t2: DVec3::Y,
+        a_pos: forward,
+        a_neg: back,
+        b_pos: up,
+        b_neg: down,
+    }
+}
+
 impl Link {
+    /// Whether the file states no limits for this bone's dofs.
+    fn unlimited(&self) -> bool {
+        (0..self.ndof)
+            .all(|i| self.limit_lo[i] == f64::NEG_INFINITY && self.limit_hi[i] == f64::INFINITY)
+    }
+
     /// Skeleton bone `b` as a link: its first three rotation dofs and their limits.
     fn of(skeleton: &Skeleton, b: usize) -> Link {
         let bone = &skeleton.bones[b];

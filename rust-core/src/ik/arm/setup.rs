@@ -133,7 +133,13 @@ impl ArmChain {
                 * (l[WRIST].length * l[WRIST].dir
                     + start.local[HAND] * (l[HAND].length * l[HAND].dir));
         let h = &chain.links[HUMERUS];
-        chain.cone = Cone::from_limits(h.c_inv * h.dir, h.dofs(), &h.limit_lo, &h.limit_hi);
+        // A file's limits give the cone (ASF); without limits, a human shoulder's where the
+        // axis frame is the rest frame (BVH).
+        chain.cone = if h.unlimited() && h.c == DQuat::IDENTITY {
+            Some(human_shoulder_cone(side))
+        } else {
+            Cone::from_limits(h.c_inv * h.dir, h.dofs(), &h.limit_lo, &h.limit_hi)
+        };
         chain.prepare(&IkOptions::default());
         Ok(chain)
     }
