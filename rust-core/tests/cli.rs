@@ -701,3 +701,39 @@ fn a_walk_planned_on_bvh_clips_is_written_as_bvh_on_their_hierarchy() {
         }
     }
 }
+
+#[test]
+fn a_path_file_that_is_not_one_is_named_with_where_it_goes_wrong() {
+    let d = tmp("bad-paths");
+    let lib = library_args();
+    for (name, text, words) in [
+        ("notjson.json", "points: 0 0", "line 1 column 1"),
+        (
+            "triple.json",
+            "{\"points\": [[0, 0], [1, 2, 3]]}",
+            "line 1 column",
+        ),
+        (
+            "extra.json",
+            "{\"points\": [[0, 0], [0, 2]], \"speed\": 1}",
+            "unknown field `speed`",
+        ),
+        (
+            "words.json",
+            "{\"points\": [[0, 0], [\"a\", 2]]}",
+            "invalid type",
+        ),
+    ] {
+        let path = write(&d, name, text);
+        let mut args: Vec<&str> = vec!["plan"];
+        args.extend(lib.iter().map(String::as_str));
+        args.extend(["--path", &path]);
+        let o = walkreach(&args);
+        assert_eq!(o.status.code(), Some(1), "{name}");
+        let e = stderr(&o);
+        assert!(
+            e.contains(name) && e.contains("not a path file") && e.contains(words),
+            "{name}: {e}"
+        );
+    }
+}

@@ -1,18 +1,11 @@
 //! `walkreach`: the shell's view of the core. People read stderr; machines read `--json` on stdout.
 
-mod clips;
-mod feet;
-mod plan_bench;
-mod scale_bench;
-mod skate;
-
 use clap::{Parser, Subcommand};
-use clips::{file_name, load_asf, read, ClipArgs};
-use serde_json::{json, Value};
+use clips::{read, ClipArgs};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use walkreach::graph::{self, GraphParams, Observer};
-use walkreach::{fk, library, parse_amc, synth, write_amc, write_asf, Motion, Skeleton};
+use walkreach::{fk, library, synth, write_amc, write_asf, Motion, Skeleton};
 
 /// `println!` that ends the program quietly when stdout is closed (`walkreach … --json | head`)
 /// instead of panicking, and says so on any other write error.
@@ -31,6 +24,14 @@ macro_rules! println {
         }
     }};
 }
+
+// After the macro, so that every module's `println!` is it.
+mod clips;
+mod feet;
+mod inspect;
+mod plan_bench;
+mod scale_bench;
+mod skate;
 
 #[derive(Parser)]
 #[command(
@@ -480,7 +481,7 @@ fn reach_cmd(a: ReachArgs) -> Result<ExitCode, Failure> {
 }
 
 /// A failure worth one line on stderr.
-struct Failure(String);
+pub struct Failure(pub String);
 
 impl<E: std::fmt::Display> From<E> for Failure {
     fn from(e: E) -> Self {
@@ -496,7 +497,7 @@ fn main() -> ExitCode {
             asf,
             source_fps,
             json,
-        } => inspect(&files, asf.as_deref(), source_fps, json),
+        } => inspect::inspect(&files, asf.as_deref(), source_fps, json),
         Command::Fk {
             clips,
             source_fps,
@@ -571,135 +572,6 @@ fn main() -> ExitCode {
     }
 }
 
-fn inspect(
-    files: &[PathBuf],
-    asf: Option<&Path>,
-    fps: f64,
-    json: bool,
-) -> Result<ExitCode, Failure> {
-    if files.is_empty() {
-        return Err(Failure("inspect needs at least one file".into()));
-    }
-    let explicit = asf.map(load_asf).transpose()?;
-    let has = |p: &PathBuf, ext: &str| p.extension().is_some_and(|e| e.eq_ignore_ascii_case(ext));
-    let is_asf = |p: &PathBuf| has(p, "asf");
-    let is_bvh = |p: &PathBuf| has(p, "bvh");
-    // Skeletons of the listed ASF files, by path, for pairing.
-    let listed: Vec<(&PathBuf, Result<Skeleton, Failure>)> = files
-        .iter()
-        .filter(|p| is_asf(p))
-        .map(|p| (p, load_asf(p)))
-        .collect();
-    let mut reports = Vec::new();
-    let mut failed = 0;
-    for p in files {
-        let name = file_name(p);
-        let report: Result<Value, Failure> = if is_bvh(p) {
-            inspect_bvh(p)
-        } else if is_asf(p) {
-            let (_, s) = listed.iter().find(|(q, _)| *q == p).expect("listed");
-            match s {
-                Ok(s) => Ok(json!({
-                    "file": name, "kind": "asf", "name": s.name, "bones": s.bones.len(),
-                    "joints": s.joint_count(), "dofs": s.channel_count(),
-                })),
-                Err(Failure(m)) => Err(Failure(m.clone())),
-            }
-        } else {
-            let subject = name.split('_').next().unwrap_or("").to_string();
-            let ok_listed: Vec<&Skeleton> =
-                listed.iter().filter_map(|(_, s)| s.as_ref().ok()).collect();
-            let skel = explicit.as_ref().or_else(|| {
-                listed
-                    .iter()
-                    .find(|(q, _)| {
-                        q.file_stem()
-                            .is_some_and(|s| s.to_string_lossy() == subject)
-                    })
-                    .and_then(|(_, s)| s.as_ref().ok())
-                    .or(if ok_listed.len() == 1 {
-                        Some(ok_listed[0])
-                    } else {
-                        None
-                    })
-            });
-            match skel {
-                None => Err(Failure(format!("{name}: an AMC needs its skeleton: give --asf S.asf or list the .asf"))),
-                Some(s) => read(p).and_then(|text| {
-                    let m = parse_amc(&name, &text, s, fps)?;
-                    Ok(json!({
-                        "file": name, "kind": "amc", "skeleton": s.file, "bones": s.bones.iter().filter(|b| !b.dofs.is_empty()).count() + 1,
-                        "frames": m.frames, "fps": m.fps, "duration": m.duration(),
-                    }))
-                }),
-            }
-        };
-        match report {
-            Ok(v) => {
-                if !json {
-                    if v["kind"] == "bvh" {
-                        eprintln!(
-                            "{name}: BVH, {} joints ({} end sites), {} frames, {:.3} s at {} fps; \
-                             lengths in {}",
-                            v["joints"],
-                            v["end_sites"],
-                            v["frames"],
-                            v["duration"].as_f64().unwrap_or(0.0),
-                            v["fps"],
-                            v["units_reason"].as_str().unwrap_or("")
-                        );
-                    } else if v["kind"] == "asf" {
-                        eprintln!(
-                            "{name}: ASF skeleton '{}', {} bones, {} joints",
-                            v["name"].as_str().unwrap_or(""),
-                            v["bones"],
-                            v["joints"]
-                        );
-                    } else {
-                        eprintln!(
-                            "{name}: AMC on {}, {} frames, {:.3} s at {} fps, {} bones animated",
-                            v["skeleton"].as_str().unwrap_or(""),
-                            v["frames"],
-                            v["duration"].as_f64().unwrap_or(0.0),
-                            v["fps"],
-                            v["bones"]
-                        );
-                    }
-                }
-                reports.push(json!({"ok": true, "info": v}));
-            }
-            Err(Failure(m)) => {
-                failed += 1;
-                eprintln!("error: {m}");
-                reports.push(json!({"ok": false, "file": name, "error": m}));
-            }
-        }
-    }
-    if json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&json!({ "files": reports }))?
-        );
-    }
-    Ok(if failed > 0 {
-        ExitCode::FAILURE
-    } else {
-        ExitCode::SUCCESS
-    })
-}
-
-/// `inspect`'s report of a BVH file: its hierarchy, frames and rate, and the units guessed.
-fn inspect_bvh(p: &Path) -> Result<Value, Failure> {
-    let name = file_name(p);
-    let b = walkreach::parse_bvh(&name, &read(p)?)?;
-    let (units, why) = walkreach::Units::guess(&b);
-    Ok(json!({
-        "file": name, "kind": "bvh", "joints": b.joints.len(), "end_sites": b.end_site_count(),
-        "channels": b.channel_count(), "frames": b.frames, "fps": b.fps(),
-        "duration": b.frames as f64 * b.frame_time, "units": units.short_name(), "units_reason": why,
-    }))
-}
-
 fn fk_cmd(
     clips: &ClipArgs,
     source_fps: f64,
@@ -729,10 +601,23 @@ fn fk_cmd(
     )?;
     let names = s.joint_names();
     if json {
-        let mut v = json!({"out": out.display().to_string(), "frames": poses.frames, "joints": poses.joints, "fps": poses.fps});
-        if joints {
-            v["joint_names"] = json!(names);
+        /// What `fk --json` wrote.
+        #[derive(serde::Serialize)]
+        struct Written<'a> {
+            out: String,
+            frames: usize,
+            joints: usize,
+            fps: f64,
+            #[serde(skip_serializing_if = "Option::is_none")]
+            joint_names: Option<&'a [&'a str]>,
         }
+        let v = Written {
+            out: out.display().to_string(),
+            frames: poses.frames,
+            joints: poses.joints,
+            fps: poses.fps,
+            joint_names: joints.then_some(&names[..]),
+        };
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
         if joints {
@@ -861,9 +746,14 @@ fn distance_cmd(
     if json {
         println!(
             "{}",
-            serde_json::to_string_pretty(
-                &json!({"out": out.display().to_string(), "rows": a.frames, "cols": b.frames, "fps": p.fps, "window": p.window, "min_rms_m": min})
-            )?
+            serde_json::to_string_pretty(&DistanceWritten {
+                out: out.display().to_string(),
+                rows: a.frames,
+                cols: b.frames,
+                fps: p.fps,
+                window: p.window,
+                min_rms_m: min,
+            })?
         );
     } else {
         eprintln!(
@@ -877,6 +767,34 @@ fn distance_cmd(
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// What `distance --json` wrote: a rows × cols matrix of RMS metres, and its smallest value.
+#[derive(serde::Serialize)]
+struct DistanceWritten {
+    out: String,
+    rows: usize,
+    cols: usize,
+    fps: f64,
+    window: usize,
+    min_rms_m: f32,
+}
+
+/// `graph --json`: the build's parameters (the threshold used), counts, times, notes, and the
+/// threshold's choice when `--threshold auto` made it.
+#[derive(serde::Serialize)]
+struct GraphBuilt<'a> {
+    params: &'a GraphParams,
+    stats: graph::GraphStats,
+    timings_ms: graph::Timings,
+    notes: &'a [String],
+    threshold_choice: Option<ThresholdChosen<'a>>,
+}
+
+#[derive(serde::Serialize)]
+struct ThresholdChosen<'a> {
+    choice: &'a graph::ThresholdChoice,
+    why: String,
 }
 
 fn graph_cmd(clips: &ClipArgs, g: &GraphArgs, json: bool) -> Result<ExitCode, Failure> {
@@ -893,10 +811,16 @@ fn graph_cmd(clips: &ClipArgs, g: &GraphArgs, json: bool) -> Result<ExitCode, Fa
     if json {
         println!(
             "{}",
-            serde_json::to_string_pretty(
-                &json!({"params": p, "stats": st, "timings_ms": t, "notes": an.notes,
-                    "threshold_choice": choice.map(|c| json!({"choice": c, "why": c.to_string()}))})
-            )?
+            serde_json::to_string_pretty(&GraphBuilt {
+                params: &p,
+                stats: st,
+                timings_ms: t,
+                notes: &an.notes,
+                threshold_choice: choice.as_ref().map(|c| ThresholdChosen {
+                    choice: c,
+                    why: c.to_string(),
+                }),
+            })?
         );
     } else {
         eprintln!(
@@ -945,6 +869,19 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
+/// `graph-bench --json`: the build's median time, fast and brute force, on this machine.
+#[derive(serde::Serialize)]
+struct BenchMeasured<'a> {
+    clips: usize,
+    frames: usize,
+    fast_ms: f64,
+    naive_ms: f64,
+    speedup: f64,
+    cpu: &'a str,
+    cores: usize,
+    runs: usize,
+}
+
 fn bench_cmd(
     clips: &ClipArgs,
     g: &GraphArgs,
@@ -976,9 +913,16 @@ fn bench_cmd(
     if json {
         println!(
             "{}",
-            serde_json::to_string_pretty(
-                &json!({"clips": st.clips, "frames": st.frames, "fast_ms": fast, "naive_ms": slow, "speedup": slow / fast, "cpu": cpu, "cores": cores, "runs": runs})
-            )?
+            serde_json::to_string_pretty(&BenchMeasured {
+                clips: st.clips,
+                frames: st.frames,
+                fast_ms: fast,
+                naive_ms: slow,
+                speedup: slow / fast,
+                cpu: &cpu,
+                cores,
+                runs,
+            })?
         );
     } else {
         println!("| graph build, {} clips, {} frames at {} fps | fast (median of {runs}) | brute force | speed-up |", st.clips, st.frames, g.fps);
@@ -991,34 +935,24 @@ fn bench_cmd(
     Ok(ExitCode::SUCCESS)
 }
 
-/// Reads `{"points": [[x, z], …]}`.
+/// A path file: `{"points": [[x, z], …]}` (metres on the floor).
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PathFile {
+    points: Vec<[f64; 2]>,
+}
+
+/// Reads a path file; a file that is not one is named with the line and column where it
+/// stops being one.
 fn read_path(p: &Path) -> Result<Vec<(f64, f64)>, Failure> {
     let text = read(p)?;
-    let v: Value = serde_json::from_str(&text)
-        .map_err(|e| Failure(format!("{}: not JSON: {e}", p.display())))?;
-    let pts = v["points"].as_array().ok_or_else(|| {
+    let file: PathFile = serde_json::from_str(&text).map_err(|e| {
         Failure(format!(
-            "{}: expected {{\"points\": [[x, z], …]}}",
+            "{}: not a path file ({{\"points\": [[x, z], …]}}): {e}",
             p.display()
         ))
     })?;
-    pts.iter()
-        .enumerate()
-        .map(|(i, q)| {
-            match q
-                .as_array()
-                .map(|a| a.iter().map(|x| x.as_f64()).collect::<Vec<_>>())
-            {
-                Some(a) if a.len() == 2 && a[0].is_some() && a[1].is_some() => {
-                    Ok((a[0].unwrap(), a[1].unwrap()))
-                }
-                _ => Err(Failure(format!(
-                    "{}: point {i} is not a pair of numbers [x, z]",
-                    p.display()
-                ))),
-            }
-        })
-        .collect()
+    Ok(file.points.into_iter().map(|[x, z]| (x, z)).collect())
 }
 
 /// A `{"points": …}` file as a checked floor path (its errors name the file).

@@ -5,7 +5,6 @@
 //! it is the peak of the largest build yet).
 
 use super::{median, Clock, Failure, Machine};
-use serde_json::json;
 use std::process::ExitCode;
 use walkreach::graph::{self, GraphParams, Observer};
 use walkreach::{synth, Motion};
@@ -84,35 +83,44 @@ pub fn run(a: &ScaleBenchArgs) -> Result<ExitCode, Failure> {
         let total = median(runs.iter().map(|r| r.0).collect());
         let at = runs.iter().position(|r| r.0 == total).unwrap_or(0);
         let (_, t, minima, transitions) = runs[at];
-        rows.push(json!({
-            "frames": frames, "clips": ms.len(), "total_ms": total, "distance_ms": t.distance,
-            "minima_ms": t.minima, "blend_ms": t.blend, "prune_ms": t.prune, "minima": minima,
-            "transitions": transitions, "peak_mib": peak_mib(),
-        }));
+        rows.push(Row {
+            frames,
+            clips: ms.len(),
+            total_ms: total,
+            distance_ms: t.distance,
+            minima_ms: t.minima,
+            blend_ms: t.blend,
+            prune_ms: t.prune,
+            minima,
+            transitions,
+            peak_mib: peak_mib(),
+        });
     }
     if a.json {
-        let report =
-            json!({"cpu": cpu, "cores": cores, "runs": a.runs, "seed": a.seed, "rows": rows});
+        let report = Report {
+            cpu: &cpu,
+            cores,
+            runs: a.runs,
+            seed: a.seed,
+            rows: &rows,
+        };
         println!("{}", serde_json::to_string_pretty(&report)?);
         return Ok(ExitCode::SUCCESS);
     }
     println!("| frames (30 fps) | clips | build (median of {}) | distance | minima | blend + prune | minima found | transitions at 5 cm | peak memory |", a.runs);
     println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for r in &rows {
-        let f = |k: &str| r[k].as_f64().unwrap_or(f64::NAN);
         println!(
             "| {} | {} | {:.0} ms | {:.0} ms | {:.0} ms | {:.0} ms | {} | {} | {} |",
-            r["frames"],
-            r["clips"],
-            f("total_ms"),
-            f("distance_ms"),
-            f("minima_ms"),
-            f("blend_ms") + f("prune_ms"),
-            r["minima"],
-            r["transitions"],
-            r["peak_mib"]
-                .as_f64()
-                .map_or("–".into(), |m| format!("{m:.0} MiB"))
+            r.frames,
+            r.clips,
+            r.total_ms,
+            r.distance_ms,
+            r.minima_ms,
+            r.blend_ms + r.prune_ms,
+            r.minima,
+            r.transitions,
+            r.peak_mib.map_or("–".into(), |m| format!("{m:.0} MiB"))
         );
     }
     println!(
@@ -120,4 +128,29 @@ pub fn run(a: &ScaleBenchArgs) -> Result<ExitCode, Failure> {
         a.seed
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// One library size's build: the median run's times (ms), what it found, the peak memory.
+#[derive(serde::Serialize)]
+struct Row {
+    frames: usize,
+    clips: usize,
+    total_ms: f64,
+    distance_ms: f64,
+    minima_ms: f64,
+    blend_ms: f64,
+    prune_ms: f64,
+    minima: usize,
+    transitions: usize,
+    peak_mib: Option<f64>,
+}
+
+/// `scale-bench --json`.
+#[derive(serde::Serialize)]
+struct Report<'a> {
+    cpu: &'a str,
+    cores: usize,
+    runs: usize,
+    seed: u64,
+    rows: &'a [Row],
 }

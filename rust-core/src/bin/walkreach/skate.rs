@@ -1,7 +1,6 @@
 //! `walkreach skate`: how much each clip's feet skate (walkreach::quality), at the working rate.
 
 use super::{check_fps, ClipArgs, Failure};
-use serde_json::json;
 use std::process::ExitCode;
 use walkreach::{fk, quality};
 
@@ -45,13 +44,34 @@ pub fn run(a: &SkateArgs) -> Result<ExitCode, Failure> {
                 plants.right.len()
             );
         }
-        rows.push(json!({"clip": m.name, "skate": sk, "plants": plants}));
+        rows.push(ClipSkate {
+            clip: m.name.clone(),
+            skate: sk,
+            plants,
+        });
     }
     if a.json {
         println!(
             "{}",
-            serde_json::to_string_pretty(&json!({"fps": a.fps, "clips": rows}))?
+            serde_json::to_string_pretty(&SkateReport {
+                fps: a.fps,
+                clips: rows,
+            })?
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// `skate --json`: each clip's skate and plants at the working rate.
+#[derive(serde::Serialize)]
+struct SkateReport {
+    fps: f64,
+    clips: Vec<ClipSkate>,
+}
+
+#[derive(serde::Serialize)]
+struct ClipSkate {
+    clip: String,
+    skate: walkreach::quality::Skate,
+    plants: walkreach::quality::Plants,
 }
