@@ -435,3 +435,74 @@ fn picked_joints_override_the_names_and_say_what_they_give() {
     }
     assert!(RoleJoints::default().check(&s).is_ok());
 }
+
+/// Seeded targets the tests above were not tuned on, in front of the body at hand heights:
+/// the default library read as BVH reaches them as the same library read as ASF does (the
+/// chain's model differs: a hinge set in the bend plane and a human shoulder cone instead of
+/// CMU's limits, so at most one may differ), and every hand that reaches is on its target.
+#[test]
+fn seeded_targets_are_reached_on_bvh_as_on_asf() {
+    use rand::{Rng, SeedableRng};
+    let (s, ms) = default_library();
+    let asf = WalkLibrary::of(s.clone(), &ms);
+    let texts: Vec<(String, String)> = ms
+        .iter()
+        .map(|m| {
+            (
+                format!("{}.bvh", m.name),
+                write_skeleton_bvh(&s, Units::Metres, m),
+            )
+        })
+        .collect();
+    let files: Vec<(&str, &str)> = texts
+        .iter()
+        .map(|(n, t)| (n.as_str(), t.as_str()))
+        .collect();
+    let lib = read_library(&files, None).unwrap();
+    let bvh = WalkLibrary::of(lib.skeleton.clone(), &lib.motions);
+    let p = ReachParams::default();
+    let reach_on = |b: &WalkLibrary, target: DVec3| {
+        let tables = walkreach::plan::Reach::new(&b.pg, p.plan.horizon_frames());
+        let r = reach::plan_reach(
+            &b.s,
+            &b.an,
+            &b.mg,
+            &b.pg,
+            &tables,
+            target,
+            None,
+            &p,
+            &mut Silent,
+        )
+        .unwrap();
+        let hand = r.solution.as_ref().map(|s| *s.joints.last().unwrap());
+        let off = hand.map(|h| {
+            let poses = fk::forward(&b.s, &r.motion);
+            poses
+                .position(r.motion.frames - 1, h)
+                .as_dvec3()
+                .distance(target)
+        });
+        (r.result, off)
+    };
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
+    let (mut on_asf, mut on_bvh) = (0, 0);
+    for _ in 0..8 {
+        let target = DVec3::new(
+            rng.random_range(-0.6..0.6),
+            rng.random_range(0.75..1.35),
+            rng.random_range(1.8..3.5),
+        );
+        let (a, _) = reach_on(&asf, target);
+        let (b, off) = reach_on(&bvh, target);
+        on_asf += (a == ReachResult::Reached) as usize;
+        if b == ReachResult::Reached {
+            on_bvh += 1;
+            let off = off.unwrap();
+            assert!(off < 2e-3, "{target}: the hand is {} mm off", off * 1e3);
+        }
+    }
+    println!("seeded targets reached: {on_asf} of 8 on ASF, {on_bvh} of 8 on BVH");
+    assert!(on_asf >= 6, "the ASF library reached {on_asf} of 8");
+    assert!(on_bvh + 1 >= on_asf, "BVH reached {on_bvh}, ASF {on_asf}");
+}
