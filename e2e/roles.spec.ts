@@ -47,6 +47,17 @@ function anonymousBvh(): { name: string; text: string } {
   return { name: 'anonymous.bvh', text };
 }
 
+test('a Mixamo skeleton is drawn with its left and right limbs told apart', async ({ page }) => {
+  await openPage(page);
+  const file = path.resolve(import.meta.dirname, '../rust-core/tests/data/bvh/mixamo_style.bvh');
+  await dropFiles(page, [{ name: 'mixamo.bvh', text: fs.readFileSync(file, 'utf8') }]);
+  await expect.poll(async () => (await roles(page)).joints.some((j) => j.startsWith('mixamorig:'))).toBe(true);
+  const { sides } = await roles(page);
+  // Arms (shoulder, arm, forearm, hand) and legs (up leg, leg, foot, toe base, toe end) a side.
+  expect(sides.left).toBe(sides.right);
+  expect(sides.left).toBeGreaterThanOrEqual(8);
+});
+
 test('a skeleton whose names say nothing gets its roles from the rest pose; a pick corrects one', async ({ page }) => {
   await openPage(page);
   const before = (await roles(page)).skeletonKey;

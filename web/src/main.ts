@@ -651,6 +651,7 @@ const rolesPanel = new RolesPanel({
   library,
   setRoleColours: (skeleton, colours) => viewer.setRoleColours(skeleton, colours),
   colouredBones: () => viewer.roleColouredBones,
+  sides: () => viewer.mannequinSides,
   rolesChanged: (entry) => inspector.rolesChanged(entry.key),
 });
 

@@ -43,9 +43,10 @@ const MIN_LENGTH = 0.01;
 
 type Side = 'left' | 'right' | 'centre';
 
-/** "lfemur" → left femur, "RightUpLeg" → right upleg, "lowerback" → centre lowerback. */
+/** "lfemur" → left femur, "RightUpLeg" → right upleg, "mixamorig:LeftArm" → left arm (a
+ *  namespace before ':' is dropped), "lowerback" → centre lowerback. */
 function splitSide(name: string): { side: Side; part: string } {
-  const lower = name.toLowerCase();
+  const lower = name.toLowerCase().replace(/^.*:/, '');
   const match = /^(left|right|l|r)[_\s-]?(.*)$/.exec(lower);
   const rest = match?.[2] ?? '';
   if (match && PAIRED.test(rest)) {
@@ -87,6 +88,7 @@ interface Limb {
   joint: number;
   parent: number;
   mesh: THREE.Mesh;
+  side: Side;
 }
 
 const UP = new THREE.Vector3(0, 1, 0);
@@ -141,7 +143,7 @@ export class Mannequin {
       mesh.castShadow = true;
       mesh.name = name;
       this.group.add(mesh);
-      this.limbs.push({ joint, parent, mesh });
+      this.limbs.push({ joint, parent, mesh, side });
     });
   }
 
@@ -187,6 +189,13 @@ export class Mannequin {
         : this.ownMaterial.get(part.joint)!;
     }
     this.roleColours = colours ? meshes.filter((p) => colours.has(p.joint)).length : 0;
+  }
+
+  /** How many limbs are drawn as left, right and centre (their own colours), for tests. */
+  get sides(): Record<Side, number> {
+    const count: Record<Side, number> = { left: 0, right: 0, centre: 0 };
+    for (const limb of this.limbs) count[limb.side] += 1;
+    return count;
   }
 
   /** How many bones the roles view colours now (0 when it is off), for tests. */

@@ -42,6 +42,8 @@ export interface RolesStateView {
   colouring: boolean;
   /** Bones the mannequin shows in role colours now. */
   colouredBones: number;
+  /** The mannequin's limbs drawn as left, right and centre in its own colours. */
+  sides: { left: number; right: number; centre: number };
   /** The message shown (a refused pick), or null. */
   error: string | null;
 }
@@ -52,6 +54,8 @@ export interface RolesHost {
   /** Colours the mannequin of `skeleton` by role (null: its own colours). */
   setRoleColours(skeleton: SkeletonInfo, colours: ReadonlyMap<number, number> | null): void;
   colouredBones(): number;
+  /** The mannequin's limbs by side (their own colours). */
+  sides(): { left: number; right: number; centre: number };
   /** The picks of skeleton `entry` changed (the graph on it must be built again). */
   rolesChanged(entry: SkeletonEntry): void;
 }
@@ -137,6 +141,7 @@ export class RolesPanel {
       report: this.report ? structuredClone(this.report) : null,
       colouring: this.ui.colour.checked,
       colouredBones: this.host.colouredBones(),
+      sides: this.host.sides(),
       error: this.error,
     };
   }

@@ -576,6 +576,11 @@ export class Viewer {
     if (this.mannequin?.skeleton === skeleton) this.mannequin.setRoleColours(colours);
   }
 
+  /** How many of the mannequin's limbs are drawn as left, right and centre, for tests. */
+  get mannequinSides(): { left: number; right: number; centre: number } {
+    return this.mannequin?.sides ?? { left: 0, right: 0, centre: 0 };
+  }
+
   /** How many bones the roles view colours now, for tests. */
   get roleColouredBones(): number {
     return this.mannequin?.roleColouredBones ?? 0;
