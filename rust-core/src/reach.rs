@@ -365,12 +365,24 @@ impl<'a> ReachGoal<'a> {
                 Hand::Right => &[Side::Right],
                 Hand::Auto => &[Side::Left, Side::Right],
             };
+            // Either hand: a skeleton with one arm found reaches with that one.
+            let mut missing = None;
             for &side in sides {
-                let chain = ArmChain::from_pose(skeleton, pose, 0, side)?;
+                let chain = match ArmChain::from_pose(skeleton, pose, 0, side) {
+                    Ok(chain) => chain,
+                    Err(e @ IkError::Roles(_)) if sides.len() > 1 => {
+                        missing.get_or_insert(e);
+                        continue;
+                    }
+                    Err(e) => return Err(e.into()),
+                };
                 reach.push((side, chain.reach()));
                 let facing = facing_of(pose.local[0]);
                 let shoulder = chain.start_positions()[ARM_SHOULDER];
                 offsets.push(lateral_of(pose.root[0], facing, shoulder).abs());
+            }
+            if let (true, Some(e)) = (reach.is_empty(), missing) {
+                return Err(e.into());
             }
         }
         let longest = reach.iter().map(|r| r.1).fold(0.0, f64::max);

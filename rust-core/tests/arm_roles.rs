@@ -506,3 +506,52 @@ fn seeded_targets_are_reached_on_bvh_as_on_asf() {
     assert!(on_asf >= 6, "the ASF library reached {on_asf} of 8");
     assert!(on_bvh + 1 >= on_asf, "BVH reached {on_bvh}, ASF {on_asf}");
 }
+
+/// A skeleton with one arm found reaches with that one when either hand may; asked for the
+/// missing hand, it says what it looked for.
+#[test]
+fn either_hand_reaches_with_the_arm_there_is() {
+    let (mut s, ms) = default_library();
+    let femur = s.joint_index("lfemur").unwrap();
+    // The left "wrist" at the left knee: no arm chain above it.
+    s.roles.left_wrist = Some(femur);
+    let b = WalkLibrary::of(s, &ms);
+    let tables = walkreach::plan::Reach::new(&b.pg, ReachParams::default().plan.horizon_frames());
+    let target = DVec3::new(-0.3, 1.0, 2.5);
+    let p = ReachParams::default();
+    let r = reach::plan_reach(
+        &b.s,
+        &b.an,
+        &b.mg,
+        &b.pg,
+        &tables,
+        target,
+        None,
+        &p,
+        &mut Silent,
+    )
+    .unwrap();
+    assert_eq!(r.result, ReachResult::Reached, "{}", r.message);
+    assert_eq!(r.solution.as_ref().unwrap().side, Side::Right);
+    let left = ReachParams {
+        hand: walkreach::reach::Hand::Left,
+        ..ReachParams::default()
+    };
+    let e = reach::plan_reach(
+        &b.s,
+        &b.an,
+        &b.mg,
+        &b.pg,
+        &tables,
+        target,
+        None,
+        &left,
+        &mut Silent,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("left arm") && e.contains("three spine bones"),
+        "{e}"
+    );
+}
