@@ -21,6 +21,47 @@ fn chain_names(s: &Skeleton, a: &ArmRoles) -> Vec<String> {
         .collect()
 }
 
+/// The default library written as BVH (CMU's conversion layout, metres): the files' texts, and
+/// the clips read back from them.
+fn library_as_bvh() -> (Vec<(String, String)>, walkreach::bvh::BvhLibrary) {
+    let (s, ms) = default_library();
+    let texts: Vec<(String, String)> = ms
+        .iter()
+        .map(|m| {
+            (
+                format!("{}.bvh", m.name),
+                write_skeleton_bvh(&s, Units::Metres, m),
+            )
+        })
+        .collect();
+    let files: Vec<(&str, &str)> = texts
+        .iter()
+        .map(|(n, t)| (n.as_str(), t.as_str()))
+        .collect();
+    let lib = read_library(&files, None).unwrap();
+    (texts, lib)
+}
+
+/// A walk and reach of `target` on `b` by a direct approach.
+fn reach_with(
+    b: &WalkLibrary,
+    target: DVec3,
+    p: &ReachParams,
+) -> Result<reach::ReachPlan, reach::ReachError> {
+    let tables = walkreach::plan::Reach::new(&b.pg, p.plan.horizon_frames());
+    reach::plan_reach(
+        &b.s,
+        &b.an,
+        &b.mg,
+        &b.pg,
+        &tables,
+        target,
+        None,
+        p,
+        &mut Silent,
+    )
+}
+
 fn layouts() -> Vec<(&'static str, Skeleton)> {
     let mut v = vec![
         ("walker.asf", default_library().0),
@@ -314,37 +355,10 @@ fn chains_read_on_any_skeleton_place_the_hand_where_the_frame_does() {
 /// shoulder, which share its BVH joint) turn with it, and the BVH written out holds the reach.
 #[test]
 fn a_walk_and_reach_on_bvh_clips_puts_the_hand_on_the_target() {
-    let (s, ms) = default_library();
-    let texts: Vec<(String, String)> = ms
-        .iter()
-        .map(|m| {
-            (
-                format!("{}.bvh", m.name),
-                write_skeleton_bvh(&s, Units::Metres, m),
-            )
-        })
-        .collect();
-    let files: Vec<(&str, &str)> = texts
-        .iter()
-        .map(|(n, t)| (n.as_str(), t.as_str()))
-        .collect();
-    let lib = read_library(&files, None).unwrap();
+    let (texts, lib) = library_as_bvh();
     let b = WalkLibrary::of(lib.skeleton.clone(), &lib.motions);
-    let tables = walkreach::plan::Reach::new(&b.pg, ReachParams::default().plan.horizon_frames());
     for target in [DVec3::new(0.4, 1.0, 3.0), DVec3::new(-0.5, 0.9, 2.5)] {
-        let p = ReachParams::default();
-        let r = reach::plan_reach(
-            &b.s,
-            &b.an,
-            &b.mg,
-            &b.pg,
-            &tables,
-            target,
-            None,
-            &p,
-            &mut Silent,
-        )
-        .unwrap();
+        let r = reach_with(&b, target, &ReachParams::default()).unwrap();
         assert_eq!(r.result, ReachResult::Reached, "{target}: {}", r.message);
         let sol = r.solution.as_ref().unwrap();
         let hand = *sol.joints.last().unwrap();
@@ -444,37 +458,11 @@ fn picked_joints_override_the_names_and_say_what_they_give() {
 fn seeded_targets_are_reached_on_bvh_as_on_asf() {
     use rand::{Rng, SeedableRng};
     let (s, ms) = default_library();
-    let asf = WalkLibrary::of(s.clone(), &ms);
-    let texts: Vec<(String, String)> = ms
-        .iter()
-        .map(|m| {
-            (
-                format!("{}.bvh", m.name),
-                write_skeleton_bvh(&s, Units::Metres, m),
-            )
-        })
-        .collect();
-    let files: Vec<(&str, &str)> = texts
-        .iter()
-        .map(|(n, t)| (n.as_str(), t.as_str()))
-        .collect();
-    let lib = read_library(&files, None).unwrap();
+    let asf = WalkLibrary::of(s, &ms);
+    let (_, lib) = library_as_bvh();
     let bvh = WalkLibrary::of(lib.skeleton.clone(), &lib.motions);
-    let p = ReachParams::default();
     let reach_on = |b: &WalkLibrary, target: DVec3| {
-        let tables = walkreach::plan::Reach::new(&b.pg, p.plan.horizon_frames());
-        let r = reach::plan_reach(
-            &b.s,
-            &b.an,
-            &b.mg,
-            &b.pg,
-            &tables,
-            target,
-            None,
-            &p,
-            &mut Silent,
-        )
-        .unwrap();
+        let r = reach_with(b, target, &ReachParams::default()).unwrap();
         let hand = r.solution.as_ref().map(|s| *s.joints.last().unwrap());
         let off = hand.map(|h| {
             let poses = fk::forward(&b.s, &r.motion);
@@ -516,40 +504,15 @@ fn either_hand_reaches_with_the_arm_there_is() {
     // The left "wrist" at the left knee: no arm chain above it.
     s.roles.left_wrist = Some(femur);
     let b = WalkLibrary::of(s, &ms);
-    let tables = walkreach::plan::Reach::new(&b.pg, ReachParams::default().plan.horizon_frames());
     let target = DVec3::new(-0.3, 1.0, 2.5);
-    let p = ReachParams::default();
-    let r = reach::plan_reach(
-        &b.s,
-        &b.an,
-        &b.mg,
-        &b.pg,
-        &tables,
-        target,
-        None,
-        &p,
-        &mut Silent,
-    )
-    .unwrap();
+    let r = reach_with(&b, target, &ReachParams::default()).unwrap();
     assert_eq!(r.result, ReachResult::Reached, "{}", r.message);
     assert_eq!(r.solution.as_ref().unwrap().side, Side::Right);
     let left = ReachParams {
         hand: walkreach::reach::Hand::Left,
         ..ReachParams::default()
     };
-    let e = reach::plan_reach(
-        &b.s,
-        &b.an,
-        &b.mg,
-        &b.pg,
-        &tables,
-        target,
-        None,
-        &left,
-        &mut Silent,
-    )
-    .unwrap_err()
-    .to_string();
+    let e = reach_with(&b, target, &left).unwrap_err().to_string();
     assert!(
         e.contains("left arm") && e.contains("three spine bones"),
         "{e}"

@@ -28,7 +28,7 @@
 //! `lowerneck`, `upperneck`, `head`; BVH: the bones leaving the joints `Neck`, `Neck1` and
 //! `Head` (the bone leaving the thorax's joint toward the neck carries the thorax's rotation).
 
-use super::{find, in_line_child, legs, parent, rest_positions};
+use super::{find, in_line_child, legs, parent, rest_positions, usable};
 use crate::ik::Side;
 use crate::skeleton::Skeleton;
 use glam::DVec3;
@@ -113,7 +113,7 @@ pub fn arm(s: &Skeleton, side: Side) -> Result<ArmRoles, ArmRoleError> {
         Side::Left => s.roles.left_wrist,
         Side::Right => s.roles.right_wrist,
     };
-    if let Some(j) = picked.filter(|&j| j > 0 && j < s.joint_count()) {
+    if let Some(j) = usable(s, picked) {
         return from_wrist(s, side, j);
     }
     match arm_by_name(s, side) {
@@ -217,8 +217,7 @@ pub fn arm_from_hierarchy(s: &Skeleton, side: Side) -> Result<ArmRoles, ArmRoleE
 /// The bones that turn the head, root side first (see the module's note), or `None` where
 /// neither a pick nor the names show a head.
 pub fn head(s: &Skeleton) -> Option<Vec<usize>> {
-    let n = s.joint_count();
-    if let Some(top) = s.roles.head_top.filter(|&j| j > 0 && j < n) {
+    if let Some(top) = usable(s, s.roles.head_top) {
         return Some(head_from_top(s, top));
     }
     // ASF names the head's bone `head` (its end is the top); BVH names the joint `Head`, and

@@ -20,7 +20,7 @@
 //! point down, then the foot and the toes. Forward is where the feet point (ankle to toe tip),
 //! and left is up × forward (a character facing +z has its left at +x).
 
-use super::{find, in_line_child, parent, rest_positions};
+use super::{find, in_line_child, parent, rest_positions, usable};
 use crate::skeleton::Skeleton;
 use thiserror::Error;
 
@@ -95,8 +95,7 @@ pub struct RoleError {
 /// ([`super::RoleJoints`]), else by name ([`legs_by_name`]), else from the rest pose
 /// ([`legs_from_hierarchy`]); where none finds them, the names' error.
 pub fn legs(s: &Skeleton) -> Result<[LegRoles; 2], RoleError> {
-    let n = s.joint_count();
-    let picked = [s.roles.left_ankle, s.roles.right_ankle].map(|a| a.filter(|&a| a > 0 && a < n));
+    let picked = [s.roles.left_ankle, s.roles.right_ankle].map(|a| usable(s, a));
     let search = || legs_by_name(s).or_else(|e| legs_from_hierarchy(s).ok_or(e));
     match picked {
         [Some(l), Some(r)] => Ok([from_ankle(s, 0, l)?, from_ankle(s, 1, r)?]),

@@ -34,6 +34,11 @@ pub struct RoleJoints {
     pub head_top: Option<usize>,
 }
 
+/// A picked joint `j` where it is a bone's end of `s` (not the root, not past the last).
+pub(crate) fn usable(s: &Skeleton, j: Option<usize>) -> Option<usize> {
+    j.filter(|&j| j > 0 && j < s.joint_count())
+}
+
 impl RoleJoints {
     /// Each joint picked is one of `s`'s (not the root), or the error says which is not.
     pub fn check(&self, s: &Skeleton) -> Result<(), String> {
@@ -45,7 +50,7 @@ impl RoleJoints {
             ("right ankle", self.right_ankle),
             ("head top", self.head_top),
         ] {
-            if let Some(j) = j.filter(|&j| j == 0 || j >= n) {
+            if let (Some(j), None) = (j, usable(s, j)) {
                 return Err(format!(
                     "the {role} picked, joint {j}, is not a bone's end of this skeleton \
                      (joints 1 to {} are)",

@@ -107,7 +107,7 @@ impl ArmChain {
             } else {
                 DQuat::IDENTITY
             };
-            let local = untwist(before, read, link.twist);
+            let local = twisted(before, read, link.twist.inverse());
             if k < ARM_SOLVED_BONES {
                 let mut a = [0.0; 3];
                 decompose_into(link.c_inv * local * link.c, link.dofs(), &mut a);
@@ -153,23 +153,13 @@ impl ArmChain {
             } else {
                 DQuat::IDENTITY
             };
-            untwist(
-                before.inverse(),
-                self.state.local[k],
-                self.links[k].twist.inverse(),
-            )
+            twisted(before.inverse(), self.state.local[k], self.links[k].twist)
         })
     }
 
     /// The skeleton's global rotations of the chain's bones after the last solve.
     pub fn bone_globals(&self) -> [DQuat; ARM_BONES] {
-        std::array::from_fn(|k| {
-            untwist(
-                DQuat::IDENTITY,
-                self.state.g[k],
-                self.links[k].twist.inverse(),
-            )
-        })
+        std::array::from_fn(|k| twisted(DQuat::IDENTITY, self.state.g[k], self.links[k].twist))
     }
 
     /// Whether chain bone `k` stands for no skeleton bone (the hand point of a wrist that ends
@@ -332,12 +322,12 @@ impl ArmChain {
     }
 }
 
-/// `before · q · after⁻¹`, normalised; `q` itself (to the bit) where both are the identity, as
+/// `before · q · after`, normalised; `q` itself (to the bit) where both are the identity, as
 /// on every bone but a set hinge and the one after it.
-fn untwist(before: DQuat, q: DQuat, after: DQuat) -> DQuat {
+fn twisted(before: DQuat, q: DQuat, after: DQuat) -> DQuat {
     if before == DQuat::IDENTITY && after == DQuat::IDENTITY {
         q
     } else {
-        (before * q * after.inverse()).normalize()
+        (before * q * after).normalize()
     }
 }
