@@ -4,7 +4,7 @@
 import fs from 'node:fs';
 import path from 'node:path';
 import type { Page } from '@playwright/test';
-import { clips, dropFiles, errors, expect, openPage, test, walkState } from './fixtures';
+import { clips, downloaded, dropFiles, errors, expect, openPage, test, walkState } from './fixtures';
 
 const fixture = (name: string, as = name) => ({
   name: as,
@@ -111,11 +111,8 @@ test('a walk planned on BVH clips downloads as BVH on their hierarchy', async ({
   const button = page.getByTestId('walk-download');
   await expect(button).toHaveText('Download walk.bvh');
   await expect(page.getByTestId('walk-download-note')).toContainText("on gait.bvh's hierarchy and units");
-  const [download] = await Promise.all([page.waitForEvent('download'), button.click()]);
-  expect(download.suggestedFilename()).toBe('walk.bvh');
-  const chunks: Buffer[] = [];
-  for await (const chunk of await download.createReadStream()) chunks.push(chunk as Buffer);
-  const text = Buffer.concat(chunks).toString('utf8');
+  const { name, text } = await downloaded(page, 'walk-download');
+  expect(name).toBe('walk.bvh');
   // The hierarchy as dropped (names and channel orders), the walk's frames at its rate.
   const hierarchy = (t: string) => [...t.matchAll(/^\s*(ROOT|JOINT) (\S+)|CHANNELS .*$/gm)].map((m) => m[0].trim());
   expect(hierarchy(text)).toEqual(hierarchy(clip.text));

@@ -84,3 +84,12 @@ export async function dropFiles(page: Page, files: { name: string; text: string 
   await page.dispatchEvent('#viewport', 'dragenter', { dataTransfer: transfer });
   await page.dispatchEvent('#viewport', 'drop', { dataTransfer: transfer });
 }
+
+/** Clicks the button `testid` and reads the file it downloads: the name the page suggests and
+ *  its text. */
+export async function downloaded(page: Page, testid: string): Promise<{ name: string; text: string }> {
+  const [download] = await Promise.all([page.waitForEvent('download'), page.getByTestId(testid).click()]);
+  const chunks: Buffer[] = [];
+  for await (const chunk of await download.createReadStream()) chunks.push(chunk as Buffer);
+  return { name: download.suggestedFilename(), text: Buffer.concat(chunks).toString('utf8') };
+}

@@ -6,7 +6,7 @@
 import fs from 'node:fs';
 import path from 'node:path';
 import type { Page } from '@playwright/test';
-import { dropFiles, expect, openPage, openWithGraph, test, walkState } from './fixtures';
+import { downloaded, dropFiles, expect, openPage, openWithGraph, test, walkState } from './fixtures';
 
 test.describe.configure({ timeout: 120_000 });
 
@@ -97,10 +97,7 @@ async function walkAsBvh(page: Page, points: [number, number][], name: string) {
   await page.evaluate((p) => window.__walkreach!.drawPath(p, { smooth: true }), points);
   const w = (await walkState(page))!;
   expect(w.error).toBeNull();
-  const [download] = await Promise.all([page.waitForEvent('download'), page.getByTestId('walk-download-bvh').click()]);
-  const chunks: Buffer[] = [];
-  for await (const chunk of await download.createReadStream()) chunks.push(chunk as Buffer);
-  return { name, text: Buffer.concat(chunks).toString('utf8') };
+  return { name, text: (await downloaded(page, 'walk-download-bvh')).text };
 }
 
 test('BVH capture start to end: dropped, a graph at the first try, walk and reach, downloaded as BVH', async ({ page }) => {
@@ -135,10 +132,7 @@ test('BVH capture start to end: dropped, a graph at the first try, walk and reac
   const w = (await walkState(page))!;
   await expect(page.getByTestId('walk-download')).toHaveText('Download walk.bvh');
   await expect(page.getByTestId('walk-download-bvh')).toBeHidden();
-  const [download] = await Promise.all([page.waitForEvent('download'), page.getByTestId('walk-download').click()]);
-  const chunks: Buffer[] = [];
-  for await (const chunk of await download.createReadStream()) chunks.push(chunk as Buffer);
-  const text = Buffer.concat(chunks).toString('utf8');
+  const { text } = await downloaded(page, 'walk-download');
   const hierarchy = (t: string) => t.slice(0, t.indexOf('MOTION'));
   expect(hierarchy(text)).toEqual(hierarchy(capture[0]!.text));
   expect(text).toContain(`Frames: ${w.result!.motion_frames}`);

@@ -4,7 +4,7 @@
 // walk as an AMC download; a graph with standing clips (the walk dawdles, the panel says why);
 // a core panic while planning. Assertions read `window.__walkreach.walk` (web/src/testing.ts).
 import type { Page } from '@playwright/test';
-import { expect, openPage, test, walkState } from './fixtures';
+import { downloaded, expect, openPage, test, walkState } from './fixtures';
 
 type P = [number, number];
 
@@ -360,12 +360,8 @@ test('the walk downloads as AMC: one frame block per frame, rate stated and skel
   const w = (await walk(page))!;
   expect(w.error).toBeNull();
   await expect(page.getByTestId('walk-download-note')).toContainText(`at ${w.result!.fps} fps (stated in the file), on walker.asf`);
-  const [download] = await Promise.all([page.waitForEvent('download'), page.getByTestId('walk-download').click()]);
-  expect(download.suggestedFilename()).toBe('walk.amc');
-  const stream = await download.createReadStream();
-  const chunks: Buffer[] = [];
-  for await (const chunk of stream) chunks.push(chunk as Buffer);
-  const text = Buffer.concat(chunks).toString('utf8');
+  const { name, text } = await downloaded(page, 'walk-download');
+  expect(name).toBe('walk.amc');
   expect(text.startsWith('#') || text.startsWith(':FULLY-SPECIFIED')).toBe(true);
   expect(text).toMatch(/^:(DEGREES|RADIANS)$/m);
   expect(text).toMatch(new RegExp(`^# fps: ${w.result!.fps}$`, 'm'));
@@ -382,11 +378,9 @@ test('a walk on ASF clips downloads as BVH too: a joint per bone, every frame, a
   const w = (await walk(page))!;
   expect(w.error).toBeNull();
   await expect(page.getByTestId('walk-download-note')).toContainText('the BVH has a joint per bone, in metres');
-  const [download] = await Promise.all([page.waitForEvent('download'), page.getByTestId('walk-download-bvh').click()]);
-  expect(download.suggestedFilename()).toBe('walk.bvh');
-  const chunks: Buffer[] = [];
-  for await (const chunk of await download.createReadStream()) chunks.push(chunk as Buffer);
-  const lines = Buffer.concat(chunks).toString('utf8').split('\n');
+  const { name, text } = await downloaded(page, 'walk-download-bvh');
+  expect(name).toBe('walk.bvh');
+  const lines = text.split('\n');
   expect(lines[0]).toBe('HIERARCHY');
   expect(lines[1]).toBe('ROOT Hips');
   // The hierarchy's channel total is every frame line's length.
