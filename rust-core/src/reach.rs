@@ -428,6 +428,10 @@ impl plan::Goal for ReachGoal<'_> {
         })
     }
 
+    fn verdict(&self, _: &PlanGraph, e: usize, place: &FloorTransform) -> Option<bool> {
+        lock(&self.verdicts).get(&verdict_key(e, place)).copied()
+    }
+
     fn reached(&self, g: &PlanGraph, e: usize, place: &FloorTransform, _: f64) -> bool {
         if g.edges[e].end_step >= self.stand && self.stand > 0.0 {
             return false;
@@ -442,14 +446,7 @@ impl plan::Goal for ReachGoal<'_> {
             self.refused.inside.fetch_add(1, Relaxed);
             return false;
         }
-        let key = (
-            e,
-            [
-                place.theta.to_bits(),
-                place.x0.to_bits(),
-                place.z0.to_bits(),
-            ],
-        );
+        let key = verdict_key(e, place);
         if let Some(&v) = lock(&self.verdicts).get(&key) {
             return v;
         }
@@ -501,6 +498,18 @@ impl plan::Goal for ReachGoal<'_> {
         lock(&self.verdicts).insert(key, ok);
         ok
     }
+}
+
+/// Where a verdict of [`ReachGoal`] is kept: the edge and its placement, to the bit.
+fn verdict_key(e: usize, place: &FloorTransform) -> (usize, [u64; 3]) {
+    (
+        e,
+        [
+            place.theta.to_bits(),
+            place.x0.to_bits(),
+            place.z0.to_bits(),
+        ],
+    )
 }
 
 /// A lock's contents (a poisoned lock is still the records so far: nothing panics holding it

@@ -11,7 +11,7 @@ import type {
   TransitionInfo,
   WalkParamsIn,
   WalkPlan, PairShape } from './core/types';
-import type { BvhAdded, Census, RoleJoints, RolesReport, WalkFormat } from './core/types';
+import type { BvhAdded, Census, RoleJoints, RolesReport, TraceSummary, WalkFormat } from './core/types';
 import { GraphTables, type PageGraph } from './graph-tables';
 export type { PageGraph } from './graph-tables';
 import type { AddedClip, AddedSkeleton, BvhRequest, ClipRequest, FromWorker, BuildDebug, PlanDebug, TextFile, ToWorker } from './protocol';
@@ -246,6 +246,34 @@ export class CoreClient {
     );
   }
 
+  /** Plans the walk along `points` again with its search recorded (see `Core.traceSearch`):
+   *  the record's summary. Rejects as `planWalk` does. */
+  traceSearch(
+    points: readonly (readonly [number, number])[],
+    params: WalkParamsIn,
+    onProgress?: (stage: string, fraction: number) => void,
+  ): Promise<{ summary: TraceSummary; workerMs: number }> {
+    const flat = Float64Array.from(points.flat());
+    return this.request(
+      (requestId) => ({ type: 'traceSearch', requestId, points: flat, params }),
+      (message) => (message.type === 'trace' ? { summary: message.summary, workerMs: message.workerMs } : undefined),
+      { onGraphProgress: onProgress },
+    );
+  }
+
+  /** A page of horizon `horizon` of the worker's recorded search (see `Core.tracePage`). */
+  tracePage(
+    horizon: number,
+    events: [from: number, count: number],
+    walks: [from: number, count: number],
+  ): Promise<{ events: Float64Array; walks: Float64Array; points: Float32Array }> {
+    return this.request(
+      (requestId) => ({ type: 'tracePage', requestId, horizon, events, walks }),
+      (message) =>
+        message.type === 'tracePage' ? { events: message.events, walks: message.walks, points: message.points } : undefined,
+    );
+  }
+
   /** The worker's last planned walk as AMC or BVH text (rejects with the core's words if there
    *  is none). */
   walkFile(name: string, format: WalkFormat = 'amc'): Promise<string> {
@@ -332,6 +360,8 @@ export class CoreClient {
       case 'pair':
       case 'transition':
       case 'walk':
+      case 'trace':
+      case 'tracePage':
       case 'walkAmc':
       case 'census':
       case 'roles':

@@ -33,6 +33,7 @@ import { TransitionOverlay } from './transition-overlay';
 import { Viewer, type ClipViewOptions } from './viewer';
 import { ReachTool } from './reach/reach-tool';
 import { WalkTool, type WalkPlayback } from './walk/walk-tool';
+import { SearchView } from './walk/search-view';
 import { byId, messageOf } from './util';
 
 /** A crashed core is restarted this many times at most; after that the page asks for a reload. */
@@ -207,6 +208,7 @@ async function restartCore(): Promise<void> {
   setStatus(`Core restarted; ${library.clips.length} clips ready.`);
   inspector.coreRestarted();
   walkTool.coreRestarted();
+  searchView.reset();
 }
 
 
@@ -704,6 +706,7 @@ const walkTool = new WalkTool({
 });
 
 const reachTool = new ReachTool(viewer, walkTool, document.getElementById('walk-panel')!);
+const searchView = new SearchView({ client, viewer, enqueue, input: () => walkTool.searchInput() });
 
 byId<HTMLButtonElement>('walk-plan').addEventListener('click', () => (walkAsked = true));
 document.querySelector('[data-testid="reach-go"]')?.addEventListener('click', () => (walkAsked = true));
@@ -809,6 +812,16 @@ expose({
   },
   get reach() {
     return walkTool.everOpened ? reachTool.state : null;
+  },
+  search: {
+    get state() {
+      return searchView.state;
+    },
+    record: (exact = false) => {
+      setWalkOpen(true);
+      return searchView.record(exact);
+    },
+    showHorizon: (index) => searchView.showHorizon(index),
   },
   reachFor: (target, hand = 'auto') => {
     setWalkOpen(true);

@@ -34,6 +34,7 @@ import type {
   RoleJoints,
   RolesReport,
   SkeletonInfo,
+  TraceSummary,
   TransitionInfo,
   WalkParamsIn,
   WalkPlan, PairShape } from './core/types';
@@ -99,6 +100,11 @@ export type ToWorker =
    *  'panic', the core panics once the plan has started; 'failHelpers', the pool's helper
    *  workers fail at their first task. */
   | { type: 'planWalk'; requestId: number; points: Float64Array; params: WalkParamsIn; debug?: PlanDebug }
+  /** Plans the walk along `points` again with its search recorded (the step-through), in the
+   *  core worker alone; the walk shown is not replaced. */
+  | { type: 'traceSearch'; requestId: number; points: Float64Array; params: WalkParamsIn }
+  /** A page of the recorded search's horizon: its events and walks from the given ones. */
+  | { type: 'tracePage'; requestId: number; horizon: number; events: [from: number, count: number]; walks: [from: number, count: number] }
   /** The last planned walk as AMC or BVH text named `name`. Replies `walkAmc`. */
   | { type: 'walkAmc'; requestId: number; name: string; format: WalkFormat }
   /** Makes the core panic on purpose: exercises the crash path. */
@@ -150,6 +156,10 @@ export type FromWorker =
   /** A plan: the core's result, and the walk's poses (frames × joints × 7 at `plan.fps`, world
    *  coordinates; transferred). `workerMs`: the call's time inside the worker. */
   | { type: 'walk'; requestId: number; plan: WalkPlan; poses: Float32Array; workerMs: number }
+  | { type: 'trace'; requestId: number; summary: TraceSummary; workerMs: number }
+  /** Events (7 numbers each), walks (5 each) and their tracks (x, z pairs; a walk's first
+   *  point counts from this page's first). Transferred. */
+  | { type: 'tracePage'; requestId: number; events: Float64Array; walks: Float64Array; points: Float32Array }
   | { type: 'walkAmc'; requestId: number; text: string }
   | { type: 'census'; requestId: number; census: Census }
   | { type: 'roles'; requestId: number; report: RolesReport }

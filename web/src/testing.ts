@@ -7,6 +7,7 @@ import type { BuildOptions, BuildTimings, GraphStateView } from './inspector/ins
 import type { ClipSource } from './library';
 import type { WalkStateView } from './walk/walk-tool';
 import type { ReachStateView } from './reach/reach-tool';
+import type { SearchStepsView } from './walk/search-view';
 import type { RolesStateView } from './roles-panel';
 import type { RoleJoints } from './core/types';
 
@@ -150,6 +151,15 @@ export interface WalkreachTestHooks {
    *  camera watches the walk as one asked for); resolves once planning has settled. `debugPanic`: the core panics once the plan has started;
    *  `failHelpers`: the worker pool's helpers fail at their first task. */
   planWalk(options?: { debugPanic?: boolean; failHelpers?: boolean }): Promise<void>;
+  /** The search's step-through (walk/search-view.ts). `state`: the record's summary (the core's
+   *  per-horizon counts), the horizon shown, its step and the counts so far, the incumbent;
+   *  `record(exact)`: as the Record buttons do, resolving once its first horizon is shown;
+   *  `showHorizon(i)`: as the horizon arrows do. */
+  readonly search: {
+    readonly state: SearchStepsView;
+    record(exact?: boolean): Promise<void>;
+    showHorizon(index: number): Promise<void>;
+  };
   /** The reach tool (walk/reach-tool.ts): null until the planner has been opened. */
   readonly reach: ReachStateView | null;
   /** Sets the reach target and plans the walk and reach (opening the planner), as typing the

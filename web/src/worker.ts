@@ -67,6 +67,24 @@ function handle(core: Core, message: ToWorker): void | Promise<void> {
       return;
     case 'planWalk':
       return planRequest(core, message);
+    case 'traceSearch':
+      return pooled(core, message.requestId, undefined, 'plan', async (progress, started) => {
+        const { workers: _, ...params } = message.params;
+        const summary = core.traceSearch(message.points, params, progress);
+        post({ type: 'trace', requestId: message.requestId, summary, workerMs: performance.now() - started });
+      });
+    case 'tracePage':
+      try {
+        const page = core.tracePage(message.horizon, message.events, message.walks);
+        post({ type: 'tracePage', requestId: message.requestId, ...page }, [
+          page.events.buffer,
+          page.walks.buffer,
+          page.points.buffer,
+        ]);
+      } catch (thrown) {
+        failed(message.requestId, thrown);
+      }
+      return;
     case 'debugPanic':
       try {
         core.debugPanic();

@@ -50,6 +50,7 @@ mod search;
 pub mod suite;
 mod synthesis;
 mod target;
+pub mod trace;
 mod walk;
 
 pub use arrival::{
@@ -137,6 +138,10 @@ pub struct PlanParams {
     /// Where the library can stand, a plain walk ends standing at the path's end, facing the
     /// way it ends ([`Arrival`]); false: it ends where its arc length reaches the path's.
     pub arrive: bool,
+    /// Record the search ([`trace`]), each horizon up to this many walks (0: not recorded).
+    /// The walk is the same either way.
+    #[serde(default)]
+    pub trace_walks: u32,
 }
 
 impl PlanParams {
@@ -187,6 +192,7 @@ impl Default for PlanParams {
             reach_bound: true,
             task_cap: DEFAULT_TASK_CAP,
             arrive: true,
+            trace_walks: 0,
         }
     }
 }
@@ -324,6 +330,8 @@ pub struct Plan {
     /// it ends where its arc length reaches the path's length (arriving was not asked, the
     /// graph cannot stand, or no walk arrives: the notes say which).
     pub arrived: Option<Arrived>,
+    /// The search as recorded, where [`PlanParams::trace_walks`] asked for it.
+    pub trace: Option<Box<trace::SearchTrace>>,
 }
 
 /// Plans a walk along `path` on `g`. The observer's clock enforces `max_ms`.

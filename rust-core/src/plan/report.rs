@@ -205,6 +205,9 @@ pub struct WalkOptions {
     /// is the same for any number; 0 or absent: one per core the browser reports but one, 1 to
     /// 8).
     pub workers: Option<u32>,
+    /// Record the search, each horizon up to this many walks (the step-through's trace; 0 or
+    /// absent: not recorded).
+    pub trace_walks: Option<u32>,
 }
 
 /// The reach of a walk-and-reach, as the page sends it.
@@ -252,6 +255,7 @@ impl WalkOptions {
         p.tolerance_cm = self.tolerance_cm.unwrap_or(p.tolerance_cm);
         p.task_cap = self.task_cap.unwrap_or(p.task_cap);
         p.arrive = self.arrive.unwrap_or(p.arrive);
+        p.trace_walks = self.trace_walks.unwrap_or(0);
         if self.exact.unwrap_or(false) {
             p = p.exact();
         }

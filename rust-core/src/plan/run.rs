@@ -7,6 +7,7 @@
 
 use super::arrival::{APPROACH_MORE_S, APPROACH_TRIES, ARRIVE_MAX_CM, ARRIVE_MEAN_CM};
 use super::search::{Budget, Found, HorizonRun, Ready, Search, Task};
+use super::trace::{HorizonTrace, SearchTrace};
 use super::walk::{start_place, start_state, step, Horizon, State};
 use super::{
     evaluate, Arrival, FloorPath, Goal, Guarantee, Plan, PlanError, PlanGraph, PlanParams, Reach,
@@ -50,6 +51,11 @@ pub(super) struct Run {
     current: Option<HorizonRun>,
     done: bool,
     budget: Budget,
+    /// The search as recorded (where the options ask for it), which search of the plan this
+    /// is (see [`HorizonTrace::search`]), and the counts when the horizon in progress began.
+    trace: Option<SearchTrace>,
+    search: u32,
+    counted: (u64, u64),
 }
 
 impl Run {
@@ -101,6 +107,12 @@ impl Run {
             current: None,
             done: false,
             budget: Budget::new(p.max_expansions),
+            trace: (p.trace_walks > 0).then(|| SearchTrace {
+                cap: p.trace_walks,
+                horizons: Vec::new(),
+            }),
+            search: 0,
+            counted: (0, 0),
         }
     }
 
@@ -128,6 +140,7 @@ impl Run {
         self.reached_goal = false;
         self.current = None;
         self.done = false;
+        self.search += 1;
         true
     }
 
@@ -160,9 +173,11 @@ impl Run {
     /// faster than that throughout reached the end in it, where the arrival scores them
     /// otherwise.) This one's counts and clock carry on; its notes from the approach on (about
     /// a walk given up) are replaced by `note`.
-    pub fn again_plain(&self, p: &PlanParams, path: &FloorPath, note: &str) -> Run {
+    pub fn again_plain(&mut self, p: &PlanParams, path: &FloorPath, note: &str) -> Run {
         let mut run = Run::new(p, path, false, self.t0);
         run.carry(self.stats);
+        run.trace = self.trace.take();
+        run.search = self.search + 1;
         // (An approach from the very start keeps nothing: no edges, no state.)
         if let Some(from) = self.approach_from.as_deref() {
             run.edges = self.edges[..from.edges].to_vec();
@@ -202,6 +217,11 @@ impl Run {
                 },
             }
         }
+    }
+
+    /// Walks each task of the horizon in progress records (0: none).
+    pub fn record(&self) -> u32 {
+        self.current.as_ref().map_or(0, |r| r.record())
     }
 
     /// Task `i` of the horizon in progress.
@@ -280,14 +300,55 @@ impl Run {
         };
         let h = Horizon::frames(counted + self.horizon + extra);
         let from = self.state.map(|st| (st, self.seed.as_slice()));
-        self.current = Some(s.begin(from, h, &mut self.stats));
+        let record = self.trace.as_ref().map_or(0, |t| t.cap);
+        self.counted = (self.stats.expanded, self.stats.cut);
+        self.current = Some(s.begin(from, h, &mut self.stats, record));
     }
 
-    /// Commits the first part of the finished horizon's walk and decides whether to go on.
+    /// Commits the first part of the finished horizon's walk and decides whether to go on;
+    /// records the horizon where the plan is traced.
     fn end_horizon(&mut self, s: &Search, obs: &mut dyn Observer) {
+        let mut run = self.current.take().expect("a horizon in progress");
+        let before = self.edges.len();
+        let traced = self.trace.is_some().then(|| {
+            let (from, f) = match self.state {
+                Some(st) => (st, st.f),
+                None => (State::at_start(0, FloorTransform::IDENTITY, s.t.path), 0.0),
+            };
+            let (frames, tasks, end) = (
+                run.horizon().frames,
+                run.tasks() as u32,
+                run.ended_by(self.budget.is_spent()),
+            );
+            let walk = run.walk();
+            HorizonTrace {
+                search: self.search,
+                frames,
+                base: f,
+                root_frames: from.frames,
+                edges_before: before,
+                committed: Vec::new(),
+                f: walk.as_ref().map(|w| w.0),
+                walk: walk.map_or_else(Vec::new, |w| w.1),
+                expanded: self.stats.expanded - self.counted.0,
+                cut: self.stats.cut - self.counted.1,
+                tasks,
+                line: run.line(),
+                end,
+                log: run.take_log().unwrap_or_default(),
+            }
+        });
+        self.commit_horizon(run, s, obs);
+        if let (Some(trace), Some(mut h)) = (&mut self.trace, traced) {
+            h.committed = self.edges[before..].iter().map(|&e| e as u32).collect();
+            trace.horizons.push(h);
+        }
+    }
+
+    /// [`Run::end_horizon`] without the trace.
+    fn commit_horizon(&mut self, run: HorizonRun, s: &Search, obs: &mut dyn Observer) {
         let (g, t) = (s.g, s.t);
         let path = t.path;
-        let run = self.current.take().expect("a horizon in progress");
         if let Some(gap) = run.capped_gap().filter(|g| g.is_finite()) {
             self.stats.guarantee.add_capped(gap);
         }
@@ -379,6 +440,7 @@ impl Run {
             notes: self.notes.clone(),
             reached_goal: self.reached_goal,
             arrived: None,
+            trace: None,
         }
     }
 
@@ -390,6 +452,7 @@ impl Run {
         stats.threads = threads;
         let mut plan = self.plan(stats);
         evaluate(s.g, s.t, &mut plan);
+        plan.trace = self.trace.map(Box::new);
         plan
     }
 }
@@ -432,6 +495,9 @@ pub struct Wave {
     pub(super) budget: u64,
     /// The tasks search toward the path's arrival (else to its end).
     pub(super) arrive: bool,
+    /// Walks each task records (0: none; see [`super::trace`]).
+    #[serde(default)]
+    pub(super) record: u32,
 }
 
 impl Wave {
@@ -480,6 +546,7 @@ impl Worker {
                 wave.base,
                 wave.line,
                 &Budget::new(wave.budget),
+                wave.record,
             )
         })
     }
@@ -569,6 +636,7 @@ impl Session {
                     .max_expansions
                     .saturating_sub(self.run.stats.expanded),
                 arrive: self.arriving,
+                record: self.run.record(),
             });
         }
     }

@@ -44,8 +44,10 @@
 //! The formulas and conventions, in words: `docs/algorithms.md` §10.
 
 use super::bound::{self, At, Ends, PathFrame, Reach};
+use super::trace::{CutBy, EndBy, Event, Log, TraceWalk, ROOT, TASK};
 use super::walk::{start_state, step, step_placed, Horizon, State};
 use super::{dist, PlanGraph, SearchStats, Target};
+use crate::graph::distance::FloorTransform;
 
 /// A horizon is split into at least this many tasks where it can be.
 pub const TASKS: usize = 32;
@@ -113,6 +115,9 @@ pub struct Task {
     walk: Vec<usize>,
     state: State,
     key: f64,
+    /// Its walk's number in the horizon's trace (where one is recorded).
+    #[serde(default)]
+    traced: u32,
 }
 
 /// What one task found: its best complete walk under the line it was searched under (f beyond
@@ -127,6 +132,9 @@ pub struct Found {
     /// The task stopped at the task cap, under the line `line`.
     capped: bool,
     line: f64,
+    /// What the task did, where it was asked to record it ([`super::trace`]).
+    #[serde(default)]
+    log: Option<Log>,
 }
 
 /// One horizon in progress: its best walk so far and its tasks, searched in order a wave at a
@@ -151,6 +159,9 @@ pub(super) struct HorizonRun {
     capped_at: Option<f64>,
     /// No task left to search (or the budget ran out).
     over: bool,
+    /// The horizon's search as recorded, and how many walks each task may record (0: none).
+    log: Option<Log>,
+    record: u32,
 }
 
 impl HorizonRun {
@@ -216,15 +227,67 @@ impl HorizonRun {
 
     /// Task `i` searched under the line as it stands.
     pub fn run_task(&self, s: &Search, i: usize, budget: &Budget) -> Found {
-        s.task(&self.frontier[i], self.h, self.base, self.line(), budget)
+        s.task(
+            &self.frontier[i],
+            self.h,
+            self.base,
+            self.line(),
+            budget,
+            self.record(),
+        )
+    }
+
+    /// How many walks a task of this horizon records (0: none).
+    pub fn record(&self) -> u32 {
+        self.record
+    }
+
+    /// The tasks the horizon's walks were split into.
+    pub fn tasks(&self) -> usize {
+        self.frontier.len()
+    }
+
+    /// The horizon's log so far (`None` where it is not recorded).
+    pub fn take_log(&mut self) -> Option<Log> {
+        self.log.take()
+    }
+
+    /// Why the horizon's search ended (once it has), the budget being `spent` or not.
+    pub fn ended_by(&self, spent: bool) -> EndBy {
+        if self.capped_at.is_some() && self.known().is_finite() {
+            EndBy::TaskCap
+        } else if self.next < self.frontier.len()
+            && self.frontier[self.next].key - self.base >= self.line()
+        {
+            EndBy::Settled {
+                tasks_left: (self.frontier.len() - self.next) as u32,
+            }
+        } else if spent {
+            EndBy::Budget
+        } else {
+            EndBy::Searched
+        }
     }
 
     /// The results of the wave's tasks, in task order: each committed against the line it
     /// would have had had the tasks before it run first (see the module docs).
     pub fn commit(&mut self, found: Vec<Found>, stats: &mut SearchStats, budget: &Budget) {
-        for f in found {
+        for mut f in found {
             stats.expanded += f.expanded;
             stats.cut += f.cut;
+            if let (Some(log), Some(task)) = (&mut self.log, f.log.take()) {
+                let t = &self.frontier[self.next];
+                log.push(
+                    Event::Task {
+                        index: self.next as u32,
+                        walk: t.traced,
+                        key: t.key - self.base,
+                        line: f.line,
+                    },
+                    [],
+                );
+                log.absorb(task, t.traced);
+            }
             let line = self.line();
             if self.frontier[self.next].key - self.base >= line {
                 self.over = true;
@@ -266,6 +329,18 @@ impl HorizonRun {
             self.best
         };
         best.map(|(_, w, st)| (w, st))
+    }
+
+    /// The horizon's walk as far as it has one ([`HorizonRun::result`]): its f beyond the root,
+    /// and its edges.
+    pub fn walk(&self) -> Option<(f64, Vec<u32>)> {
+        let best = if self.d() < self.u() {
+            &self.dive
+        } else {
+            &self.best
+        };
+        best.as_ref()
+            .map(|(f, w, _)| (*f, w.iter().map(|&e| e as u32).collect()))
     }
 }
 
@@ -385,7 +460,7 @@ impl<'a> Search<'a> {
         budget: &Budget,
         in_time: &mut dyn FnMut() -> bool,
     ) -> HorizonRun {
-        let mut run = self.begin(from, h, stats);
+        let mut run = self.begin(from, h, stats, 0);
         while let Some(wave) = run.wave(exec.width()) {
             if !in_time() {
                 budget.stop();
@@ -397,29 +472,47 @@ impl<'a> Search<'a> {
         run
     }
 
-    /// Starts one horizon (see [`Search::horizon`]): its first bound and its tasks.
+    /// Starts one horizon (see [`Search::horizon`]): its first bound and its tasks; recorded
+    /// ([`super::trace`]) with up to `record` walks if that is above 0.
     pub fn begin(
         &self,
         from: Option<(State, &[usize])>,
         h: Horizon,
         stats: &mut SearchStats,
+        record: u32,
     ) -> HorizonRun {
         let base = from.map_or(0.0, |s| s.0.f);
         let frames = (h.frames - from.map_or(0, |s| s.0.frames)) as f64;
+        let mut log = (record > 0).then(|| Log::new(record));
+        let seed = from.and_then(|(st, seed)| {
+            self.seeded(st, seed, h)
+                .map(|(w, end)| (end.f - base, w, end))
+        });
+        if let (Some(log), Some((st, _)), Some((v, w, _))) = (&mut log, from, &seed) {
+            let first = log.next_walk();
+            let chain = self.chain(st, w, h, base, ROOT, first);
+            log.push(
+                Event::Seed {
+                    first,
+                    count: chain.len() as u32,
+                    f: *v,
+                },
+                chain,
+            );
+        }
         let mut run = HorizonRun {
             h,
             base,
             frames,
             tolerance: self.tolerance,
-            best: from.and_then(|(st, seed)| {
-                self.seeded(st, seed, h)
-                    .map(|(w, end)| (end.f - base, w, end))
-            }),
+            best: seed,
             dive: None,
             frontier: Vec::new(),
             next: 0,
             capped_at: None,
             over: false,
+            log: None,
+            record,
         };
         // The frontier: the root's children, the most promising expanded until there are
         // enough tasks.
@@ -431,6 +524,7 @@ impl<'a> Search<'a> {
                     walk: vec![e],
                     state,
                     key,
+                    traced: 0,
                 })
                 .collect(),
             None => self
@@ -443,25 +537,56 @@ impl<'a> Search<'a> {
                         walk: vec![e],
                         state,
                         key: self.promise(&state, h),
+                        traced: 0,
                     }
                 })
                 .collect(),
         };
+        if let Some(log) = &mut log {
+            // Each start is placed by its own start; the root's children where the root stands.
+            let place = |t: &Task| match from {
+                Some((st, _)) => st.place,
+                None => start_state(self.g, self.t.path, t.walk[0]).place,
+            };
+            self.log_children(log, ROOT, base, &mut frontier, place);
+        }
         stats.expanded += 1;
         sort(&mut frontier);
         loop {
             // Complete walks on the frontier are candidates; cut ones go.
             let line = run.line();
             frontier.retain(|t| {
-                if h.reached(&t.state) {
+                let (keep, event) = if h.reached(&t.state) {
                     let v = t.state.f - base;
                     if v < run.u() {
                         run.best = Some((v, t.walk.clone(), t.state));
+                        (
+                            false,
+                            Some(Event::Best {
+                                walk: t.traced,
+                                f: v,
+                            }),
+                        )
+                    } else {
+                        (false, None)
                     }
-                    false
                 } else {
-                    t.key - base < line
+                    (t.key - base < line, None)
+                };
+                if let Some(log) = &mut log {
+                    let cut = Event::Cut {
+                        first: t.traced,
+                        count: 1,
+                        line,
+                        by: CutBy::Frontier,
+                    };
+                    match event {
+                        Some(e) => log.push(e, []),
+                        None if !keep => log.push(cut, []),
+                        None => {}
+                    }
                 }
+                keep
             });
             if frontier.len() >= TASKS || frontier.is_empty() {
                 break;
@@ -470,11 +595,24 @@ impl<'a> Search<'a> {
             let t = frontier.remove(0);
             stats.expanded += 1;
             let line = base + run.line();
-            for (key, e, state) in self.children(&t.state, h, line) {
-                let mut walk = t.walk.clone();
-                walk.push(e);
-                frontier.push(Task { walk, state, key });
+            let mut children: Vec<Task> = self
+                .children(&t.state, h, line)
+                .into_iter()
+                .map(|(key, e, state)| {
+                    let mut walk = t.walk.clone();
+                    walk.push(e);
+                    Task {
+                        walk,
+                        state,
+                        key,
+                        traced: 0,
+                    }
+                })
+                .collect();
+            if let Some(log) = &mut log {
+                self.log_children(log, t.traced, base, &mut children, |_| t.state.place);
             }
+            frontier.extend(children);
             sort(&mut frontier);
         }
         // The first horizon's dives: its most promising tasks finished greedily (see `DIVES`).
@@ -487,7 +625,11 @@ impl<'a> Search<'a> {
             if let Some((w, end)) = self.seeded(t.state, &[], h) {
                 stats.expanded += w.len() as u64;
                 let v = end.f - base;
-                if v < run.d() {
+                let kept = v < run.d();
+                if let Some(log) = &mut log {
+                    self.log_dive(log, t, &w, h, base, v, kept, w.len() as u64);
+                }
+                if kept {
                     let mut walk = t.walk.clone();
                     walk.extend(w);
                     run.dive = Some((v, walk, end));
@@ -502,18 +644,127 @@ impl<'a> Search<'a> {
             for t in &frontier {
                 let (w, end, tried) = self.stand_dives(t.state, h);
                 stats.expanded += tried;
-                if let Some((w, end)) = w.zip(end) {
-                    let v = end.f - base;
-                    if v < run.d() {
-                        let mut walk = t.walk.clone();
-                        walk.extend(w);
-                        run.dive = Some((v, walk, end));
-                    }
+                let found = w.zip(end);
+                let v = found
+                    .as_ref()
+                    .map_or(f64::INFINITY, |(_, end)| end.f - base);
+                let kept = v < run.d();
+                if let Some(log) = &mut log {
+                    let w = found.as_ref().map_or(&[][..], |(w, _)| &w[..]);
+                    self.log_dive(log, t, w, h, base, v, kept, tried);
+                }
+                if let (Some((w, end)), true) = (found, kept) {
+                    let mut walk = t.walk.clone();
+                    walk.extend(w);
+                    run.dive = Some((v, walk, end));
                 }
             }
         }
         run.frontier = frontier;
+        run.log = log;
         run
+    }
+
+    /// The walks of `edges` played from `st` (the first extending walk `parent`), numbered
+    /// from `first`, for a trace.
+    fn chain(
+        &self,
+        st: State,
+        edges: &[usize],
+        h: Horizon,
+        base: f64,
+        parent: u32,
+        first: u32,
+    ) -> Vec<TraceWalk> {
+        let mut st = st;
+        let mut parent = parent;
+        edges
+            .iter()
+            .enumerate()
+            .map(|(i, &e)| {
+                let place = st.place;
+                st = step(self.g, self.t, &st, e, h);
+                let w = TraceWalk {
+                    parent,
+                    edge: e as u32,
+                    f: st.f - base,
+                    place,
+                    tried: self.tried(e, &place),
+                };
+                parent = first + i as u32;
+                w
+            })
+            .collect()
+    }
+
+    /// What the goal decided at the end of edge `e` played from `place`, if it tried there
+    /// (see [`super::Goal::verdict`]).
+    fn tried(&self, e: usize, place: &FloorTransform) -> Option<bool> {
+        self.t.goal.and_then(|g| g.verdict(self.g, e, place))
+    }
+
+    /// Records the expansion of walk `parent` into `children` (f beyond `base`; each placed by
+    /// `place`), numbering them.
+    fn log_children(
+        &self,
+        log: &mut Log,
+        parent: u32,
+        base: f64,
+        children: &mut [Task],
+        place: impl Fn(&Task) -> FloorTransform,
+    ) {
+        let first = log.next_walk();
+        for (i, c) in children.iter_mut().enumerate() {
+            c.traced = first + i as u32;
+        }
+        let walks = children.iter().map(|c| {
+            let edge = *c.walk.last().expect("a task has an edge");
+            let place = place(c);
+            TraceWalk {
+                parent,
+                edge: edge as u32,
+                f: c.state.f - base,
+                place,
+                tried: self.tried(edge, &place),
+            }
+        });
+        log.push(
+            Event::Expand {
+                walk: parent,
+                first,
+                count: children.len() as u32,
+            },
+            walks,
+        );
+    }
+
+    /// Records a dive from task `t` of edges `w` (f `v` beyond `base`; `kept` as the
+    /// horizon's bound), which took `tried` expansions.
+    #[allow(clippy::too_many_arguments)]
+    fn log_dive(
+        &self,
+        log: &mut Log,
+        t: &Task,
+        w: &[usize],
+        h: Horizon,
+        base: f64,
+        v: f64,
+        kept: bool,
+        tried: u64,
+    ) {
+        let first = log.next_walk();
+        let chain = self.chain(t.state, w, h, base, t.traced, first);
+        log.push(
+            Event::Dive {
+                from: t.traced,
+                first,
+                count: chain.len() as u32,
+                f: v,
+                kept,
+                tried: tried as u32,
+            },
+            chain,
+        );
     }
 
     /// From `st0`: the greedy walk (as [`Search::seeded`] finishes one), turning at each of its
@@ -636,15 +887,35 @@ impl<'a> Search<'a> {
     }
 
     /// Exact branch and bound under one task: its best walk with f (beyond `base`) under
-    /// `line`, if any (the first found of the least f, in a fixed order).
-    pub fn task(&self, task: &Task, h: Horizon, base: f64, line: f64, budget: &Budget) -> Found {
+    /// `line`, if any (the first found of the least f, in a fixed order); what it did recorded
+    /// ([`super::trace`]) with up to `record` walks if that is above 0.
+    pub fn task(
+        &self,
+        task: &Task,
+        h: Horizon,
+        base: f64,
+        line: f64,
+        budget: &Budget,
+        record: u32,
+    ) -> Found {
         let t = self.t;
         // The children of every walk on the stack, in one pool: each level is a range of it,
-        // sorted by f, with a cursor.
+        // sorted by f, with a cursor, and (recorded) the trace's number of its first walk.
         struct Level {
             start: usize,
             next: usize,
+            first: u32,
         }
+        impl Level {
+            /// The trace's number of the walk at `i` in the pool.
+            fn walk(&self, i: usize) -> u32 {
+                match self.first {
+                    TASK => TASK,
+                    first => first + (i - self.start) as u32,
+                }
+            }
+        }
+        let mut log = (record > 0).then(|| Log::new(record));
         let mut found = Found {
             line,
             ..Found::default()
@@ -661,7 +932,11 @@ impl<'a> Search<'a> {
         let root_e = *walk.last().expect("tasks have an edge");
         walk.pop();
         pool.push((task.state.f, root_e, task.state));
-        stack.push(Level { start: 0, next: 0 });
+        stack.push(Level {
+            start: 0,
+            next: 0,
+            first: TASK,
+        });
         while let Some(top) = stack.last_mut() {
             if top.next >= pool.len() {
                 pool.truncate(top.start);
@@ -670,12 +945,27 @@ impl<'a> Search<'a> {
                 continue;
             }
             let (key, e, child) = pool[top.next];
+            let id = top.walk(top.next);
             top.next += 1;
             let line = u;
             if key - base >= line {
                 // Children are sorted by f: the rest of the level is no better.
-                found.cut += (pool.len() - top.next + 1) as u64;
+                let count = pool.len() - top.next + 1;
+                found.cut += count as u64;
                 top.next = pool.len();
+                if let Some(log) = &mut log {
+                    let by = CutBy::Line;
+                    let count = count as u32;
+                    log.push(
+                        Event::Cut {
+                            first: id,
+                            count,
+                            line,
+                            by,
+                        },
+                        [],
+                    );
+                }
                 continue;
             }
             if h.reached(&child) {
@@ -683,6 +973,9 @@ impl<'a> Search<'a> {
                 w.push(e);
                 u = child.f - base;
                 found.best = Some((u, w, child));
+                if let Some(log) = &mut log {
+                    log.push(Event::Best { walk: id, f: u }, []);
+                }
                 continue;
             }
             if line.is_finite() {
@@ -696,30 +989,84 @@ impl<'a> Search<'a> {
                 };
                 let lb = remaining_bound(d, left, remaining, max_step, shrink);
                 let enough = line - (child.f - base);
-                if lb >= enough || self.bound(&child, h, enough) >= enough {
+                let bound = if lb >= enough {
+                    lb
+                } else {
+                    self.bound(&child, h, enough)
+                };
+                if bound >= enough {
                     found.cut += 1;
+                    if let Some(log) = &mut log {
+                        let by = CutBy::Bound { bound };
+                        let cut = Event::Cut {
+                            first: id,
+                            count: 1,
+                            line,
+                            by,
+                        };
+                        log.push(cut, []);
+                    }
                     continue;
                 }
             }
             if expanded >= self.task_cap {
                 found.capped = true;
+                if let Some(log) = &mut log {
+                    log.push(Event::Stop { capped: true }, []);
+                }
                 break;
             }
             expanded += 1;
             if expanded.is_multiple_of(64) && !budget.spend(64) {
                 found.stopped = true;
+                if let Some(log) = &mut log {
+                    let none = Event::Expand {
+                        walk: id,
+                        first: log.next_walk(),
+                        count: 0,
+                    };
+                    log.push(none, []);
+                    log.push(Event::Stop { capped: false }, []);
+                }
                 break;
             }
             let start = pool.len();
             pool.extend(self.children(&child, h, base + line));
+            let first = match &mut log {
+                Some(log) => {
+                    let first = log.next_walk();
+                    let place = child.place;
+                    let walks = pool[start..].iter().map(|&(f, e, _)| TraceWalk {
+                        parent: id,
+                        edge: e as u32,
+                        f: f - base,
+                        place,
+                        tried: self.tried(e, &place),
+                    });
+                    let count = (pool.len() - start) as u32;
+                    let expand = Event::Expand {
+                        walk: id,
+                        first,
+                        count,
+                    };
+                    log.push(expand, walks);
+                    first
+                }
+                None => 0,
+            };
             if pool.len() == start {
                 continue;
             }
             walk.push(e);
-            stack.push(Level { start, next: start });
+            stack.push(Level {
+                start,
+                next: start,
+                first,
+            });
         }
         budget.spend(expanded % 64);
         found.expanded = expanded;
+        found.log = log;
         found
     }
 

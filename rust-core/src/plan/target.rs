@@ -71,6 +71,13 @@ pub trait Goal: std::fmt::Debug + Sync {
     fn pure(&self) -> bool {
         false
     }
+    /// What [`Goal::reached`] decided at the end of edge `edge` placed by `place`, if it tried
+    /// there (for the manipulation planner: FABRIK was run, and converged or not), for the
+    /// search's record ([`super::trace`]); `None` where it did not try. Asked only when the
+    /// search is recorded, after `reached`. The default: never tried.
+    fn verdict(&self, _g: &PlanGraph, _edge: usize, _place: &FloorTransform) -> Option<bool> {
+        None
+    }
 }
 
 /// Where a [`Goal`] can be reached (see [`Goal::region`]).

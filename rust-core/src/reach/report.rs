@@ -164,6 +164,7 @@ impl<'a> ReachReport<'a> {
 pub fn typescript() -> String {
     use crate::footskate::CleanReport;
     use crate::plan::report::{PlanTimings, ReachOptions, WalkEdge, WalkOptions};
+    use crate::plan::trace::{HorizonSummary, TraceSummary};
     use crate::plan::{Ending, Guarantee, SearchStats};
     use crate::quality::Skate;
     use crate::reach::Hand;
@@ -188,6 +189,8 @@ pub fn typescript() -> String {
         WalkOptions::decl(&cfg),
         ReachOptions::decl(&cfg),
         Hand::decl(&cfg),
+        TraceSummary::decl(&cfg),
+        HorizonSummary::decl(&cfg),
     ];
     crate::graph::report::declarations(
         "rust-core/src/plan/report.rs and rust-core/src/reach/report.rs",

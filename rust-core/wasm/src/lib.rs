@@ -12,6 +12,7 @@ mod build;
 mod bvh;
 pub mod ik;
 mod pool;
+mod trace;
 use std::sync::Mutex;
 use walkreach::footskate::FootCleanup;
 use walkreach::graph::{self, Analysis, MotionGraph, Observer};
@@ -153,6 +154,8 @@ struct Walked {
 struct SearchGraph {
     graph: walkreach::plan::PlanGraph,
     reach: walkreach::plan::Reach,
+    /// The last search recorded on it (`trace::trace_search`).
+    trace: Option<walkreach::plan::trace::SearchTrace>,
 }
 
 pub(crate) use walkreach::plan::report::WalkOptions;
@@ -161,6 +164,22 @@ pub(crate) use walkreach::plan::report::WalkOptions;
 /// words).
 pub(crate) fn walk_options(params_json: &str) -> Result<WalkOptions, JsError> {
     WalkOptions::from_json(params_json).map_err(|e| JsError::new(&e))
+}
+
+/// A walk's options and its path (`points`: x, z pairs), read and checked: a walk-and-reach
+/// may come without a path (a direct approach), any other walk needs one.
+pub(crate) fn walk_request(
+    points: &[f64],
+    params_json: &str,
+) -> Result<(WalkOptions, Option<walkreach::plan::FloorPath>), JsError> {
+    let o = walk_options(params_json)?;
+    let pts = floor_points(points)?;
+    let floor = if o.reach.is_some() && pts.is_empty() {
+        None
+    } else {
+        Some(walkreach::plan::FloorPath::new(&pts).map_err(js_err)?)
+    };
+    Ok((o, floor))
 }
 
 /// A walk-and-reach (`plan_walk` with a `reach` option): its
@@ -434,14 +453,7 @@ impl Library {
         progress: Option<js_sys::Function>,
     ) -> Result<String, JsError> {
         use walkreach::plan;
-        let o = walk_options(params_json)?;
-        let pts = floor_points(&points)?;
-        // A walk-and-reach may come without a path (a direct approach).
-        let floor = if o.reach.is_some() && pts.is_empty() {
-            None
-        } else {
-            Some(plan::FloorPath::new(&pts).map_err(js_err)?)
-        };
+        let (o, floor) = walk_request(&points, params_json)?;
         let b = self
             .built
             .as_mut()
@@ -658,7 +670,11 @@ impl Built {
         let t0 = obs.now_ms();
         let graph = plan::PlanGraph::new(&self.analysis, mg);
         let reach = plan::Reach::new(&graph, search_frames(self.analysis.params.fps));
-        self.search = Some(SearchGraph { graph, reach });
+        self.search = Some(SearchGraph {
+            graph,
+            reach,
+            trace: None,
+        });
         Some(obs.now_ms() - t0)
     }
 

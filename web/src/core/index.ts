@@ -47,6 +47,7 @@ import type {
   PairMinimum,
   PoseBuffer,
   SkeletonInfo,
+  TraceSummary,
   TransitionInfo,
   WalkParamsIn,
   WalkPlan, PairShape } from './types';
@@ -298,6 +299,41 @@ export class Core {
     progress: (stage: string, fraction: number) => void,
   ): { plan: WalkPlan; poses: PoseBuffer } {
     return this.call(() => this.lastWalk(this.library.plan_walk(points, JSON.stringify(params), progress)));
+  }
+
+  /**
+   * Plans the walk along `points` again with its search recorded (the step-through; the walk
+   * is the one `planWalk` plans, the motion is not made) and returns the record's summary; the
+   * core keeps the record for `tracePage` until the next record or graph. Throws `CoreError`
+   * as `planWalk` does.
+   */
+  traceSearch(
+    points: Float64Array,
+    params: WalkParamsIn,
+    progress: (stage: string, fraction: number) => void,
+  ): TraceSummary {
+    return this.call(
+      () => JSON.parse(this.library.trace_search(points, JSON.stringify(params), progress)) as TraceSummary,
+    );
+  }
+
+  /** Events and walks of horizon `horizon` of the record, from the given ones (fewer at the
+   *  log's end); each walk's track every third frame and its last. The arrays are the
+   *  caller's. */
+  tracePage(
+    horizon: number,
+    events: [from: number, count: number],
+    walks: [from: number, count: number],
+  ): { events: Float64Array; walks: Float64Array; points: Float32Array } {
+    return this.call(() => {
+      const e = this.library.trace_events(horizon, events[0], events[1]);
+      const out = this.library.trace_walks(horizon, walks[0], walks[1], 3);
+      try {
+        return { events: e, walks: out.take_records(), points: out.take_points() };
+      } finally {
+        out.free();
+      }
+    });
   }
 
   /** The walk the core just planned, from its reply: the plan with its footprints, and its poses. */

@@ -76,6 +76,8 @@ export type {
   Side,
   Skate,
   TraceKind,
+  TraceSummary,
+  HorizonSummary,
   WalkEdge,
   WalkParamsIn,
   WalkReport,

@@ -18,7 +18,7 @@ const TARGET_WIDTH = 0.1;
 const PLANNED_WIDTH = 0.045;
 
 /** A flat strip of `width` along `points` at height `y` (mitred joins, capped at 3× width). */
-function ribbonGeometry(points: readonly FloorPoint[], width: number, y: number): THREE.BufferGeometry {
+export function ribbonGeometry(points: readonly FloorPoint[], width: number, y: number): THREE.BufferGeometry {
   const n = points.length;
   const geometry = new THREE.BufferGeometry();
   if (n < 2) return geometry;
@@ -66,7 +66,7 @@ function ribbonGeometry(points: readonly FloorPoint[], width: number, y: number)
   return geometry;
 }
 
-function flatMaterial(color: THREE.ColorRepresentation, opacity = 1): THREE.MeshBasicMaterial {
+export function flatMaterial(color: THREE.ColorRepresentation, opacity = 1): THREE.MeshBasicMaterial {
   return new THREE.MeshBasicMaterial({
     color,
     transparent: opacity < 1,

@@ -672,6 +672,15 @@ export class WalkTool {
     return { horizon_s: Number(this.ui.horizon.value), commit_s: commit, ...search };
   }
 
+  /** The path and the settings as the panel has them, with the reach target if the reach
+   *  tool has one (for the search's step-through), or why there is nothing to search. */
+  searchInput(): { points: FloorPoint[]; params: WalkParamsIn } | string {
+    const points = this.state.path;
+    const { workers: _, ...params } = this.params(false);
+    if (points.length < 2 && !params.reach) return 'draw a path on the floor first (or set a target to reach): the search is recorded along it';
+    return { points, params };
+  }
+
   /** Lets the reach tool add its target to every plan and see every result. */
   attachReach(hook: ReachHook): void {
     this.reachHook = hook;

@@ -119,6 +119,13 @@ enum Command {
         out: Option<PathBuf>,
         #[arg(long)]
         json: bool,
+        /// Records the search and writes it as JSON: every horizon's walks and events, as the
+        /// page's step-through shows them (docs/algorithms.md §10). The walk is the same.
+        #[arg(long)]
+        trace: Option<PathBuf>,
+        /// Walks each horizon of --trace records at most (the rest is counted, not recorded).
+        #[arg(long, default_value_t = 200_000)]
+        trace_walks: u32,
     },
     /// Walks to a target (along --path, else straight toward it) and reaches it with FABRIK.
     Reach {
@@ -526,7 +533,17 @@ fn main() -> ExitCode {
             search,
             out,
             json,
-        } => plan_cmd(&clips, &path, &graph, &search, out.as_deref(), json),
+            trace,
+            trace_walks,
+        } => plan_cmd(
+            &clips,
+            &path,
+            &graph,
+            &search,
+            out.as_deref(),
+            json,
+            trace.as_deref().map(|t| (t, trace_walks)),
+        ),
         Command::Bench {
             clips,
             graph,
@@ -979,6 +996,7 @@ fn plan_cmd(
     search: &PlanArgs,
     out: Option<&Path>,
     json: bool,
+    trace: Option<(&Path, u32)>,
 ) -> Result<ExitCode, Failure> {
     use walkreach::plan;
     let floor = read_floor_path(path)?;
@@ -987,11 +1005,38 @@ fn plan_cmd(
     let (s, an, mg) = load_graph(clips, g, &mut clock)?;
     let t_graph = clock.now_ms();
     let pg = search.graph(&an, &mg);
-    let params = search.params(p.fps, walkreach::plan::DEFAULT_HORIZON_S);
+    let params = plan::PlanParams {
+        trace_walks: match trace {
+            Some((_, 0)) => return Err(Failure("--trace-walks must be at least 1".into())),
+            Some((_, n)) => n,
+            None => 0,
+        },
+        ..search.params(p.fps, walkreach::plan::DEFAULT_HORIZON_S)
+    };
     // The search's tables, once per graph and horizon (the page keeps them with the graph).
     let reach = plan::Reach::new(&pg, params.horizon_frames());
     let t_tables = clock.now_ms() - t_graph;
     let result = plan::plan_with(&pg, &reach, &floor, &params, None, &mut clock)?;
+    if let (Some((file, _)), Some(t)) = (trace, &result.trace) {
+        let text = serde_json::to_string(t)?;
+        std::fs::write(file, text).map_err(|e| {
+            Failure(format!(
+                "{}: could not write the trace: {e}",
+                file.display()
+            ))
+        })?;
+        let walks: usize = t.horizons.iter().map(|h| h.log.walks.len()).sum();
+        let short = t.horizons.iter().filter(|h| !h.complete()).count();
+        eprintln!(
+            "trace: {} horizons, {walks} walks recorded{} ({})",
+            t.horizons.len(),
+            match short {
+                0 => String::new(),
+                n => format!(", {n} horizon(s) cut short at {} walks", t.cap),
+            },
+            file.display()
+        );
+    }
     let held = feet::cleanup(&s, &an, search.raw_feet);
     let feet = feet::walk(&s, &an, &mg, &pg, &result, held.as_ref());
     let motion = &feet.motion;

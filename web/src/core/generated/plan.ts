@@ -270,7 +270,12 @@ reach?: ReachParamsIn,
  * is the same for any number; 0 or absent: one per core the browser reports but one, 1 to
  * 8).
  */
-workers?: number, };
+workers?: number, 
+/**
+ * Record the search, each horizon up to this many walks (the step-through's trace; 0 or
+ * absent: not recorded).
+ */
+trace_walks?: number, };
 
 export type ReachParamsIn = { 
 /**
@@ -283,3 +288,24 @@ target: [number, number, number], hand: Hand,
 give_back?: boolean, };
 
 export type Hand = "left" | "right" | "auto";
+
+export type TraceSummary = { 
+/**
+ * Walks each horizon records at most.
+ */
+cap: number, 
+/**
+ * The plan's walk (its edges) and its counts, as the search reported them.
+ */
+edges: Array<number>, expanded: number, cut: number, exact: boolean, horizons: Array<HorizonSummary>, };
+
+export type HorizonSummary = { search: number, frames: number, root_frames: number, base: number, edges_before: number, committed: Array<number>, walk: Array<number>, f: number | null, expanded: number, cut: number, tasks: number, line: number | null, 
+/**
+ * Why it ended: "searched", "settled" (with `tasks_left` cut by the line), "task cap" or
+ * "budget".
+ */
+end: string, tasks_left: number, 
+/**
+ * What its log holds.
+ */
+events: number, walks: number, complete: boolean, };
