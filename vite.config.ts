@@ -5,11 +5,14 @@
 // so every path is made absolute here.
 import { fileURLToPath } from 'node:url';
 import { defineConfig } from 'vite';
+import { algorithmsPage } from './web/build/algorithms-page';
 
 const here = (p: string): string => fileURLToPath(new URL(p, import.meta.url));
 
 export default defineConfig({
   root: here('./web'),
+  // docs/algorithms.md as algorithms.html: the page's explanations link to its sections.
+  plugins: [algorithmsPage(here('./docs/algorithms.md'))],
   publicDir: here('./public'),
   // Relative asset URLs: the built page works from any sub-path of its origin.
   base: './',

@@ -20,3 +20,17 @@ test('the page loads, plays and builds its graph using only its own origin', asy
   expect(foreign, 'requests to other origins').toEqual([]);
   expect(failed, 'failed requests').toEqual([]);
 });
+
+test("the page's explanations link to the sections of the project's algorithm notes, served with it", async ({ page }) => {
+  await openPage(page);
+  const links = page.locator('a.notes-link');
+  expect(await links.count()).toBeGreaterThanOrEqual(8);
+  for (const href of await links.evaluateAll((as) => as.map((a) => (a as HTMLAnchorElement).href))) {
+    const url = new URL(href);
+    expect(url.pathname.endsWith('/algorithms.html')).toBe(true);
+    const reply = await page.request.get(href);
+    expect(reply.status()).toBe(200);
+    // The section it names is there, with its heading.
+    expect(await reply.text()).toMatch(new RegExp(`<h2 id="${url.hash.slice(1)}">`));
+  }
+});

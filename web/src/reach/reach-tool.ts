@@ -180,7 +180,9 @@ export class ReachTool {
           'goes on. When the library can stand, only places where the body stands count, so the character stops to reach. ' +
           'The yellow ring is the chosen placement; the dashed circle is the <b>reach range</b>, where the root must ' +
           'stand at the target\'s height; the blue line is the arm chain root → spine → clavicle → shoulder → elbow → ' +
-          'wrist → hand.',
+          'wrist → hand. (The paper\'s §4.2; Aristidou & Lasenby 2011; the project\'s notes ' +
+          '<a class="notes-link" href="algorithms.html#s17" target="_blank" rel="noopener" data-testid="notes-s17">§17</a> and ' +
+          '<a class="notes-link" href="algorithms.html#s18" target="_blank" rel="noopener" data-testid="notes-s18">§18</a>.)',
       }),
     );
     panel.append(section);
