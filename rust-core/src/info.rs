@@ -95,6 +95,11 @@ pub struct TransitionInfo {
     pub to: usize,
     pub i: usize,
     pub j: usize,
+    /// The floor alignment the distance stage found for the transition's window pair (θ
+    /// radians about +Y, then x0, z0 in metres), applied to the target clip.
+    pub theta: f64,
+    pub x0: f64,
+    pub z0: f64,
 }
 
 /// What reading a BVH file added.

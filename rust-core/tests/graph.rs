@@ -120,7 +120,7 @@ fn closed_form_is_the_minimum_and_its_transform_aligns() {
         (sum / (k * a.joints) as f64).sqrt()
     };
     for (i, j) in [(0, 9), (40, 60), (100, 30), (20, 70)] {
-        let (rms, t) = distance::alignment(&a, &b, k, w.len() as f64, i, j);
+        let (_, rms, t) = distance::explained(&a, &b, k, w.len() as f64, i, j);
         assert!((explicit(&t, i, j) - rms).abs() < 1e-6);
         for d in [
             (0.01, 0.0, 0.0),
@@ -667,8 +667,8 @@ fn same_minima_as_every_ordered_pair(s: &Skeleton, ms: &[Motion]) {
         added.first()
     );
     for c in &an.minima {
-        let (rms, t) =
-            distance::alignment(&clouds[c.from], &clouds[c.to], k, w.len() as f64, c.i, c.j);
+        let (_, rms, t) =
+            distance::explained(&clouds[c.from], &clouds[c.to], k, w.len() as f64, c.i, c.j);
         assert!((rms - c.rms).abs() < 1e-9, "{c:?}: rms {rms}");
         assert!(
             (t.theta - c.transform.theta).abs() < 1e-9,

@@ -11,7 +11,7 @@ import type {
   TransitionInfo,
   WalkParamsIn,
   WalkPlan, PairShape } from './core/types';
-import type { BvhAdded, Census, RoleJoints, RolesReport, TraceSummary, WalkFormat } from './core/types';
+import type { BvhAdded, Census, DistanceCell, RoleJoints, RolesReport, TraceSummary, WalkFormat } from './core/types';
 import { GraphTables, type PageGraph } from './graph-tables';
 export type { PageGraph } from './graph-tables';
 import type { AddedClip, AddedSkeleton, BvhRequest, ClipRequest, FromWorker, BuildDebug, PlanDebug, TextFile, ToWorker } from './protocol';
@@ -209,6 +209,14 @@ export class CoreClient {
     );
   }
 
+  /** Cell (i, j) of the pair (a, b) of the worker's graph clips, explained. */
+  distanceCell(a: number, b: number, i: number, j: number): Promise<DistanceCell> {
+    return this.request<DistanceCell>(
+      (requestId) => ({ type: 'distanceCell', requestId, a, b, i, j }),
+      (message) => (message.type === 'distanceCell' ? message.cell : undefined),
+    );
+  }
+
   /** Transition `index` of the worker's graph as one motion, `context` frames either side. */
   transition(index: number, context: number): Promise<TransitionResult> {
     return this.request<TransitionResult>(
@@ -362,6 +370,7 @@ export class CoreClient {
       case 'walk':
       case 'trace':
       case 'tracePage':
+      case 'distanceCell':
       case 'walkAmc':
       case 'census':
       case 'roles':

@@ -34,6 +34,7 @@ import { Viewer, type ClipViewOptions } from './viewer';
 import { ReachTool } from './reach/reach-tool';
 import { WalkTool, type WalkPlayback } from './walk/walk-tool';
 import { SearchView } from './walk/search-view';
+import { CellView } from './inspector/cell-view';
 import { byId, messageOf } from './util';
 
 /** A crashed core is restarted this many times at most; after that the page asks for a reload. */
@@ -527,6 +528,8 @@ function show(clip: Playable, skeleton: SkeletonEntry, play: boolean, view: Clip
 /** Plays a transition from the inspector: source end, blend, target start, looping. */
 function playTransition(playback: TransitionPlayback): void {
   if (walkTool.isOpen) setWalkOpen(false, false);
+  // The character plays it: the distance's point clouds make way.
+  cellView.close();
   const { info } = playback;
   const playable: Playable = {
     key: -1,
@@ -643,7 +646,9 @@ const inspector = new Inspector({
   enqueue,
   coreUp: () => !restarting && !coreDown,
   play: playTransition,
+  explainCell: (a, b, i, j) => void cellView.open(a, b, i, j),
 });
+const cellView = new CellView(client, viewer, () => inspector.state.clipNames);
 
 // ---------------------------------------------------------------------------------------------
 // The skeleton's roles
@@ -673,6 +678,7 @@ setInspectorOpen(window.innerWidth >= INSPECTOR_MIN_WIDTH);
 
 function showWalk(walk: WalkPlayback): void {
   stopTransition();
+  cellView.close();
   show(walk.playable, walk.skeleton, false, { trail: false, frame: false });
   shownWalk = walk.playable;
   viewer.setFollowMotion(followMotion(walk));
@@ -768,6 +774,7 @@ expose({
     return {
       ...state,
       arcPoint: (index: number) => inspector.arcPoint(index),
+      pairCellPoint: (i: number, j: number) => inspector.pairCellPoint(i, j),
       digest: () => inspector.digest(),
       setPruneStep: (step: number | null) => inspector.setPruneStep(step),
     };
@@ -786,6 +793,8 @@ expose({
       alpha: overlay.alphaAt(frame),
       curve: overlay.curveValues,
       coreAlpha: [...info.alpha],
+      ends: { from: info.from, i: info.i, to: info.to, j: info.j },
+      alignment: { theta: info.theta, x0: info.x0, z0: info.z0 },
     };
   },
   setThreshold: (cm: number) => inspector.setThreshold(cm),
@@ -812,6 +821,14 @@ expose({
   },
   get reach() {
     return walkTool.everOpened ? reachTool.state : null;
+  },
+  cell: {
+    get state() {
+      return cellView.state;
+    },
+    open: (a, b, i, j) => cellView.open(a, b, i, j),
+    setAlignment: (t) => cellView.setAlignment(t),
+    setFrame: (f) => cellView.setFrame(f),
   },
   search: {
     get state() {

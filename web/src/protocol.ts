@@ -24,6 +24,7 @@
 import type {
   BvhAdded,
   Census,
+  DistanceCell,
   WalkFormat,
   ClipInfo,
   Footprint,
@@ -93,6 +94,8 @@ export type ToWorker =
   | { type: 'setThreshold'; requestId: number; thresholdCm: number }
   /** The distance matrix of graph clips a (rows) × b (columns), with its minima. Replies `pair`. */
   | { type: 'pair'; requestId: number; a: number; b: number }
+  /** One cell of a pair's distance matrix, explained (the windows' points, alignment, terms). */
+  | { type: 'distanceCell'; requestId: number; a: number; b: number; i: number; j: number }
   /** Transition `index` as one motion with `context` frames either side. Replies `transition`. */
   | { type: 'transition'; requestId: number; index: number; context: number }
   /** Plans a walk on the last build along `points` (x0, z0, x1, z1, … metres on the floor).
@@ -161,6 +164,7 @@ export type FromWorker =
    *  point counts from this page's first). Transferred. */
   | { type: 'tracePage'; requestId: number; events: Float64Array; walks: Float64Array; points: Float32Array }
   | { type: 'walkAmc'; requestId: number; text: string }
+  | { type: 'distanceCell'; requestId: number; cell: DistanceCell }
   | { type: 'census'; requestId: number; census: Census }
   | { type: 'roles'; requestId: number; report: RolesReport }
   /** The core trapped (a Rust panic). The instance is unusable: the page must start a new worker. */

@@ -8,6 +8,7 @@ import type { ClipSource } from './library';
 import type { WalkStateView } from './walk/walk-tool';
 import type { ReachStateView } from './reach/reach-tool';
 import type { SearchStepsView } from './walk/search-view';
+import type { CellViewState } from './inspector/cell-view';
 import type { RolesStateView } from './roles-panel';
 import type { RoleJoints } from './core/types';
 
@@ -48,6 +49,9 @@ export interface GraphHooks extends GraphStateView {
   /** A point on transition arc `index` in the graph canvas (`[data-testid=graph-canvas]`), CSS px
    *  from its top-left corner, where a click selects exactly that arc; null if it is hidden. */
   arcPoint(index: number): { x: number; y: number } | null;
+  /** Where on screen (client px) the pair heat map shows frame i of A against frame j of B,
+   *  for page.mouse; null without a pair shown. */
+  pairCellPoint(i: number, j: number): { x: number; y: number } | null;
   /** A fingerprint of the build's nodes, edges and transitions (every number, to the bit);
    *  null before a build. */
   digest(): string | null;
@@ -121,6 +125,10 @@ export interface WalkreachTestHooks {
     alpha: number | null;
     curve: number[];
     coreAlpha: number[];
+    /** The transition's window pair (graph clips and frames), and the floor alignment the
+     *  distance stage found for it. */
+    ends: { from: number; i: number; to: number; j: number };
+    alignment: { theta: number; x0: number; z0: number };
   } | null;
   /** Moves the threshold as the slider does; resolves when the graph shows it. */
   setThreshold(cm: number): Promise<void>;
@@ -151,6 +159,15 @@ export interface WalkreachTestHooks {
    *  camera watches the walk as one asked for); resolves once planning has settled. `debugPanic`: the core panics once the plan has started;
    *  `failHelpers`: the worker pool's helpers fail at their first task. */
   planWalk(options?: { debugPanic?: boolean; failHelpers?: boolean }): Promise<void>;
+  /** One distance cell explained (inspector/cell-view.ts): `state` (the core's DistanceCell,
+   *  the share of the alignment drawn, the frame shown alone, the residual Σ w|a − T(b)|² the
+   *  page sums for what it draws); `open` as a click on the pair's heat map does. */
+  readonly cell: {
+    readonly state: CellViewState;
+    open(a: number, b: number, i: number, j: number): Promise<void>;
+    setAlignment(t: number): void;
+    setFrame(f: number | null): void;
+  };
   /** The search's step-through (walk/search-view.ts). `state`: the record's summary (the core's
    *  per-horizon counts), the horizon shown, its step and the counts so far, the incumbent;
    *  `record(exact)`: as the Record buttons do, resolving once its first horizon is shown;

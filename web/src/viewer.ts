@@ -83,6 +83,7 @@ const FLOOR_VIEW_AZIMUTH = (-160 * Math.PI) / 180;
 
 export class Viewer {
   readonly renderer: THREE.WebGLRenderer;
+  private characterHidden = false;
   private readonly scene = new THREE.Scene();
   private readonly camera = new THREE.PerspectiveCamera(40, 1, 0.05, 200);
   private readonly controls: OrbitControls;
@@ -199,8 +200,16 @@ export class Viewer {
       this.mannequin.dispose();
     }
     this.mannequin = new Mannequin(skeleton);
+    this.mannequin.group.visible = !this.characterHidden;
     this.scene.add(this.mannequin.group);
     if (this.roleColours?.skeleton === skeleton) this.mannequin.setRoleColours(this.roleColours.colours);
+  }
+
+  /** Hides the character (while the distance's point clouds are shown in its place) or shows
+   *  it again. */
+  setCharacterVisible(visible: boolean): void {
+    this.characterHidden = !visible;
+    if (this.mannequin) this.mannequin.group.visible = visible;
   }
 
   /** The canvas the view draws on (pointer input for the path tool). */

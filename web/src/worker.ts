@@ -61,6 +61,7 @@ function handle(core: Core, message: ToWorker): void | Promise<void> {
       return buildRequest(core, message);
     case 'setThreshold':
     case 'pair':
+    case 'distanceCell':
     case 'transition':
     case 'walkAmc':
       graphRequest(core, message);
@@ -146,7 +147,7 @@ function addBatch(core: Core, request: Extract<ToWorker, { type: 'add' }>): void
   );
 }
 
-type GraphRequest = Extract<ToWorker, { type: 'setThreshold' | 'pair' | 'transition' | 'walkAmc' }>;
+type GraphRequest = Extract<ToWorker, { type: 'setThreshold' | 'pair' | 'distanceCell' | 'transition' | 'walkAmc' }>;
 
 /** The buffers of a graph's tables, to transfer. */
 function tableBuffers(tables: GraphTableArrays | null): ArrayBuffer[] {
@@ -237,6 +238,10 @@ function graphRequest(core: Core, request: GraphRequest): void {
       }
       case 'walkAmc': {
         post({ type: 'walkAmc', requestId, text: core.walkFile(request.name, request.format) });
+        return;
+      }
+      case 'distanceCell': {
+        post({ type: 'distanceCell', requestId, cell: core.distanceCell(request.a, request.b, request.i, request.j) });
         return;
       }
     }

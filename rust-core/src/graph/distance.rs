@@ -215,14 +215,54 @@ fn pair(a: &Cloud, fa: usize, b: &Cloud, fb: usize) -> [f64; 3] {
 
 /// The closed-form minimum and its transform, from window sums (`wsum` = k·Σw).
 #[inline]
-fn closed_form(wa: [f64; 4], wb: [f64; 4], s: [f64; 3], wsum: f64) -> (f64, f64, f64) {
+fn closed_form(wa: [f64; 4], wb: [f64; 4], s: [f64; 3], wsum: f64) -> DistanceTerms {
     let big_a = s[1] - (wa[0] * wb[1] - wb[0] * wa[1]) / wsum;
     let big_b = s[0] - (wa[0] * wb[0] + wa[1] * wb[1]) / wsum;
     let sa = wa[2] - (wa[0] * wa[0] + wa[1] * wa[1]) / wsum;
     let sb = wb[2] - (wb[0] * wb[0] + wb[1] * wb[1]) / wsum;
     let y = wa[3] + wb[3] - 2.0 * s[2];
     let d = (y + sa + sb - 2.0 * (big_a * big_a + big_b * big_b).sqrt()).max(0.0);
-    (d, big_a, big_b)
+    DistanceTerms {
+        y,
+        sa,
+        sb,
+        big_a,
+        big_b,
+        w: wsum,
+        d,
+    }
+}
+
+/// The terms of the closed form for one window pair (`docs/algorithms.md` §2, with every sum
+/// over the window pair's points in centred coordinates): D = Y + Sa + Sb − 2·√(A² + B²),
+/// clamped at 0, over the total weight W.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
+pub struct DistanceTerms {
+    /// Σ w·(ya − yb)²: what no floor motion can change.
+    pub y: f64,
+    /// Each window's weighted spread on the floor about its weighted centroid.
+    pub sa: f64,
+    pub sb: f64,
+    /// The cross terms whose angle is θ = atan2(A, B).
+    pub big_a: f64,
+    pub big_b: f64,
+    /// W = k·Σ w.
+    pub w: f64,
+    pub d: f64,
+}
+
+/// D's terms, its RMS (m) and the aligning transform (in the clips' original coordinates) for
+/// one window pair: A's window from frame `i`, B's ending at frame `j`.
+pub fn explained(
+    a: &Cloud,
+    b: &Cloud,
+    k: usize,
+    weight_sum: f64,
+    i: usize,
+    j: usize,
+) -> (DistanceTerms, f64, FloorTransform) {
+    aligned_terms(a, b, k, weight_sum, i, j, window_sums(a, b, k, i, j))
 }
 
 /// The pair products of a block, kept for the window sums of its local minima: one frame of A
@@ -457,18 +497,6 @@ impl ProductRow<'_> {
     }
 }
 
-/// The aligning transform for one window pair, in the clips' original coordinates.
-pub fn alignment(
-    a: &Cloud,
-    b: &Cloud,
-    k: usize,
-    weight_sum: f64,
-    i: usize,
-    j: usize,
-) -> (f64, FloorTransform) {
-    aligned(a, b, k, weight_sum, i, j, window_sums(a, b, k, i, j))
-}
-
 /// The pair sums of A's window from frame `i` against B's window ending at frame `j`, one
 /// frame pair at a time.
 pub fn window_sums(a: &Cloud, b: &Cloud, k: usize, i: usize, j: usize) -> [f64; 3] {
@@ -483,7 +511,7 @@ pub fn window_sums(a: &Cloud, b: &Cloud, k: usize, i: usize, j: usize) -> [f64; 
     s
 }
 
-/// [`alignment`] from the window's pair sums `s` = [Σw(xa·xb + za·zb), Σw(xa·zb − xb·za),
+/// [`explained`]'s RMS and transform from the window's pair sums `s` = [Σw(xa·xb + za·zb), Σw(xa·zb − xb·za),
 /// Σw·ya·yb] (as [`Products::sums`] gives them). The reverse pair (B's window against A's)
 /// has the sums [s0, −s1, s2].
 pub fn aligned(
@@ -495,10 +523,25 @@ pub fn aligned(
     j: usize,
     s: [f64; 3],
 ) -> (f64, FloorTransform) {
+    let (_, rms, t) = aligned_terms(a, b, k, weight_sum, i, j, s);
+    (rms, t)
+}
+
+/// [`aligned`] with the closed form's terms.
+fn aligned_terms(
+    a: &Cloud,
+    b: &Cloud,
+    k: usize,
+    weight_sum: f64,
+    i: usize,
+    j: usize,
+    s: [f64; 3],
+) -> (DistanceTerms, f64, FloorTransform) {
     let sb = j + 1 - k;
     let wsum = k as f64 * weight_sum;
     let (wa, wb) = (a.window(i, k), b.window(sb, k));
-    let (d, big_a, big_b) = closed_form(wa, wb, s, wsum);
+    let terms = closed_form(wa, wb, s, wsum);
+    let (d, big_a, big_b) = (terms.d, terms.big_a, terms.big_b);
     let theta = big_a.atan2(big_b);
     let (sn, cs) = theta.sin_cos();
     // In centred coordinates: x0 = (X̄a − X̄b·cosθ − Z̄b·sinθ)/W, z0 = (Z̄a + X̄b·sinθ − Z̄b·cosθ)/W.
@@ -512,7 +555,7 @@ pub fn aligned(
         x0: x0c - rx + a.centre.0,
         z0: z0c - rz + a.centre.1,
     };
-    ((d / wsum).sqrt(), t)
+    (terms, (d / wsum).sqrt(), t)
 }
 
 /// The brute-force oracle: for each window pair, find θ, x0, z0 by the closed form, then
@@ -546,7 +589,7 @@ pub fn naive_rows(
     let row0 = rows.start;
     for i in rows.start..rows.end.min(na - k + 1) {
         for j in k - 1..nb {
-            let (_, t) = alignment(a, b, k, weight_sum, i, j);
+            let (_, _, t) = explained(a, b, k, weight_sum, i, j);
             let mut sum = 0.0;
             for s in 0..k {
                 for (q, w) in weights.iter().enumerate() {

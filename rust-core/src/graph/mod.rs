@@ -20,6 +20,7 @@
 //! The formulas and conventions, in words: `docs/algorithms.md` §5–§7.
 
 mod analyse;
+pub mod cell;
 pub mod distance;
 mod pass;
 pub mod prune;

@@ -173,6 +173,8 @@ pub fn typescript() -> String {
         GraphStats::decl(&cfg),
         super::prune::PruneCounts::decl(&cfg),
         Timings::decl(&cfg),
+        super::cell::DistanceCell::decl(&cfg),
+        super::distance::DistanceTerms::decl(&cfg),
     ];
     declarations("rust-core/src/graph/report.rs", &decls)
 }

@@ -581,6 +581,14 @@ impl Library {
         Ok(pair_shape(ca.local.frames, cb.local.frames).to_vec())
     }
 
+    /// Cell (i, j) of the pair (a, b), explained: the windows' points, the aligning floor
+    /// motion and the closed form's terms (`walkreach::graph::cell::DistanceCell` as JSON).
+    pub fn distance_cell(&self, a: usize, b: usize, i: usize, j: usize) -> Result<String, JsError> {
+        let an = &self.built()?.analysis;
+        let cell = graph::cell::DistanceCell::of(an, a, b, i, j).map_err(js_err)?;
+        serde_json::to_string(&cell).map_err(js_err)
+    }
+
     /// Every local minimum (below 50 cm) between graph clips a and b: `[[i, j, rms_cm], …]`.
     pub fn pair_minima(&self, a: usize, b: usize) -> Result<String, JsError> {
         let an = &self.built()?.analysis;
@@ -622,6 +630,9 @@ impl Library {
             to: c.to,
             i: c.i,
             j: c.j,
+            theta: c.transform.theta,
+            x0: c.transform.x0,
+            z0: c.transform.z0,
         };
         serde_json::to_string(&info).map_err(js_err)
     }

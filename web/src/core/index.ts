@@ -38,6 +38,7 @@ import type {
   RolesReport,
   BvhAdded,
   Census,
+  DistanceCell,
   WalkFormat,
   ClipInfo,
   Footprint,
@@ -299,6 +300,12 @@ export class Core {
     progress: (stage: string, fraction: number) => void,
   ): { plan: WalkPlan; poses: PoseBuffer } {
     return this.call(() => this.lastWalk(this.library.plan_walk(points, JSON.stringify(params), progress)));
+  }
+
+  /** Cell (i, j) of the pair (a, b) of graph clips, explained; throws `CoreError` for a cell
+   *  with no window pair. */
+  distanceCell(a: number, b: number, i: number, j: number): DistanceCell {
+    return this.call(() => JSON.parse(this.library.distance_cell(a, b, i, j)) as DistanceCell);
   }
 
   /**

@@ -38,6 +38,8 @@ export const POSE_STRIDE = 7;
 // The graph report (`Library.graph_json`): generated from the core's structs, see
 // rust-core/src/graph/report.rs. Its nodes, edges and transitions: graph-tables.ts.
 export type {
+  DistanceCell,
+  DistanceTerms,
   GraphClip,
   GraphJson,
   GraphOverview,

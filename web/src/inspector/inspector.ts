@@ -61,6 +61,8 @@ export interface InspectorHost {
   /** Whether the core is running (not restarting, not given up). */
   coreUp(): boolean;
   play(transition: TransitionPlayback): void;
+  /** Shows what cell (i, j) of the pair (a, b) is made of (the distance's step view). */
+  explainCell(a: number, b: number, i: number, j: number): void;
 }
 
 /** Options of `build` (the test hook `buildGraph(opts)` passes them on). */
@@ -158,6 +160,7 @@ export class Inspector {
     pairB: byId<HTMLSelectElement>('g-pair-b'),
     pair: byId<HTMLCanvasElement>('g-pair'),
     pairReadout: byId<HTMLParagraphElement>('g-pair-readout'),
+    explainPlaying: byId<HTMLButtonElement>('g-explain-playing'),
     pairLegend: byId<HTMLCanvasElement>('g-pair-legend'),
     overview: byId<HTMLCanvasElement>('g-overview'),
     overviewReadout: byId<HTMLParagraphElement>('g-overview-readout'),
@@ -219,6 +222,7 @@ export class Inspector {
     this.pairMap = new HeatMap(ui.pair, ui.pairReadout, 280);
     this.overviewMap = new HeatMap(ui.overview, ui.overviewReadout, 250);
     this.pairMap.onPick = (row, col) => this.pickMinimum(row, col);
+    ui.explainPlaying.addEventListener('click', () => this.explainPlaying());
     this.overviewMap.onPick = (row, col) => this.pickOverview(row, col);
 
     ui.threshold.min = '0';
@@ -318,6 +322,19 @@ export class Inspector {
   /** A point on arc `index` of the graph canvas (CSS px from its top-left corner), or null. */
   arcPoint(index: number): { x: number; y: number } | null {
     return this.view.arcPoint(index);
+  }
+
+  /** The pair heat map's cell of frames (i, j) on screen (client px; frames past a clip's end:
+   *  its last), or null. */
+  pairCellPoint(i: number, j: number): { x: number; y: number } | null {
+    const p = this.pairData;
+    const clips = this.built?.json.clips;
+    if (!p || !clips) return null;
+    // (Frames past a clip's end: its last.)
+    const [fi, fj] = [Math.min(i, (clips[p.a]?.frames ?? 1) - 1), Math.min(j, (clips[p.b]?.frames ?? 1) - 1)];
+    const at = this.pairMap.cellPoint(Math.floor(fi / p.perRow), Math.floor(fj / p.perCol));
+    const box = this.ui.pair.getBoundingClientRect();
+    return { x: box.left + at.x, y: box.top + at.y };
   }
 
   // -------------------------------------------------------------------------------------------
@@ -965,10 +982,17 @@ export class Inspector {
     if (this.overviewScale !== null) drawLegend(this.ui.overviewLegend, this.overviewScale, this.threshold);
   }
 
+  /** Explains the distance of the transition playing (its cell of the pair matrix). */
+  explainPlaying(): void {
+    const p = this.playing;
+    if (p) this.host.explainCell(p.from, p.to, p.i, p.j);
+  }
+
   private renderPlaying(): void {
     const p = this.playing;
     const built = this.built;
     const index = this.playingIndex();
+    this.ui.explainPlaying.hidden = !p || !built;
     if (!p || !built) {
       this.ui.playing.textContent = 'Click an arc to play that transition in the 3D view.';
       return;
@@ -1101,12 +1125,21 @@ export class Inspector {
     if (!built || !p || built.json.error) return;
     let best = -1;
     let bestD = 9;
+    const near = { i: Math.round(row * p.perRow), j: Math.round(col * p.perCol) };
     built.json.tables.forEachTransition((n, from, i, to, j) => {
       if (from !== p.a || to !== p.b) return;
       const d = (i / p.perRow - row) ** 2 + (j / p.perCol - col) ** 2;
-      if (d < bestD) [best, bestD] = [n, d];
+      if (d < bestD) [best, bestD, near.i, near.j] = [n, d, i, j];
     });
-    if (best >= 0) void this.playTransition(best).catch(() => undefined);
+    if (best >= 0) {
+      void this.playTransition(best).catch(() => undefined);
+      return;
+    }
+    // Away from a transition: the cell clicked, inside the frames where windows fit.
+    const k = built.json.params.window;
+    const na = built.json.clips[p.a]?.frames ?? 0;
+    const nb = built.json.clips[p.b]?.frames ?? 0;
+    this.host.explainCell(p.a, p.b, Math.min(Math.max(0, na - k), near.i), Math.min(nb - 1, Math.max(k - 1, near.j)));
   }
 
   private renderOverview(): void {

@@ -114,3 +114,44 @@ blend: number,
  * The largest strongly connected component.
  */
 prune: number, total: number, };
+
+export type DistanceCell = { 
+/**
+ * Graph clips (as the pair view numbers them) and the window pair: A's frames
+ * i … i+k−1 against B's j−k+1 … j.
+ */
+a: number, b: number, i: number, j: number, k: number, 
+/**
+ * The RMS distance √(D / W) (cm).
+ */
+rms_cm: number, 
+/**
+ * The floor motion applied to B's window: rotation θ (radians) about +Y, then (x0, z0) (m).
+ */
+theta: number, x0: number, z0: number, terms: DistanceTerms, 
+/**
+ * Per joint.
+ */
+weights: Array<number>, joints: number, 
+/**
+ * The windows' points as captured: k frames × joints × (x, y, z) (m, Y up), A's then B's.
+ */
+a_points: Array<number>, b_points: Array<number>, };
+
+export type DistanceTerms = { 
+/**
+ * Σ w·(ya − yb)²: what no floor motion can change.
+ */
+y: number, 
+/**
+ * Each window's weighted spread on the floor about its weighted centroid.
+ */
+sa: number, sb: number, 
+/**
+ * The cross terms whose angle is θ = atan2(A, B).
+ */
+big_a: number, big_b: number, 
+/**
+ * W = k·Σ w.
+ */
+w: number, d: number, };

@@ -49,7 +49,12 @@ blend_end: number,
  * α at each blended frame: the source clip's weight (the target's is 1 − α), Kovar's
  * 2t³ − 3t² + 1 at t = (p + 1)/k (docs/algorithms.md §5).
  */
-alpha: Array<number>, rms_cm: number, from: number, to: number, i: number, j: number, };
+alpha: Array<number>, rms_cm: number, from: number, to: number, i: number, j: number, 
+/**
+ * The floor alignment the distance stage found for the transition's window pair (θ
+ * radians about +Y, then x0, z0 in metres), applied to the target clip.
+ */
+theta: number, x0: number, z0: number, };
 
 export type BvhReply = { skeleton: number, 
 /**
