@@ -262,7 +262,7 @@ pub fn explained(
     i: usize,
     j: usize,
 ) -> (DistanceTerms, f64, FloorTransform) {
-    aligned_terms(a, b, k, weight_sum, i, j, window_sums(a, b, k, i, j))
+    aligned(a, b, k, weight_sum, i, j, window_sums(a, b, k, i, j))
 }
 
 /// The pair products of a block, kept for the window sums of its local minima: one frame of A
@@ -511,24 +511,10 @@ pub fn window_sums(a: &Cloud, b: &Cloud, k: usize, i: usize, j: usize) -> [f64; 
     s
 }
 
-/// [`explained`]'s RMS and transform from the window's pair sums `s` = [Σw(xa·xb + za·zb), Σw(xa·zb − xb·za),
+/// [`explained`] from the window's pair sums `s` = [Σw(xa·xb + za·zb), Σw(xa·zb − xb·za),
 /// Σw·ya·yb] (as [`Products::sums`] gives them). The reverse pair (B's window against A's)
 /// has the sums [s0, −s1, s2].
 pub fn aligned(
-    a: &Cloud,
-    b: &Cloud,
-    k: usize,
-    weight_sum: f64,
-    i: usize,
-    j: usize,
-    s: [f64; 3],
-) -> (f64, FloorTransform) {
-    let (_, rms, t) = aligned_terms(a, b, k, weight_sum, i, j, s);
-    (rms, t)
-}
-
-/// [`aligned`] with the closed form's terms.
-fn aligned_terms(
     a: &Cloud,
     b: &Cloud,
     k: usize,

@@ -479,7 +479,7 @@ impl DistancePass {
                 }
                 let w = sums(i, j);
                 if fwd_min {
-                    let (rms, transform) = distance::aligned(a, b, k, weight_sum, i, j, w);
+                    let (_, rms, transform) = distance::aligned(a, b, k, weight_sum, i, j, w);
                     found.push(Candidate {
                         from: u.ai,
                         i,
@@ -492,7 +492,7 @@ impl DistancePass {
                 if rev_min {
                     let (ri, rj) = (j + 1 - k, i + k - 1);
                     let w = [w[0], -w[1], w[2]];
-                    let (rms, transform) = distance::aligned(b, a, k, weight_sum, ri, rj, w);
+                    let (_, rms, transform) = distance::aligned(b, a, k, weight_sum, ri, rj, w);
                     found.push(Candidate {
                         from: u.bi,
                         i: ri,
