@@ -5,7 +5,7 @@
 // so every path is made absolute here.
 import { fileURLToPath } from 'node:url';
 import { defineConfig } from 'vite';
-import { algorithmsPage } from './web/build/algorithms-page';
+import { algorithmsPage } from './web/build/algorithms-page.ts';
 
 const here = (p: string): string => fileURLToPath(new URL(p, import.meta.url));
 

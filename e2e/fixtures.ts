@@ -9,6 +9,19 @@ import { test as base, expect, type Page } from '@playwright/test';
 export { expect };
 
 export const test = base.extend<{ consoleProblems: string[] }>({
+  // Every spec but the tour's own opens the page as a returning visitor: the guided tour
+  // (web/src/tour.ts), which a first visit starts, would cover the page (e2e/tour.spec.ts
+  // opens a fresh context without this).
+  page: async ({ page }, use) => {
+    await page.addInitScript(() => {
+      try {
+        localStorage.setItem('walkreach.tour', 'seen');
+      } catch {
+        // (A page without storage shows the tour.)
+      }
+    });
+    await use(page);
+  },
   consoleProblems: [
     async ({ page }, use) => {
       const problems: string[] = [];

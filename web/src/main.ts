@@ -35,6 +35,7 @@ import { ReachTool } from './reach/reach-tool';
 import { WalkTool, type WalkPlayback } from './walk/walk-tool';
 import { SearchView } from './walk/search-view';
 import { CellView } from './inspector/cell-view';
+import { Tour } from './tour';
 import { byId, messageOf } from './util';
 
 /** A crashed core is restarted this many times at most; after that the page asks for a reload. */
@@ -648,7 +649,12 @@ const inspector = new Inspector({
   play: playTransition,
   explainCell: (a, b, i, j) => void cellView.open(a, b, i, j),
 });
-const cellView = new CellView(client, viewer, () => inspector.state.clipNames);
+const cellView = new CellView(
+  client,
+  viewer,
+  () => inspector.state.clipNames,
+  () => setPlaying(false),
+);
 
 // ---------------------------------------------------------------------------------------------
 // The skeleton's roles
@@ -750,6 +756,136 @@ ui.walkToggle.addEventListener('click', () => setWalkOpen(!walkTool.isOpen));
 // ---------------------------------------------------------------------------------------------
 // Start
 
+// ---------------------------------------------------------------------------------------------
+// The guided tour: each step opens its view.
+
+/** Brings the element with `testid` (or id) into view. */
+function reveal(selector: string): void {
+  document.querySelector(selector)?.scrollIntoView({ block: 'nearest' });
+}
+
+/** Shows the inspector alone, the planner closed, the distance view and pruning steps shut. */
+function inspectorOnly(): void {
+  setWalkOpen(false, false);
+  setInspectorOpen(true);
+  cellView.close();
+  inspector.setPruneStep(null);
+}
+
+const tour = new Tour([
+  {
+    title: 'Clips',
+    source: 'Motion capture as ASF (skeleton) and AMC or BVH (motion) files; notes §1',
+    text:
+      'The library on the left holds the clips the planners work from: the built-in ones are made by the project\'s own ' +
+      'synthesizer, and you can drop your own ASF/AMC or BVH files anywhere on the page. The character plays the first one.',
+    open: () => {
+      setWalkOpen(false, false);
+      cellView.close();
+      const first = library.clips[0];
+      if (first) select(first, true);
+      reveal('#clip-list');
+    },
+  },
+  {
+    title: 'The distance between two windows',
+    source: 'Kovar, Gleicher & Pighin 2002, §3.1; notes §2',
+    text:
+      'Could the motion jump from frame i of clip A to frame j of clip B? Compare the k frames the jump would blend: ' +
+      'every joint of every frame as a point, B\'s window turned and moved on the floor to fit A\'s as well as it can ' +
+      '(a closed-form θ, x₀, z₀), then the weighted squared distances summed. Shown here for the graph\'s first ' +
+      'transition: slide or play the alignment; the formula\'s terms are beside it. Any cell of the heat map opens the same view.',
+    open: () => {
+      inspectorOnly();
+      const t = inspector.firstTransition();
+      if (t) {
+        inspector.showPair(t.from, t.to);
+        void cellView.open(t.from, t.to, t.i, t.j);
+      }
+      reveal('[data-testid="cell-view"]');
+    },
+  },
+  {
+    title: 'Local minima become transitions',
+    source: 'Kovar, Gleicher & Pighin 2002 (candidate transitions, and blending them); notes §4–§5',
+    text:
+      'In the heat map of a pair, dark cells are similar windows. Only the local minima of D are kept, and those under ' +
+      'the threshold (the orange dots) become transitions: the two windows are blended over k frames with the weight α ' +
+      'drawn under the 3D view. One is playing now; click another dot, or move the threshold slider.',
+    open: () => {
+      inspectorOnly();
+      void inspector.playTransition(0).catch(() => undefined);
+      reveal('[data-testid="pair-heatmap"]');
+    },
+  },
+  {
+    title: 'The motion graph, pruned',
+    source: 'Kovar, Gleicher & Pighin 2002 (pruning to the largest strongly connected component); notes §6–§7',
+    text:
+      'Clips are bars, transitions arcs between them. A walk must never reach a frame it cannot leave, so the graph keeps ' +
+      'only its largest strongly connected component. The pruning steps (dead ends, sinks, the components, what is kept) ' +
+      'are under the graph: this is the first of them.',
+    open: () => {
+      inspectorOnly();
+      inspector.setPruneStep(1);
+      reveal('[data-testid="graph-canvas"]');
+    },
+  },
+  {
+    title: 'A path on the floor',
+    source: 'Kalouache & Foudil §4.1 (eq. 1–2), after Kovar et al.\'s path synthesis; notes §9',
+    text:
+      'Open the locomotion planner and draw a path on the floor with the mouse. A graph walk is scored by f(w): over its ' +
+      'frames, how far the character\'s root is from the path\'s point at the same arc length. The planner looks for the ' +
+      'walk of least f.',
+    open: () => {
+      setInspectorOpen(false);
+      cellView.close();
+      setWalkOpen(true);
+      reveal('[data-testid="walk-panel"]');
+    },
+  },
+  {
+    title: 'The search',
+    source: 'Kalouache & Foudil §4.1; branch and bound over incremental horizons as in Kovar et al.; notes §10–§11',
+    text:
+      'Branch and bound looks a few seconds ahead, keeps the first second of its best walk and searches again from there. ' +
+      'After a walk is planned, "Record the search" replays what it did: every walk it scored fanning out on the floor, the ' +
+      'ones it cut, the best so far, horizon by horizon, a step at a time.',
+    open: () => {
+      setInspectorOpen(false);
+      setWalkOpen(true);
+      searchView.reveal();
+    },
+  },
+  {
+    title: 'Where the hand can reach',
+    source: 'Kalouache & Foudil §4.2; notes §18',
+    text:
+      'Tick "Walk, then reach the target" and place the orange target. While the locomotion search runs, every walk that ' +
+      'brings the body within arm\'s reach of the target is a candidate placement: FABRIK tries the hand there. Where it ' +
+      'converges the walk is complete; where it fails the search goes on (the step-through marks each try).',
+    open: () => {
+      setInspectorOpen(false);
+      setWalkOpen(true);
+      reveal('[data-testid="reach-section"]');
+    },
+  },
+  {
+    title: 'FABRIK',
+    source: 'Aristidou & Lasenby 2011, with model constraints as in Aristidou, Chrysanthou & Lasenby 2016; notes §16–§17',
+    text:
+      'The arm chain (root → spine → clavicle → shoulder → elbow → wrist → hand) is solved by forward and backward passes ' +
+      'that move each joint onto the line to the next, kept within each joint\'s limits. After a walk and reach, ' +
+      '"FABRIK step by step" shows each pass in the 3D view.',
+    open: () => {
+      setInspectorOpen(false);
+      setWalkOpen(true);
+      reveal('[data-testid="reach-section"]');
+    },
+  },
+]);
+
 expose({
   get ready() {
     return defaultsSettled && !restarting && !coreDown;
@@ -822,6 +958,11 @@ expose({
   get reach() {
     return walkTool.everOpened ? reachTool.state : null;
   },
+  tour: {
+    get state() {
+      return tour.state;
+    },
+  },
   cell: {
     get state() {
       return cellView.state;
@@ -883,3 +1024,4 @@ expose({
 renderList();
 enqueue(loadDefaults);
 requestAnimationFrame(tick);
+tour.startIfNew();

@@ -9,6 +9,7 @@ import type { WalkStateView } from './walk/walk-tool';
 import type { ReachStateView } from './reach/reach-tool';
 import type { SearchStepsView } from './walk/search-view';
 import type { CellViewState } from './inspector/cell-view';
+import type { TourState } from './tour';
 import type { RolesStateView } from './roles-panel';
 import type { RoleJoints } from './core/types';
 
@@ -159,6 +160,8 @@ export interface WalkreachTestHooks {
    *  camera watches the walk as one asked for); resolves once planning has settled. `debugPanic`: the core panics once the plan has started;
    *  `failHelpers`: the worker pool's helpers fail at their first task. */
   planWalk(options?: { debugPanic?: boolean; failHelpers?: boolean }): Promise<void>;
+  /** The guided tour (tour.ts): open, the step shown and its title. */
+  readonly tour: { readonly state: TourState };
   /** One distance cell explained (inspector/cell-view.ts): `state` (the core's DistanceCell,
    *  the share of the alignment drawn, the frame shown alone, the residual Σ w|a − T(b)|² the
    *  page sums for what it draws); `open` as a click on the pair's heat map does. */

@@ -205,8 +205,8 @@ export class Viewer {
     if (this.roleColours?.skeleton === skeleton) this.mannequin.setRoleColours(this.roleColours.colours);
   }
 
-  /** Hides the character (while the distance's point clouds are shown in its place) or shows
-   *  it again. */
+  /** Hides the character (while the distance's point clouds are shown in its place; the camera
+   *  then stops following it) or shows it again. */
   setCharacterVisible(visible: boolean): void {
     this.characterHidden = !visible;
     if (this.mannequin) this.mannequin.group.visible = visible;
@@ -383,6 +383,8 @@ export class Viewer {
     this.pose.set(positions);
     this.cursor = cursor;
     this.rootAt.set(positions[0] ?? 0, 0, positions[2] ?? 0);
+    // (A hidden character is not followed: what took its place is framed.)
+    if (this.characterHidden) return;
     this.focus.x = positions[0] ?? 0;
     this.focus.z = positions[2] ?? 0;
   }

@@ -65,10 +65,13 @@ export class CellView {
     formula: byId<HTMLDivElement>('g-cell-formula'),
   };
 
+  /** `names`: the graph's clip names; `hold`: stops what plays in the 3D view (the clouds
+   *  take the character's place). */
   constructor(
     private readonly client: CoreClient,
     private readonly viewer: Viewer,
     private readonly names: () => string[],
+    private readonly hold: () => void,
   ) {
     this.group.name = 'distance-cell';
     this.group.visible = false;
@@ -111,6 +114,7 @@ export class CellView {
       this.cell = cell;
       this.frame = null;
       this.build(cell);
+      this.hold();
       this.viewer.setCharacterVisible(false);
       this.group.visible = true;
       this.frameView(cell);

@@ -982,6 +982,12 @@ export class Inspector {
     if (this.overviewScale !== null) drawLegend(this.ui.overviewLegend, this.overviewScale, this.threshold);
   }
 
+  /** The window pair of the graph's first transition (the tour shows its distance), or null. */
+  firstTransition(): { from: number; i: number; to: number; j: number } | null {
+    const t = this.built?.json.tables.transition(0);
+    return t ? { from: t.from, i: t.i, to: t.to, j: t.j } : null;
+  }
+
   /** Explains the distance of the transition playing (its cell of the pair matrix). */
   explainPlaying(): void {
     const p = this.playing;
@@ -1052,6 +1058,11 @@ export class Inspector {
   private setPairSelects(): void {
     this.ui.pairA.value = String(this.pairSel.a);
     this.ui.pairB.value = String(this.pairSel.b);
+  }
+
+  /** Shows the pair (a, b) of graph clips in the heat map (the tour). */
+  showPair(a: number, b: number): void {
+    if (this.pairSel.a !== a || this.pairSel.b !== b) this.selectPair(a, b);
   }
 
   private selectPair(a: number, b: number): void {

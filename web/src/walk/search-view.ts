@@ -298,6 +298,12 @@ export class SearchView {
     this.ui.fast.setAttribute('aria-pressed', 'false');
   }
 
+  /** Opens the step-through's section and brings it into view (the tour). */
+  reveal(): void {
+    this.ui.root.open = true;
+    this.ui.root.scrollIntoView({ block: 'nearest' });
+  }
+
   /** A graph or path changed: the record is of another search. */
   reset(): void {
     this.stop();
