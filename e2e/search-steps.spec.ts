@@ -126,6 +126,18 @@ test('exact branch and bound is recorded too, and the difference is shown', asyn
   expect(exact.horizons.reduce((a, h) => a + h.expanded, 0)).toBe(exact.expanded);
   await expect(page.getByTestId('steps-compare')).toContainText('exact:');
   await expect(page.getByTestId('steps-compare')).toContainText('default:');
+  // A cap on what is recorded: each horizon keeps at most that many walks, its counts whole.
+  await page.getByTestId('steps-cap').fill('300');
+  await page.getByTestId('steps-record').click();
+  await expect.poll(async () => (await search(page)).summary?.cap, { timeout: 60_000 }).toBe(300);
+  const capped = (await search(page)).summary!;
+  expect(capped.exact).toBe(false);
+  expect(capped.expanded).toBe(fast.expanded);
+  expect(capped.horizons.every((h) => h.walks <= 300)).toBe(true);
+  expect(capped.horizons.some((h) => !h.complete)).toBe(true);
+  await page.getByTestId('steps-cap').fill('200000');
+  await page.getByTestId('steps-record-exact').click();
+  await expect.poll(async () => (await search(page)).summary?.exact, { timeout: 90_000 }).toBe(true);
   // Its first horizon replays to its counts and walk as well.
   await page.getByTestId('steps-horizon-end').click();
   const s = await search(page);

@@ -22,9 +22,10 @@ import { byId, messageOf } from '../util';
 
 /** Events and walks asked of the worker at a time. */
 const PAGE = 20_000;
-/** Steps a frame when playing; playing fast, a horizon takes about this many frames. */
+/** Steps a frame when playing; playing fast, the rest of a horizon takes this long (ms),
+ *  however slowly frames come. */
 const PLAY_STEPS = 1;
-const FAST_FRAMES = 60;
+const FAST_MS = 4000;
 
 const CUT = new THREE.Color(0xb9bcc4);
 /** A placement where FABRIK was tried: failed, converged. */
@@ -94,6 +95,7 @@ export class SearchView {
     root: byId<HTMLDetailsElement>('search-steps'),
     record: byId<HTMLButtonElement>('steps-record'),
     recordExact: byId<HTMLButtonElement>('steps-record-exact'),
+    cap: byId<HTMLInputElement>('steps-cap'),
     body: byId<HTMLDivElement>('steps-body'),
     horizonLabel: byId<HTMLSpanElement>('steps-horizon'),
     prevHorizon: byId<HTMLButtonElement>('steps-prev-horizon'),
@@ -186,7 +188,9 @@ export class SearchView {
     return new Promise<void>((resolve) => {
       this.host.enqueue(async () => {
         try {
-          const params = { ...input.params, exact };
+          // The cap as typed: the core checks it (0 or absent: its default).
+          const cap = Math.round(Number(this.ui.cap.value));
+          const params = { ...input.params, exact, ...(Number.isFinite(cap) && cap > 0 ? { trace_walks: cap } : {}) };
           const { summary } = await this.host.client.traceSearch(input.points, params);
           this.summary = summary;
           this.totals.set(exact, {
@@ -280,11 +284,15 @@ export class SearchView {
     this.playing = speed;
     this.ui.play.setAttribute('aria-pressed', String(speed === 'slow'));
     this.ui.fast.setAttribute('aria-pressed', String(speed === 'fast'));
-    const tick = (): void => {
+    const started = performance.now();
+    const from = this.steps.step;
+    const tick = (now: number): void => {
       if (this.playing !== speed || !this.steps) return;
       let more = true;
-      const n = speed === 'fast' ? Math.max(10, Math.ceil(this.steps.steps / FAST_FRAMES)) : PLAY_STEPS;
-      for (let i = 0; i < n && more; i++) more = this.steps.forward();
+      const s = this.steps;
+      const want =
+        speed === 'fast' ? from + Math.ceil(((s.steps - from) * (now - started)) / FAST_MS) : s.step + PLAY_STEPS;
+      while (more && s.step < Math.max(want, s.step + 1)) more = s.forward();
       this.redraw();
       if (more) requestAnimationFrame(tick);
       else this.stop();
