@@ -90,13 +90,14 @@ test('the step-through opens from its control, steps forward and back, and its c
     if (h.complete) {
       whole += 1;
       expect([s.expanded, s.cut, s.incumbentF, s.incumbentWalk]).toEqual([h.expanded, h.cut, h.f, h.walk]);
+      await expect(page.getByTestId('steps-caption')).toContainText('Horizon over');
     } else {
       // Cut short at the cap: what was recorded, no more (the counts beside it are whole).
       expect(s.expanded).toBeLessThan(h.expanded);
       await expect(page.getByTestId('steps-compare')).toContainText('stops at the cap');
+      await expect(page.getByTestId('steps-caption')).toContainText('The record of this horizon stops here');
     }
     if (h.cut > 0) expect(s.drawnCut).toBeGreaterThan(0);
-    await expect(page.getByTestId('steps-caption')).toContainText('Horizon over');
   }
   expect(whole).toBeGreaterThan(0);
 

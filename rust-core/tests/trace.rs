@@ -171,7 +171,7 @@ fn the_cap_keeps_a_prefix_and_the_counts() {
         },
     );
     assert_eq!(capped.edges, whole.edges);
-    let (a, b) = (whole.trace.unwrap(), capped.trace.unwrap());
+    let (a, b) = (whole.trace.unwrap(), *capped.trace.unwrap());
     assert_eq!(b.cap, cap);
     assert_eq!(a.horizons.len(), b.horizons.len());
     let mut cut_short = 0;
@@ -201,6 +201,22 @@ fn the_cap_keeps_a_prefix_and_the_counts() {
         }
     }
     assert!(cut_short > 0, "the cap of {cap} walks cut no horizon short");
+    // A recorded search runs one task at a time: the same record asked for on three threads.
+    let three = plan_on(
+        &g,
+        &reach,
+        points,
+        &PlanParams {
+            trace_walks: cap,
+            threads: 3,
+            ..p.clone()
+        },
+    );
+    assert!(
+        three.trace.as_deref() == Some(&b),
+        "the record depends on the threads"
+    );
+    assert_eq!(three.stats.threads, 1);
 }
 
 /// The manipulation planner's search, recorded: the placements where FABRIK was tried are
@@ -219,6 +235,23 @@ fn the_reach_search_records_where_fabrik_was_tried() {
     let target = DVec3::new(0.4, 1.0, 3.0);
     let r = reach::plan_reach(&s, &an, &mg, &pg, &tables, target, None, &p, &mut Silent).unwrap();
     assert_eq!(r.result, ReachResult::Reached, "{}", r.message);
+    // Recording changes nothing the planner does: the same walk, placements and words.
+    let plain = reach::plan_reach(
+        &s,
+        &an,
+        &mg,
+        &pg,
+        &tables,
+        target,
+        None,
+        &ReachParams::default(),
+        &mut Silent,
+    )
+    .unwrap();
+    assert_eq!(plain.walk.edges, r.walk.edges);
+    assert_eq!(plain.message, r.message);
+    assert_eq!(plain.candidates, r.candidates);
+    assert_eq!(plain.tried, r.tried);
     let trace = r.walk.trace.as_deref().expect("a trace was asked for");
     check("reach", &r.walk, trace);
     let tried: Vec<_> = trace

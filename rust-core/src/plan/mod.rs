@@ -376,8 +376,10 @@ pub fn plan_with(
     obs: &mut dyn Observer,
 ) -> Result<Plan, PlanError> {
     check(g, p)?;
+    // A recorded search runs one task at a time (see `trace`).
+    let threads = if p.trace_walks > 0 { 1 } else { p.threads };
     let Some(goal) = goal else {
-        let pool = exec::Threads::new(p.threads);
+        let pool = exec::Threads::new(threads);
         let exec: &dyn Executor = match &pool {
             Some(pool) => pool,
             None => &Serial,
@@ -399,7 +401,7 @@ pub fn plan_with(
     let mut search = Search::new(g, &target, reach, &ready, p.tolerance());
     search.reach_bound = p.reach_bound;
     search.task_cap = p.task_cap();
-    let threads = if goal.pure() { p.threads } else { 1 };
+    let threads = if goal.pure() { threads } else { 1 };
     let pool = exec::Threads::new(threads);
     let exec: &dyn Executor = match &pool {
         Some(pool) => pool,

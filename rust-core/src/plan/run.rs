@@ -589,7 +589,12 @@ impl Session {
         Ok(Session {
             worker,
             run,
-            width: p.threads.max(1),
+            // A recorded search runs one task at a time (see `super::trace`).
+            width: if p.trace_walks > 0 {
+                1
+            } else {
+                p.threads.max(1)
+            },
             arriving,
         })
     }

@@ -237,9 +237,13 @@ impl HorizonRun {
         )
     }
 
-    /// How many walks a task of this horizon records (0: none).
+    /// How many walks a task of this horizon records: what the horizon's log has room for
+    /// (0: none, or the log is full; its cap cuts the task's log again where it is taken).
     pub fn record(&self) -> u32 {
-        self.record
+        match &self.log {
+            Some(log) if !log.full => self.record.saturating_sub(log.walks.len() as u32).max(1),
+            _ => 0,
+        }
     }
 
     /// The tasks the horizon's walks were split into.
@@ -484,18 +488,16 @@ impl<'a> Search<'a> {
         let base = from.map_or(0.0, |s| s.0.f);
         let frames = (h.frames - from.map_or(0, |s| s.0.frames)) as f64;
         let mut log = (record > 0).then(|| Log::new(record));
-        let seed = from.and_then(|(st, seed)| {
-            self.seeded(st, seed, h)
-                .map(|(w, end)| (end.f - base, w, end))
-        });
-        if let (Some(log), Some((st, _)), Some((v, w, _))) = (&mut log, from, &seed) {
+        let seeded = from.and_then(|(st, seed)| self.seeded(st, seed, h));
+        if let (Some(log), Some((st, _)), Some((w, end, after))) = (&mut log, from, &seeded) {
             let first = log.next_walk();
-            let chain = self.chain(st, w, h, base, ROOT, first);
+            let chain = self.chain(st, w, after, base, ROOT, first);
+            let v = end.f - base;
             log.push(
                 Event::Seed {
                     first,
                     count: chain.len() as u32,
-                    f: *v,
+                    f: v,
                 },
                 chain,
             );
@@ -505,7 +507,7 @@ impl<'a> Search<'a> {
             base,
             frames,
             tolerance: self.tolerance,
-            best: seed,
+            best: seeded.map(|(w, end, _)| (end.f - base, w, end)),
             dive: None,
             frontier: Vec::new(),
             next: 0,
@@ -622,12 +624,12 @@ impl<'a> Search<'a> {
             0
         };
         for t in frontier.iter().take(dives) {
-            if let Some((w, end)) = self.seeded(t.state, &[], h) {
+            if let Some((w, end, after)) = self.seeded(t.state, &[], h) {
                 stats.expanded += w.len() as u64;
                 let v = end.f - base;
                 let kept = v < run.d();
                 if let Some(log) = &mut log {
-                    self.log_dive(log, t, &w, h, base, v, kept, w.len() as u64);
+                    self.log_dive(log, t, &w, &after, base, v, kept, w.len() as u64);
                 }
                 if kept {
                     let mut walk = t.walk.clone();
@@ -650,8 +652,17 @@ impl<'a> Search<'a> {
                     .map_or(f64::INFINITY, |(_, end)| end.f - base);
                 let kept = v < run.d();
                 if let Some(log) = &mut log {
+                    // (The goal is pure: playing the walk again to record it changes nothing.)
                     let w = found.as_ref().map_or(&[][..], |(w, _)| &w[..]);
-                    self.log_dive(log, t, w, h, base, v, kept, tried);
+                    let mut st = t.state;
+                    let after: Vec<State> = w
+                        .iter()
+                        .map(|&e| {
+                            st = step(self.g, self.t, &st, e, h);
+                            st
+                        })
+                        .collect();
+                    self.log_dive(log, t, w, &after, base, v, kept, tried);
                 }
                 if let (Some((w, end)), true) = (found, kept) {
                     let mut walk = t.walk.clone();
@@ -665,25 +676,25 @@ impl<'a> Search<'a> {
         run
     }
 
-    /// The walks of `edges` played from `st` (the first extending walk `parent`), numbered
-    /// from `first`, for a trace.
+    /// The walks of `edges` played from `st0` (`after`: the state after each edge, as the
+    /// search played them; the first extending walk `parent`), numbered from `first`, for a
+    /// trace. (Nothing is played again: a goal's answers may have side effects.)
     fn chain(
         &self,
-        st: State,
+        st0: State,
         edges: &[usize],
-        h: Horizon,
+        after: &[State],
         base: f64,
         parent: u32,
         first: u32,
     ) -> Vec<TraceWalk> {
-        let mut st = st;
+        let mut place = st0.place;
         let mut parent = parent;
         edges
             .iter()
+            .zip(after)
             .enumerate()
-            .map(|(i, &e)| {
-                let place = st.place;
-                st = step(self.g, self.t, &st, e, h);
+            .map(|(i, (&e, st))| {
                 let w = TraceWalk {
                     parent,
                     edge: e as u32,
@@ -691,6 +702,7 @@ impl<'a> Search<'a> {
                     place,
                     tried: self.tried(e, &place),
                 };
+                place = st.place;
                 parent = first + i as u32;
                 w
             })
@@ -746,14 +758,14 @@ impl<'a> Search<'a> {
         log: &mut Log,
         t: &Task,
         w: &[usize],
-        h: Horizon,
+        after: &[State],
         base: f64,
         v: f64,
         kept: bool,
         tried: u64,
     ) {
         let first = log.next_walk();
-        let chain = self.chain(t.state, w, h, base, t.traced, first);
+        let chain = self.chain(t.state, w, after, base, t.traced, first);
         log.push(
             Event::Dive {
                 from: t.traced,
@@ -836,11 +848,18 @@ impl<'a> Search<'a> {
     }
 
     /// The previous horizon's walk beyond what it committed (`seed`), played on from `st` and
-    /// finished greedily: a first bound (the search still looks at every walk).
-    fn seeded(&self, st0: State, seed: &[usize], h: Horizon) -> Option<(Vec<usize>, State)> {
+    /// finished greedily: a first bound (the search still looks at every walk); its edges, end
+    /// state and the state after each edge.
+    fn seeded(
+        &self,
+        st0: State,
+        seed: &[usize],
+        h: Horizon,
+    ) -> Option<(Vec<usize>, State, Vec<State>)> {
         let (g, t) = (self.g, self.t);
         let mut st = st0;
         let mut w = Vec::new();
+        let mut after = Vec::new();
         // Not the seed's last edge: its tail ran past what the previous horizon scored.
         for &e in &seed[..seed.len().saturating_sub(1)] {
             if h.reached(&st) {
@@ -851,6 +870,7 @@ impl<'a> Search<'a> {
             }
             st = step(g, t, &st, e, h);
             w.push(e);
+            after.push(st);
         }
         // Finishing: the child whose f plus the bound on the rest is least (by f alone, a
         // one-frame edge always looks cheapest).
@@ -865,8 +885,9 @@ impl<'a> Search<'a> {
                 .min_by(|a, b| a.0.total_cmp(&b.0).then(a.2.cmp(&b.2)))?;
             st = n;
             w.push(e);
+            after.push(st);
         }
-        (!w.is_empty()).then_some((w, st))
+        (!w.is_empty()).then_some((w, st, after))
     }
 
     /// The children of a walk at `st` that may go on (with each's f as its key), sorted; each

@@ -16,8 +16,12 @@
 //! **The cap.** A horizon records at most [`PlanParams::trace_walks`](super::PlanParams) walks:
 //! once an event would pass it, that event and every one after it in the horizon go unrecorded
 //! (the horizon's counts still count them, and `complete` says so). The same rule cuts a task's
-//! log where it runs and again where its horizon takes it, so the log is the same for any number
-//! of threads.
+//! log where it runs (given the room the horizon's log has left) and again where its horizon
+//! takes it.
+//!
+//! **One thread.** A recorded search runs its tasks one at a time: with several at once, a task
+//! run under an older line is counted and would be recorded though its result is thrown away
+//! (or run again), so the record would depend on the number of threads. The walk does not.
 
 use crate::graph::distance::FloorTransform;
 use serde::{Deserialize, Serialize};
@@ -239,6 +243,9 @@ impl Log {
 
     /// A task's log, recorded from walk `task` (its [`TASK`]), appended under this log's cap.
     pub(super) fn absorb(&mut self, log: Log, task: u32) {
+        if self.full {
+            return;
+        }
         let offset = self.walks.len() as u32;
         let map = |w: u32| match w {
             TASK => task,

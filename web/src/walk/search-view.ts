@@ -452,8 +452,10 @@ export class SearchView {
     this.fan.geometry.setDrawRange(0, this.vertexStart[now.made] ?? 0);
     this.ribbon(this.incumbent, now.incumbent, 0.05, 0.02);
     this.ribbon(this.dive, now.dive !== null && (now.incumbent === null || now.diveF! < now.incumbentF!) ? now.dive : null, 0.04, 0.018);
-    // The committed prefix, once the horizon is over.
-    const over = now.cursor >= s.events;
+    // The committed prefix, once the horizon is over (a horizon cut short at the cap ends its
+    // record before the search did: its walk lies past what was recorded).
+    const recorded = now.cursor >= s.events;
+    const over = recorded && h.complete;
     const shown = this.shownWalk();
     this.ribbon(this.committed, over && shown ? shown.walk : null, 0.07, 0.024, h.committed.length);
     if (this.placements) {
@@ -464,7 +466,7 @@ export class SearchView {
     }
     this.ui.scrub.max = String(s.steps);
     this.ui.scrub.value = String(s.step);
-    this.texts(h, over);
+    this.texts(h, over, recorded);
   }
 
   /** Draws `mesh` along walk `walk`'s chain (its first `take` edges), or hides it. */
@@ -482,7 +484,7 @@ export class SearchView {
     mesh.geometry = ribbonGeometry(pts, width, y);
   }
 
-  private texts(h: HorizonSummary, over: boolean): void {
+  private texts(h: HorizonSummary, over: boolean, recorded: boolean): void {
     const s = this.steps!;
     const now = s.now;
     const summary = this.summary!;
@@ -512,7 +514,12 @@ export class SearchView {
         return [dt, dd];
       }),
     );
-    this.ui.caption.textContent = (over ? this.endCaption(h) : this.stepCaption()) + this.placementCaption();
+    const caption = over
+      ? this.endCaption(h)
+      : recorded
+        ? `The record of this horizon stops here, at the cap of ${summary.cap.toLocaleString('en')} walks; the search went on (its counts above are whole) to a walk of f ${h.f === null ? '—' : h.f.toFixed(2)}, not drawn.`
+        : this.stepCaption();
+    this.ui.caption.textContent = caption + this.placementCaption();
     const parts = [...this.totals].map(
       ([exact, t]) => `${exact ? 'exact' : 'default'}: ${t.expanded.toLocaleString('en')} expanded, ${t.cut.toLocaleString('en')} cut`,
     );
