@@ -230,6 +230,25 @@ fn auto() -> Hand {
     Hand::Auto
 }
 
+impl ReachOptions {
+    /// The manipulation planner's options: these, with the search's `plan` and whether the feet
+    /// are held (the rest the planner's defaults).
+    pub fn params(&self, plan: PlanParams, plant_feet: bool) -> crate::reach::ReachParams {
+        crate::reach::ReachParams {
+            plan,
+            hand: self.hand,
+            give_back: self.give_back.unwrap_or(false),
+            plant_feet,
+            ..crate::reach::ReachParams::default()
+        }
+    }
+
+    /// The target.
+    pub fn target(&self) -> glam::DVec3 {
+        glam::DVec3::from_array(self.target)
+    }
+}
+
 impl WalkOptions {
     /// Reads the options from JSON; an unknown field or a value of the wrong type is refused,
     /// in words.

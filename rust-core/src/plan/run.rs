@@ -311,10 +311,6 @@ impl Run {
         let mut run = self.current.take().expect("a horizon in progress");
         let before = self.edges.len();
         let traced = self.trace.is_some().then(|| {
-            let (from, f) = match self.state {
-                Some(st) => (st, st.f),
-                None => (State::at_start(0, FloorTransform::IDENTITY, s.t.path), 0.0),
-            };
             let (frames, tasks, end) = (
                 run.horizon().frames,
                 run.tasks() as u32,
@@ -324,8 +320,8 @@ impl Run {
             HorizonTrace {
                 search: self.search,
                 frames,
-                base: f,
-                root_frames: from.frames,
+                base: self.state.map_or(0.0, |st| st.f),
+                root_frames: self.state.map_or(0, |st| st.frames),
                 edges_before: before,
                 committed: Vec::new(),
                 f: walk.as_ref().map(|w| w.0),

@@ -159,9 +159,8 @@ pub(super) struct HorizonRun {
     capped_at: Option<f64>,
     /// No task left to search (or the budget ran out).
     over: bool,
-    /// The horizon's search as recorded, and how many walks each task may record (0: none).
+    /// The horizon's search as recorded.
     log: Option<Log>,
-    record: u32,
 }
 
 impl HorizonRun {
@@ -240,10 +239,7 @@ impl HorizonRun {
     /// How many walks a task of this horizon records: what the horizon's log has room for
     /// (0: none, or the log is full; its cap cuts the task's log again where it is taken).
     pub fn record(&self) -> u32 {
-        match &self.log {
-            Some(log) if !log.full => self.record.saturating_sub(log.walks.len() as u32).max(1),
-            _ => 0,
-        }
+        self.log.as_ref().map_or(0, Log::room)
     }
 
     /// The tasks the horizon's walks were split into.
@@ -514,7 +510,6 @@ impl<'a> Search<'a> {
             capped_at: None,
             over: false,
             log: None,
-            record,
         };
         // The frontier: the root's children, the most promising expanded until there are
         // enough tasks.

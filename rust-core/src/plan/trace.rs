@@ -220,6 +220,16 @@ impl Log {
         }
     }
 
+    /// How many walks a task may record for this log: the room left (at least 1, where the
+    /// log's own cap then decides), 0 once full.
+    pub(super) fn room(&self) -> u32 {
+        if self.full {
+            0
+        } else {
+            self.cap.saturating_sub(self.walks.len() as u32).max(1)
+        }
+    }
+
     /// The number the next walk made gets.
     pub(super) fn next_walk(&self) -> u32 {
         self.walks.len() as u32

@@ -198,16 +198,8 @@ fn reach_json(
     tables_ms: Option<f64>,
     obs: &mut JsObserver,
 ) -> Result<(String, walkreach::LocalPoses), JsError> {
-    use walkreach::reach::{self as r, report::ReachReport, ReachParams};
-    let p = ReachParams {
-        plan,
-        hand: reach.hand,
-        give_back: reach.give_back.unwrap_or(false),
-        plant_feet,
-        ..ReachParams::default()
-    };
-    let [x, y, z] = reach.target;
-    let target = glam::DVec3::new(x, y, z);
+    use walkreach::reach::{self as r, report::ReachReport};
+    let (p, target) = (reach.params(plan, plant_feet), reach.target());
     let res =
         r::plan_reach(skeleton, an, mg, pg, tables, target, floor, &p, obs).map_err(js_err)?;
     let mut report = ReachReport::new(skeleton, an, mg, pg, &res, target, &p).map_err(js_err)?;

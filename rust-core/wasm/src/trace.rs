@@ -60,16 +60,8 @@ impl Library {
             (Some(reach), floor) => {
                 // The manipulation planner's search: the walk it kept (toward a placement where
                 // FABRIK converges; where none did, the walk on past the target).
-                use walkreach::reach::{plan_reach, ReachParams};
-                let rp = ReachParams {
-                    plan: p,
-                    hand: reach.hand,
-                    give_back: reach.give_back.unwrap_or(false),
-                    plant_feet: o.plant_feet(),
-                    ..ReachParams::default()
-                };
-                let [x, y, z] = reach.target;
-                let target = glam::DVec3::new(x, y, z);
+                use walkreach::reach::plan_reach;
+                let (rp, target) = (reach.params(p, o.plant_feet()), reach.target());
                 let (g, tables) = (&sg.graph, &sg.reach);
                 plan_reach(
                     skeleton,

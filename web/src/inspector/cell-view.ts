@@ -44,6 +44,10 @@ export class CellView {
   private frame: number | null = null;
   private animation: number | null = null;
   private token = 0;
+  /** B's window's floor centre and where the alignment takes it (of the cell shown). */
+  private centre: { c: [number, number]; tc: [number, number] } = { c: [0, 0], tc: [0, 0] };
+  /** Σ w·|a − T_t(b)|² over the points drawn, as last drawn. */
+  private residual = 0;
 
   private readonly group = new THREE.Group();
   private readonly sphere = new THREE.SphereGeometry(1, 10, 8);
@@ -98,7 +102,7 @@ export class CellView {
       cell: this.cell,
       alignment: this.alignment,
       frame: this.frame,
-      residual: this.cell ? this.residual() : null,
+      residual: this.cell ? this.residual : null,
     };
   }
 
@@ -186,6 +190,7 @@ export class CellView {
     this.links.geometry.dispose();
     this.links.geometry = new THREE.BufferGeometry();
     this.links.geometry.setAttribute('position', new THREE.BufferAttribute(new Float32Array(n * 6), 3));
+    this.centre = CellView.centres(cell);
     this.ui.frame.min = '-1';
     this.ui.frame.max = String(cell.k - 1);
     const names = this.names();
@@ -203,8 +208,7 @@ export class CellView {
   }
 
   /** B's window's floor centre and where the alignment takes it. */
-  private centres(): { c: [number, number]; tc: [number, number] } {
-    const cell = this.cell!;
+  private static centres(cell: DistanceCell): { c: [number, number]; tc: [number, number] } {
     let [x, z] = [0, 0];
     const n = cell.k * cell.joints;
     for (let p = 0; p < n; p++) {
@@ -219,16 +223,18 @@ export class CellView {
   private place(): void {
     const cell = this.cell;
     if (!cell || !this.aPoints || !this.bPoints) return;
-    const { c, tc } = this.centres();
+    const { c, tc } = this.centre;
     const m = new THREE.Matrix4();
     const links = this.links.geometry.getAttribute('position') as THREE.BufferAttribute;
     const maxW = Math.max(...cell.weights, 1e-9);
     let shown = 0;
+    this.residual = 0;
     for (let f = 0; f < cell.k; f++) {
+      const inFrame = this.frame === null || this.frame === f;
       for (let q = 0; q < cell.joints; q++) {
         const p = f * cell.joints + q;
         const w = cell.weights[q]!;
-        const visible = w > 0 && (this.frame === null || this.frame === f);
+        const visible = w > 0 && inFrame;
         const r = visible ? 0.012 + 0.018 * Math.sqrt(w / maxW) : 0;
         const a = [cell.a_points[p * 3]!, cell.a_points[p * 3 + 1]!, cell.a_points[p * 3 + 2]!];
         const [bx, bz] = this.moved(cell.b_points[p * 3]!, cell.b_points[p * 3 + 2]!, this.alignment, c, tc);
@@ -238,6 +244,7 @@ export class CellView {
         if (visible) {
           links.array.set([a[0]!, a[1]!, a[2]!, bx, by, bz], shown * 6);
           shown++;
+          this.residual += w * ((a[0]! - bx) ** 2 + (a[1]! - by) ** 2 + (a[2]! - bz) ** 2);
         }
       }
     }
@@ -249,32 +256,13 @@ export class CellView {
     this.formula();
   }
 
-  /** Σ w·|a − T_t(b)|² over the points shown, for the alignment drawn. */
-  private residual(): number {
-    const cell = this.cell!;
-    const { c, tc } = this.centres();
-    let sum = 0;
-    for (let f = 0; f < cell.k; f++) {
-      if (this.frame !== null && this.frame !== f) continue;
-      for (let q = 0; q < cell.joints; q++) {
-        const p = f * cell.joints + q;
-        const [bx, bz] = this.moved(cell.b_points[p * 3]!, cell.b_points[p * 3 + 2]!, this.alignment, c, tc);
-        const dx = cell.a_points[p * 3]! - bx;
-        const dy = cell.a_points[p * 3 + 1]! - cell.b_points[p * 3 + 1]!;
-        const dz = cell.a_points[p * 3 + 2]! - bz;
-        sum += cell.weights[q]! * (dx * dx + dy * dy + dz * dz);
-      }
-    }
-    return sum;
-  }
-
   private formula(): void {
     const cell = this.cell!;
     const t = cell.terms;
     const f = (v: number, d = 4): string => v.toFixed(d);
     const root = Math.sqrt(t.big_a * t.big_a + t.big_b * t.big_b);
     const deg = (cell.theta * 180) / Math.PI;
-    const r = this.residual();
+    const r = this.residual;
     const which = this.frame === null ? 'all the window' : `frame ${this.frame + 1} alone`;
     this.ui.formula.replaceChildren(
       line('D(i, j) = min over θ, x₀, z₀ of Σₜ Σ_q w_q·|a_q(i+t) − T(b_q(j−k+1+t))|² = Y + S_A + S_B − 2·√(A² + B²)'),

@@ -68,6 +68,9 @@ export class SearchSteps {
   private changes: number[] | null = null;
   /** Event indices of the steps (expansions and dives), in order. */
   private readonly expansions: number[] = [];
+  /** Placements tried at the ends of walks 0 … w − 1, and how many converged (w = 0 … walks). */
+  private readonly triedBefore: Uint32Array;
+  private readonly convergedBefore: Uint32Array;
 
   constructor(readonly log: HorizonLog) {
     this.events = log.events.length / EVENT;
@@ -75,6 +78,13 @@ export class SearchSteps {
     this.states = new Uint8Array(this.walks);
     for (let i = 0; i < this.events; i++) {
       if (this.isStep(i)) this.expansions.push(i);
+    }
+    this.triedBefore = new Uint32Array(this.walks + 1);
+    this.convergedBefore = new Uint32Array(this.walks + 1);
+    for (let w = 0; w < this.walks; w++) {
+      const t = log.walks[w * WALK + 5]!;
+      this.triedBefore[w + 1] = this.triedBefore[w]! + (t > 0 ? 1 : 0);
+      this.convergedBefore[w + 1] = this.convergedBefore[w]! + (t === 2 ? 1 : 0);
     }
     this.state = SearchSteps.start();
   }
@@ -119,14 +129,8 @@ export class SearchSteps {
 
   /** Placements tried at the ends of walks made so far, and how many converged. */
   tried(): { tried: number; converged: number } {
-    let tried = 0;
-    let converged = 0;
-    for (let w = 0; w < this.state.made; w++) {
-      const t = this.log.walks[w * WALK + 5]!;
-      if (t > 0) tried++;
-      if (t === 2) converged++;
-    }
-    return { tried, converged };
+    const made = this.state.made;
+    return { tried: this.triedBefore[made]!, converged: this.convergedBefore[made]! };
   }
 
   /** The walks from the root to `w`, root first. */

@@ -458,12 +458,8 @@ export class SearchView {
     const over = recorded && h.complete;
     const shown = this.shownWalk();
     this.ribbon(this.committed, over && shown ? shown.walk : null, 0.07, 0.024, h.committed.length);
-    if (this.placements) {
-      // Rings for the walks made so far (they are numbered in the order made).
-      let k = 0;
-      while (k < this.placementWalks.length && this.placementWalks[k]! < now.made) k++;
-      this.placements.count = k;
-    }
+    // Rings for the walks made so far (instances in walk order, as made).
+    if (this.placements) this.placements.count = s.tried().tried;
     this.ui.scrub.max = String(s.steps);
     this.ui.scrub.value = String(s.step);
     this.texts(h, over, recorded);
