@@ -321,25 +321,24 @@ impl HorizonRun {
         }
     }
 
-    /// The horizon's walk: its edges and end state.
-    pub fn result(self) -> Option<(Vec<usize>, State)> {
-        let best = if self.d() < self.u() {
-            self.dive
+    /// The horizon's walk as far as it has one: the best dive where it is better than every
+    /// walk the tasks found (f beyond the root, edges, end state).
+    fn chosen(&self) -> Option<&(f64, Vec<usize>, State)> {
+        if self.d() < self.u() {
+            self.dive.as_ref()
         } else {
-            self.best
-        };
-        best.map(|(_, w, st)| (w, st))
+            self.best.as_ref()
+        }
     }
 
-    /// The horizon's walk as far as it has one ([`HorizonRun::result`]): its f beyond the root,
-    /// and its edges.
+    /// The horizon's walk: its edges and end state.
+    pub fn result(self) -> Option<(Vec<usize>, State)> {
+        self.chosen().map(|(_, w, st)| (w.clone(), *st))
+    }
+
+    /// [`HorizonRun::result`] as far as it has one: its f beyond the root, and its edges.
     pub fn walk(&self) -> Option<(f64, Vec<u32>)> {
-        let best = if self.d() < self.u() {
-            &self.dive
-        } else {
-            &self.best
-        };
-        best.as_ref()
+        self.chosen()
             .map(|(f, w, _)| (*f, w.iter().map(|&e| e as u32).collect()))
     }
 }
