@@ -242,33 +242,7 @@ fn a_skeleton_without_arms_says_what_it_looked_for() {
 fn chains_read_on_any_skeleton_place_the_hand_where_the_frame_does() {
     let mut in_cone = 0;
     for (file, s) in layouts() {
-        // The skeleton's rest pose, turned a little at every dof (a bent arm, a leant spine).
-        let mut m = walkreach::Motion {
-            name: "pose".into(),
-            file: "pose".into(),
-            fps: 30.0,
-            frames: 1,
-            channels: s.channel_count(),
-            values: vec![0.0; s.channel_count()],
-        };
-        for (i, v) in m.values.iter_mut().enumerate() {
-            *v = 0.15 * ((i as f64 * 1.7).sin());
-        }
-        // Inside the file's limits (an ASF's), so that the chain starts from this very pose.
-        for (b, o) in s.bones.iter().zip(s.channel_offsets()) {
-            for (k, &(lo, hi)) in b.limits.iter().enumerate() {
-                m.values[o + k] = m.values[o + k].clamp(lo, hi);
-            }
-        }
-        for (k, c) in s.root.order.iter().enumerate() {
-            if !c.is_rotation() {
-                m.values[k] = if *c == walkreach::skeleton::Channel::Ty {
-                    1.0
-                } else {
-                    0.0
-                };
-            }
-        }
+        let m = turned_rest_pose(&s);
         let lp = fk::local_poses(&s, &m);
         let poses = fk::forward(&s, &lp);
         for side in [Side::Left, Side::Right] {

@@ -717,7 +717,13 @@ const walkTool = new WalkTool({
   },
 });
 
-const reachTool = new ReachTool(viewer, walkTool, document.getElementById('walk-panel')!);
+const reachTool = new ReachTool(viewer, walkTool, document.getElementById('walk-panel')!, (frame) => {
+  // FABRIK's step view holds the walk shown at the frame its step is of.
+  if (!shownWalk || player.clip !== shownWalk) return;
+  setPlaying(false);
+  player.seek(frame);
+  shownFrame = -1;
+});
 const searchView = new SearchView({ client, viewer, enqueue, input: () => walkTool.searchInput() });
 
 byId<HTMLButtonElement>('walk-plan').addEventListener('click', () => (walkAsked = true));

@@ -101,6 +101,7 @@ export class Mannequin {
   private readonly limbs: Limb[] = [];
   private head: { joint: number; parent: number; mesh: THREE.Mesh } | null = null;
   private readonly materials: THREE.MeshStandardMaterial[] = [];
+  private ghost = false;
   private tint: number | null = null;
   private readonly geometries: THREE.BufferGeometry[] = [];
   /** The roles view: a material per colour, and each bone's own to go back to. */
@@ -211,6 +212,23 @@ export class Mannequin {
       m.emissive.setHex(color ?? 0x000000);
       m.emissiveIntensity = color === null ? 0 : 0.45;
     }
+  }
+
+  /** Draws the body faint and see-through (a teaching view's drawing over it reads first), or
+   *  solid again. */
+  setGhost(on: boolean): void {
+    if (this.ghost === on) return;
+    this.ghost = on;
+    for (const m of this.materials) {
+      m.transparent = on;
+      m.opacity = on ? 0.28 : 1;
+      m.depthWrite = !on;
+      m.needsUpdate = true;
+    }
+  }
+
+  get ghosted(): boolean {
+    return this.ghost;
   }
 
   dispose(): void {

@@ -84,6 +84,7 @@ const FLOOR_VIEW_AZIMUTH = (-160 * Math.PI) / 180;
 export class Viewer {
   readonly renderer: THREE.WebGLRenderer;
   private characterHidden = false;
+  private characterGhost = false;
   private readonly scene = new THREE.Scene();
   private readonly camera = new THREE.PerspectiveCamera(40, 1, 0.05, 200);
   private readonly controls: OrbitControls;
@@ -203,6 +204,18 @@ export class Viewer {
     this.mannequin.group.visible = !this.characterHidden;
     this.scene.add(this.mannequin.group);
     if (this.roleColours?.skeleton === skeleton) this.mannequin.setRoleColours(this.roleColours.colours);
+    this.mannequin.setGhost(this.characterGhost);
+  }
+
+  /** Draws the character faint and see-through (while FABRIK's steps are drawn over it), or
+   *  solid again. */
+  setCharacterGhost(on: boolean): void {
+    this.characterGhost = on;
+    this.mannequin?.setGhost(on);
+  }
+
+  get characterGhosted(): boolean {
+    return this.mannequin?.ghosted ?? false;
   }
 
   /** Hides the character (while the distance's point clouds are shown in its place; the camera
@@ -320,6 +333,36 @@ export class Viewer {
     this.followCam.stop();
     this.controls.target.copy(target);
     this.camera.position.copy(target).add(offset);
+    this.focus.copy(target);
+    this.controls.update();
+  }
+
+  /**
+   * Looks at a sphere (`centre`, `radius`, metres) from the direction `from` (toward the
+   * camera; need not be unit): a close-up of a detail, such as FABRIK's steps at the arm. The
+   * follow camera lets it be until the next playback.
+   */
+  frameSphere(centre: readonly [number, number, number], radius: number, from: readonly [number, number, number]): void {
+    // Fit the sphere in the band of the view no overlay covers, its centre at the band's middle.
+    const band = this.freeBand();
+    const tanV = Math.tan(THREE.MathUtils.degToRad(this.camera.fov) / 2);
+    const halfBand = Math.max(0.15, (band.top - band.bottom) / 2);
+    const vertical = Math.atan(tanV * halfBand);
+    const horizontal = Math.atan(tanV * this.camera.aspect);
+    const distance = radius / Math.sin(Math.min(vertical, horizontal));
+    const dir = new THREE.Vector3(from[0], from[1], from[2]);
+    if (!(dir.lengthSq() > 1e-12)) dir.set(0, 0.3, 1);
+    dir.normalize();
+    const centreV = new THREE.Vector3(centre[0], centre[1], centre[2]);
+    // The camera's up on screen, and how far the orbit target must sit from the centre along
+    // it for the centre to show at the band's middle (NDC height (top + bottom) / 2).
+    const right = new THREE.Vector3().crossVectors(new THREE.Vector3(0, 1, 0), dir).normalize();
+    const up = new THREE.Vector3().crossVectors(dir, right).normalize();
+    const mid = (band.top + band.bottom) / 2;
+    const target = centreV.clone().addScaledVector(up, -mid * tanV * distance);
+    this.followCam.stop();
+    this.controls.target.copy(target);
+    this.camera.position.copy(target).addScaledVector(dir, distance);
     this.focus.copy(target);
     this.controls.update();
   }

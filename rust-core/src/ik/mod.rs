@@ -95,7 +95,10 @@
 //!
 //! [`ArmChain::solve_traced`] records the nine points after the start, each forward pass,
 //! each backward pass and each least-squares step ([`TraceStep`]), so a page can step
-//! through FABRIK one pass at a time; it returns what [`ArmChain::solve`] returns.
+//! through FABRIK one pass at a time; it returns what [`ArmChain::solve`] returns. Every step
+//! that is a pose (all but the forward passes) carries the joint constraints at that pose in
+//! world coordinates ([`ArmConstraints`]): the shoulder's cone and the elbow's hinge with its
+//! range, as the step view draws them.
 //!
 //! Degenerate cases: coincident points fall back to the segment's old direction; a target on
 //! the shoulder keeps the humerus as it is. The bare [`Chain`] (the 2011 algorithm on
@@ -110,8 +113,8 @@ pub mod report;
 mod rot;
 
 pub use arm::{
-    ArmChain, ARM_BONES, ARM_POINTS, ARM_SHOULDER, ARM_SOLVED_BONES, HUMAN_ELBOW_DEG,
-    HUMAN_SHOULDER_DEG,
+    ArmChain, ArmConstraints, ElbowHinge, ShoulderCone, ARM_BONES, ARM_POINTS, ARM_SHOULDER,
+    ARM_SOLVED_BONES, CONE_SAMPLES, HINGE_SAMPLES, HUMAN_ELBOW_DEG, HUMAN_SHOULDER_DEG,
 };
 pub use chain::{Chain, ChainError};
 /// The vector and quaternion types of the API (glam's), for callers without glam.
@@ -213,6 +216,9 @@ pub struct TraceStep {
     pub points: [DVec3; ARM_POINTS],
     /// |hand − target| at this step, metres (NaN for a non-finite target).
     pub error_m: f64,
+    /// The shoulder's cone and the elbow's hinge at this step's pose; `None` after a forward
+    /// pass (its points are no pose: the constraints are applied on the way back).
+    pub constraints: Option<ArmConstraints>,
 }
 
 /// How the spine follows the forward pass.

@@ -194,6 +194,16 @@ impl Cone {
         (theta, bound, self.t1 * c + self.t2 * s)
     }
 
+    /// The unit direction on the cone's boundary at azimuth `phi` (radians from `t1`, toward
+    /// `t2`): swung from `u` by the ellipse's semi-axis blend at that azimuth (the same bound
+    /// [`Cone::contains`] tests against).
+    pub fn boundary(&self, phi: f64) -> DVec3 {
+        let (s, c) = phi.sin_cos();
+        let (_, bound, tangent) = self.measure(self.t1 * c + self.t2 * s);
+        let (sb, cb) = bound.sin_cos();
+        self.u * cb + tangent * sb
+    }
+
     /// Whether the unit direction `v` lies inside the cone (with `slack` radians).
     pub fn contains(&self, v: DVec3, slack: f64) -> bool {
         let (theta, bound, _) = self.measure(v);
@@ -285,6 +295,14 @@ mod tests {
         }
         // Twist is free: the rest direction stays inside under any rx.
         assert!(cone.contains(rot(Rx, 1.0), 0.0));
+        // The boundary sampler lands on the bound contains() tests, at every azimuth.
+        for k in 0..64 {
+            let v = cone.boundary(k as f64 * std::f64::consts::TAU / 64.0);
+            assert!((v.length() - 1.0).abs() < 1e-12);
+            assert!(cone.signed_excess(v).abs() < 1e-9, "azimuth {k}");
+        }
+        let top = cone.boundary(0.0);
+        assert!((top.angle_between(DVec3::X) - cone.a_pos).abs() < 1e-9);
         // Rest strictly outside → no cone.
         let lo2 = [d(-90.0), d(5.0), d(-60.0)];
         assert!(Cone::from_limits(DVec3::X, &[Rx, Ry, Rz], &lo2, &hi).is_none());

@@ -5,7 +5,7 @@
 
 use super::{Candidate, ReachParams, ReachPlan, ReachResult};
 use crate::graph::{Analysis, MotionGraph};
-use crate::ik::{ArmChain, IkError, ReachStatus, Side, TraceKind};
+use crate::ik::{ArmChain, ArmConstraints, IkError, ReachStatus, Side, TraceKind};
 use crate::plan::report::WalkReport;
 use crate::plan::PlanGraph;
 use crate::skeleton::Skeleton;
@@ -82,6 +82,75 @@ pub struct ReachTraceStep {
     pub iteration: usize,
     pub error_mm: f64,
     pub points: Vec<[f64; 3]>,
+    /// The shoulder's cone and the elbow's hinge at this step's pose (null after a forward
+    /// pass, whose points are no pose).
+    pub constraints: Option<StepConstraints>,
+}
+
+/// The arm's joint constraints at one FABRIK step ([`crate::ik::ArmConstraints`]): world unit
+/// directions, angles in degrees.
+#[derive(Debug, Clone, Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
+pub struct StepConstraints {
+    /// Null when the upper arm's limits give no cone.
+    pub shoulder: Option<ShoulderConeStep>,
+    pub elbow: ElbowHingeStep,
+}
+
+/// The humerus's elliptical cone at the shoulder ([`crate::ik::ShoulderCone`]).
+#[derive(Debug, Clone, Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
+pub struct ShoulderConeStep {
+    pub axis: [f64; 3],
+    /// The boundary, evenly round from the first semi-axis.
+    pub boundary: Vec<[f64; 3]>,
+    /// Toward +t1, −t1, +t2, −t2.
+    pub semi_axes_deg: [f64; 4],
+    /// Whether the solve holds the humerus to it.
+    pub active: bool,
+    pub humerus: [f64; 3],
+    /// Outside the boundary by this much (negative: inside).
+    pub excess_deg: f64,
+}
+
+/// The elbow's hinge and its range ([`crate::ik::ElbowHinge`]).
+#[derive(Debug, Clone, Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
+pub struct ElbowHingeStep {
+    pub axis: [f64; 3],
+    /// The range; null where the file gives no limit.
+    pub lo_deg: Option<f64>,
+    pub hi_deg: Option<f64>,
+    pub angle_deg: f64,
+    /// The forearm's direction swung over the range (a whole turn where it is open).
+    pub arc: Vec<[f64; 3]>,
+    pub forearm: [f64; 3],
+}
+
+impl From<&ArmConstraints> for StepConstraints {
+    fn from(c: &ArmConstraints) -> StepConstraints {
+        let deg = |a: f64| a.to_degrees();
+        let finite = |a: f64| a.is_finite().then(|| a.to_degrees());
+        let dirs = |v: &[DVec3]| v.iter().map(|d| d.to_array()).collect();
+        StepConstraints {
+            shoulder: c.shoulder.as_ref().map(|s| ShoulderConeStep {
+                axis: s.axis.to_array(),
+                boundary: dirs(&s.boundary),
+                semi_axes_deg: s.semi_axes.map(deg),
+                active: s.active,
+                humerus: s.humerus.to_array(),
+                excess_deg: deg(s.excess),
+            }),
+            elbow: ElbowHingeStep {
+                axis: c.elbow.axis.to_array(),
+                lo_deg: finite(c.elbow.lo),
+                hi_deg: finite(c.elbow.hi),
+                angle_deg: deg(c.elbow.angle),
+                arc: dirs(&c.elbow.arc),
+                forearm: c.elbow.forearm.to_array(),
+            },
+        }
+    }
 }
 
 impl<'a> ReachReport<'a> {
@@ -110,6 +179,7 @@ impl<'a> ReachReport<'a> {
                         iteration: t.iteration,
                         error_mm: t.error_m * 1000.0,
                         points: t.points.iter().map(|q| q.to_array()).collect(),
+                        constraints: t.constraints.as_ref().map(StepConstraints::from),
                     })
                     .collect()
             }
@@ -181,6 +251,9 @@ pub fn typescript() -> String {
         Ending::decl(&cfg),
         ReachPart::decl(&cfg),
         ReachTraceStep::decl(&cfg),
+        StepConstraints::decl(&cfg),
+        ShoulderConeStep::decl(&cfg),
+        ElbowHingeStep::decl(&cfg),
         Candidate::decl(&cfg),
         ReachResult::decl(&cfg),
         ReachStatus::decl(&cfg),

@@ -47,6 +47,38 @@ pub fn bvh_skeleton(name: &str, units: walkreach::Units) -> walkreach::Skeleton 
         .to_skeleton(units)
 }
 
+/// One frame of `s`: its rest pose turned a little at every dof (a bent arm, a leant spine),
+/// inside the file's limits (an ASF's) so that an arm chain starts from this very pose, the root
+/// 1 m above the origin.
+pub fn turned_rest_pose(s: &walkreach::Skeleton) -> walkreach::Motion {
+    let mut m = walkreach::Motion {
+        name: "pose".into(),
+        file: "pose".into(),
+        fps: 30.0,
+        frames: 1,
+        channels: s.channel_count(),
+        values: vec![0.0; s.channel_count()],
+    };
+    for (i, v) in m.values.iter_mut().enumerate() {
+        *v = 0.15 * ((i as f64 * 1.7).sin());
+    }
+    for (b, o) in s.bones.iter().zip(s.channel_offsets()) {
+        for (k, &(lo, hi)) in b.limits.iter().enumerate() {
+            m.values[o + k] = m.values[o + k].clamp(lo, hi);
+        }
+    }
+    for (k, c) in s.root.order.iter().enumerate() {
+        if !c.is_rotation() {
+            m.values[k] = if *c == walkreach::skeleton::Channel::Ty {
+                1.0
+            } else {
+                0.0
+            };
+        }
+    }
+    m
+}
+
 /// The analysis of clips `ms` on `s` and their pruned motion graph at 5 cm (default options).
 pub fn graph_of(
     s: &walkreach::Skeleton,

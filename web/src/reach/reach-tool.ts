@@ -16,6 +16,7 @@ import type { ReachCandidate, ReachParamsIn, ReachPlan, WalkPlan } from '../core
 import { POSE_STRIDE } from '../core/types';
 import type { Viewer } from '../viewer';
 import type { WalkTool } from '../walk/walk-tool';
+import { FabrikSteps, type ConstraintsDrawn } from './fabrik-steps';
 
 /** What the browser tests read (`window.__walkreach.reach`). */
 export interface ReachStateView {
@@ -30,6 +31,12 @@ export interface ReachStateView {
   handErrorMm: number | null;
   /** The teaching view: the FABRIK step shown (index into result.trace), or null when off. */
   step: number | null;
+  /** The joint constraints drawn at that step (null with no step, or at a forward pass), and
+   *  their caption. */
+  constraints: ConstraintsDrawn | null;
+  constraintsCaption: string;
+  /** Whether the character is drawn faint (while a step is shown). */
+  characterGhosted: boolean;
   /** The candidate dots drawn now, by colour: accepted (green), converged but refused for
    *  leaning (amber), failed (red). */
   dots: Record<DotKind, number>;
@@ -61,6 +68,7 @@ export class ReachTool {
   /** The FABRIK step the teaching view shows, or null. */
   private step: number | null = null;
   private readonly stepGroup = new THREE.Group();
+  private readonly steps = new FabrikSteps(this.stepGroup);
 
   private readonly group = new THREE.Group();
   private readonly marker = new THREE.Group();
@@ -78,12 +86,16 @@ export class ReachTool {
     prev: HTMLButtonElement;
     next: HTMLButtonElement;
     stepLabel: HTMLSpanElement;
+    constraints: HTMLParagraphElement;
   };
 
   constructor(
-    viewer: Viewer,
+    private readonly viewer: Viewer,
     private readonly walk: WalkTool,
     panel: HTMLElement,
+    /** Pauses the walk shown at a frame (the step view holds the character at the frame of its
+     *  step: the walk's own pose at the placement for the start, the reach held after). */
+    private readonly holdAt: (frame: number) => void,
   ) {
     this.sphere = new THREE.Mesh(
       new THREE.SphereGeometry(0.04, 24, 16),
@@ -165,7 +177,30 @@ export class ReachTool {
     stepLabel.dataset['testid'] = 'reach-step';
     prev.addEventListener('click', () => this.showStep(this.step === null ? 0 : this.step - 1));
     next.addEventListener('click', () => this.showStep(this.step === null ? 0 : this.step + 1));
-    teach.append(el('strong', { textContent: 'FABRIK step by step ' }), prev, next, stepLabel);
+    const frame = el('button', { type: 'button', className: 'button small', textContent: 'Close up' });
+    frame.dataset['testid'] = 'reach-frame';
+    frame.title = 'Bring the camera to the arm, seen from the side of the reach';
+    frame.addEventListener('click', () => this.frameArm());
+    const constraints = el('p', { className: 'reach-constraints' });
+    constraints.dataset['testid'] = 'reach-constraints';
+    teach.append(
+      el('strong', { textContent: 'FABRIK step by step ' }),
+      prev,
+      next,
+      frame,
+      stepLabel,
+      constraints,
+      el('p', {
+        className: 'explain',
+        innerHTML:
+          'At each pose the joints\' limits are drawn where they act: the <b>shoulder\'s cone</b> (green) holds the ' +
+          'upper arm — its semi-axes are the limits of the arm\'s two swing angles about its rest direction, in the ' +
+          'collarbone\'s frame (Aristidou, Chrysanthou &amp; Lasenby 2016) — and the line from the shoulder is the upper ' +
+          'arm, green inside, amber on the boundary; the <b>elbow\'s hinge</b> (blue) turns the forearm about one axis, ' +
+          'and the blue fan is its range; the white line is the forearm now. (The notes ' +
+          '<a class="notes-link" href="algorithms.html#s17" target="_blank" rel="noopener">§17</a>.)',
+      }),
+    );
     teach.hidden = true;
     section.append(message, stats, teach);
     section.append(
@@ -187,7 +222,7 @@ export class ReachTool {
     );
     panel.append(section);
     enable.addEventListener('change', () => this.setEnabled(enable.checked));
-    this.ui = { enable, xyz, hand, go, message, stats, teach, prev, next, stepLabel };
+    this.ui = { enable, xyz, hand, go, message, stats, teach, prev, next, stepLabel, constraints };
     this.gizmo = gizmo;
     walk.attachReach({
       request: () => (this.enabled ? { target: [...this.target], hand: this.hand } : null),
@@ -210,6 +245,9 @@ export class ReachTool {
       handFinal: h ? [...h] : null,
       handErrorMm: h ? Math.hypot(h[0] - t[0], h[1] - t[1], h[2] - t[2]) * 1000 : null,
       step: this.step,
+      constraints: this.steps.constraints,
+      constraintsCaption: this.steps.caption,
+      characterGhosted: this.viewer.characterGhosted,
       dots: { ...this.dots },
     };
   }
@@ -217,37 +255,31 @@ export class ReachTool {
   /**
    * The teaching view: shows FABRIK's chain after step `index` of the trace (clamped), in
    * magenta over the character — a forward pass puts the hand on the target and pulls the root
-   * off its place, a backward pass puts the root back and the joints inside their limits.
-   * `null` hides it.
+   * off its place, a backward pass puts the root back and the joints inside their limits (the
+   * shoulder's cone and the elbow's hinge drawn at that pose: ./fabrik-steps.ts). `null` hides it.
    */
   showStep(index: number | null): void {
     const trace = this.result?.trace ?? [];
+    const opening = this.step === null;
     this.step = index === null || trace.length === 0 ? null : Math.max(0, Math.min(trace.length - 1, index));
-    for (const child of [...this.stepGroup.children]) {
-      this.stepGroup.remove(child);
-      if (child instanceof THREE.Mesh || child instanceof THREE.Line) child.geometry.dispose();
+    if (opening && this.step !== null) this.frameArm();
+    this.viewer.setCharacterGhost(this.step !== null);
+    const r = this.result;
+    if (r && this.step !== null) {
+      const start = trace[this.step]!.kind === 'Start';
+      this.holdAt(start ? Math.max(0, r.walk_frames - 1) : r.hold_from);
     }
-    if (this.step !== null) {
-      const s = trace[this.step]!;
-      const pts = s.points.map(([x, y, z]) => new THREE.Vector3(x, y, z));
-      const color = s.kind === 'Forward' ? 0xff4fd8 : s.kind === 'Start' ? 0xc9d1d9 : 0xb36bff;
-      const line = new THREE.Line(
-        new THREE.BufferGeometry().setFromPoints(pts),
-        new THREE.LineBasicMaterial({ color, depthTest: false }),
-      );
-      line.renderOrder = 12;
-      this.stepGroup.add(line);
-      pts.forEach((p, i) => {
-        const m = new THREE.Mesh(
-          new THREE.SphereGeometry(i === 0 ? 0.025 : 0.018, 10, 8),
-          new THREE.MeshBasicMaterial({ color: i === 0 ? 0xffffff : color, depthTest: false }),
-        );
-        m.renderOrder = 13;
-        m.position.copy(p);
-        this.stepGroup.add(m);
-      });
-    }
+    this.steps.show(this.step === null ? null : trace[this.step]!);
     this.renderTeach();
+  }
+
+  /** Brings the camera close to the arm of the step shown (or the first), seen from the side. */
+  frameArm(): void {
+    const r = this.result;
+    const s = r?.trace[this.step ?? 0];
+    if (!r || !s) return;
+    const view = FabrikSteps.closeUp(s, r.target);
+    this.viewer.frameSphere(view.centre, view.radius, view.from);
   }
 
   private renderTeach(): void {
@@ -260,6 +292,11 @@ export class ReachTool {
     ui.stepLabel.textContent = s
       ? ` ${this.step! + 1}/${trace.length}: ${s.label} — hand ${s.error_mm.toFixed(1)} mm from the target`
       : ` ${trace.length} steps: press Pass ▶ to start`;
+    const moving = s && this.result?.on_the_move
+      ? ' On the move: these are FABRIK\'s steps at the frame the hand arrives; the blue chain is the last frame it holds.'
+      : '';
+    ui.constraints.textContent = this.steps.caption + moving;
+    ui.constraints.hidden = !this.steps.caption;
   }
 
   /** Shows the reach tool's 3D parts with the planner. */

@@ -7,7 +7,7 @@ impl ArmChain {
     /// Solves for `target` (metres, world) from the starting pose. The result stays in the
     /// chain (positions, rotations, angles); the outcome says how it went.
     pub fn solve(&mut self, target: DVec3, options: &IkOptions) -> Outcome {
-        self.solve_observed(target, options, &mut |_, _| {})
+        self.solve_observed(target, options, &mut |_, _, _| {})
     }
 
     /// [`ArmChain::solve`], recording the chain's nine points as it goes, so that a page
@@ -22,42 +22,51 @@ impl ArmChain {
         target: DVec3,
         options: &IkOptions,
     ) -> (Outcome, Vec<TraceStep>) {
-        let mut steps = Vec::new();
-        let outcome = self.solve_observed(target, options, &mut |event, p| {
-            let (kind, iteration, label) = match event {
-                Event::Start => (TraceKind::Start, 0, "start".to_string()),
-                Event::Forward(n) => (TraceKind::Forward, n, format!("forward {n}")),
-                Event::Backward(1) => (TraceKind::Backward, 1, "backward 1 (arm alone)".into()),
-                Event::Backward(n) => (TraceKind::Backward, n, format!("backward {n}")),
-                Event::Best(Some(n)) => (TraceKind::Best, n, format!("best pose (backward {n})")),
-                Event::Best(None) => (TraceKind::Best, 0, "best pose (least squares)".into()),
-                Event::LeastLean => (TraceKind::Best, 0, "least lean".into()),
-                Event::LeastSquares(n) => {
-                    (TraceKind::LeastSquares, n, format!("least squares {n}"))
-                }
-            };
-            steps.push(TraceStep {
-                kind,
-                iteration,
-                label,
-                points: *p,
-                error_m: p[TIP].distance(target),
-            });
+        let mut seen = Vec::new();
+        let outcome = self.solve_observed(target, options, &mut |event, p, pose| {
+            seen.push((event, *p, pose.copied()));
         });
+        let steps = seen
+            .into_iter()
+            .map(|(event, points, pose)| {
+                let (kind, iteration, label) = match event {
+                    Event::Start => (TraceKind::Start, 0, "start".to_string()),
+                    Event::Forward(n) => (TraceKind::Forward, n, format!("forward {n}")),
+                    Event::Backward(1) => (TraceKind::Backward, 1, "backward 1 (arm alone)".into()),
+                    Event::Backward(n) => (TraceKind::Backward, n, format!("backward {n}")),
+                    Event::Best(Some(n)) => {
+                        (TraceKind::Best, n, format!("best pose (backward {n})"))
+                    }
+                    Event::Best(None) => (TraceKind::Best, 0, "best pose (least squares)".into()),
+                    Event::LeastLean => (TraceKind::Best, 0, "least lean".into()),
+                    Event::LeastSquares(n) => {
+                        (TraceKind::LeastSquares, n, format!("least squares {n}"))
+                    }
+                };
+                TraceStep {
+                    kind,
+                    iteration,
+                    label,
+                    points,
+                    error_m: points[TIP].distance(target),
+                    constraints: pose.map(|s| self.constraints_at(&s)),
+                }
+            })
+            .collect();
         (outcome, steps)
     }
 
-    /// The solve, telling `observe` (kind, iteration or step number, the nine points) what
-    /// it does. [`ArmChain::solve`] passes a closure that does nothing, which compiles away.
+    /// The solve, telling `observe` (kind, iteration or step number, the nine points, and the
+    /// pose they are when they are one: not after a forward pass) what it does. [`ArmChain::solve`] passes a closure that does nothing, which compiles away.
     pub(super) fn solve_observed(
         &mut self,
         target: DVec3,
         options: &IkOptions,
-        observe: &mut impl FnMut(Event, &[DVec3; ARM_POINTS]),
+        observe: &mut impl FnMut(Event, &[DVec3; ARM_POINTS], Option<&State>),
     ) -> Outcome {
         self.prepare(options);
         self.state = self.start;
-        observe(Event::Start, &self.state.p);
+        observe(Event::Start, &self.state.p, Some(&self.state));
         if !target.is_finite() {
             return Outcome::invalid_target(0);
         }
@@ -81,7 +90,7 @@ impl ArmChain {
         if s.p[TIP].distance(target) < error {
             self.state = s;
         }
-        observe(Event::Backward(1), &self.state.p);
+        observe(Event::Backward(1), &self.state.p, Some(&self.state));
         let mut best = self.state.p[TIP].distance(target);
         self.best = self.state;
         // Where the best pose came from (a backward pass, or None: the finish), and whether
@@ -106,9 +115,13 @@ impl ArmChain {
                 }
                 iterations += 1;
                 self.forward(target);
-                observe(Event::Forward(iterations), &self.fwd);
+                observe(Event::Forward(iterations), &self.fwd, None);
                 self.backward(target, options);
-                observe(Event::Backward(iterations), &self.state.p);
+                observe(
+                    Event::Backward(iterations),
+                    &self.state.p,
+                    Some(&self.state),
+                );
                 let e = self.state.p[TIP].distance(target);
                 if !e.is_finite() {
                     // Cannot happen with finite input; keep the best finite pose.
@@ -145,7 +158,7 @@ impl ArmChain {
             };
             self.state = self.best;
             if !best_is_last {
-                observe(Event::Best(best_from), &self.state.p);
+                observe(Event::Best(best_from), &self.state.p, Some(&self.state));
                 best_is_last = true;
             }
             if status != ReachStatus::Converged && options.polish_steps > 0 {
@@ -157,9 +170,9 @@ impl ArmChain {
                     options,
                     true,
                     options.polish_steps,
-                    &mut |p| {
+                    &mut |pose| {
                         step += 1;
-                        observe(Event::LeastSquares(step), p);
+                        observe(Event::LeastSquares(step), &pose.p, Some(pose));
                     },
                 );
                 let e = s.p[TIP].distance(target);
@@ -183,7 +196,7 @@ impl ArmChain {
                 best = s.p[TIP].distance(target);
                 self.state = s;
                 self.best = s;
-                observe(Event::LeastLean, &self.state.p);
+                observe(Event::LeastLean, &self.state.p, Some(&self.state));
             }
         }
         Outcome {

@@ -20,7 +20,7 @@ impl ArmChain {
         options: &IkOptions,
         shoulder: bool,
         steps: usize,
-        on_step: &mut impl FnMut(&[DVec3; ARM_POINTS]),
+        on_step: &mut impl FnMut(&State),
     ) -> usize {
         let first = if shoulder { 0 } else { POLISH_ARM };
         let n = POLISH_DOFS - first;
@@ -67,7 +67,7 @@ impl ArmChain {
             *s = trial;
             error = e;
             taken += 1;
-            on_step(&s.p);
+            on_step(s);
         }
         taken
     }

@@ -1,6 +1,8 @@
 //! The skeleton's arm as a FABRIK chain with the model constraints of Aristidou,
 //! Chrysanthou & Lasenby (2016). See the module docs of [`super`] for the model.
 
+pub use constraints::{ArmConstraints, ElbowHinge, ShoulderCone, CONE_SAMPLES, HINGE_SAMPLES};
+
 use super::rot::{
     arc, best_in_range, channel_axis, compose_dofs, decompose_into, unit_or, unwrap_near, Cone,
 };
@@ -13,6 +15,7 @@ use crate::skeleton::{axis_rotation, Channel, Skeleton};
 use glam::{DMat3, DQuat, DVec3};
 
 mod closed_form;
+mod constraints;
 mod fabrik;
 mod finish;
 mod numeric;

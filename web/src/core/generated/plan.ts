@@ -189,7 +189,46 @@ export type ReachTraceStep = {
 /**
  * "start", "backward 1 (arm alone)", "forward 2", "backward 2", …, "least squares 1", …
  */
-label: string, kind: TraceKind, iteration: number, error_mm: number, points: Array<[number, number, number]>, };
+label: string, kind: TraceKind, iteration: number, error_mm: number, points: Array<[number, number, number]>, 
+/**
+ * The shoulder's cone and the elbow's hinge at this step's pose (null after a forward
+ * pass, whose points are no pose).
+ */
+constraints: StepConstraints | null, };
+
+export type StepConstraints = { 
+/**
+ * Null when the upper arm's limits give no cone.
+ */
+shoulder: ShoulderConeStep | null, elbow: ElbowHingeStep, };
+
+export type ShoulderConeStep = { axis: [number, number, number], 
+/**
+ * The boundary, evenly round from the first semi-axis.
+ */
+boundary: Array<[number, number, number]>, 
+/**
+ * Toward +t1, −t1, +t2, −t2.
+ */
+semi_axes_deg: [number, number, number, number], 
+/**
+ * Whether the solve holds the humerus to it.
+ */
+active: boolean, humerus: [number, number, number], 
+/**
+ * Outside the boundary by this much (negative: inside).
+ */
+excess_deg: number, };
+
+export type ElbowHingeStep = { axis: [number, number, number], 
+/**
+ * The range; null where the file gives no limit.
+ */
+lo_deg: number | null, hi_deg: number | null, angle_deg: number, 
+/**
+ * The forearm's direction swung over the range (a whole turn where it is open).
+ */
+arc: Array<[number, number, number]>, forearm: [number, number, number], };
 
 export type ReachCandidate = { 
 /**
