@@ -71,6 +71,8 @@ test('FABRIK step by step: forward passes put the hand on the target, backward p
 });
 
 test('FABRIK step by step draws the shoulder\'s cone and the elbow\'s hinge the core traced', async ({ page }) => {
+  // Every one of some thirty steps is checked against the core's trace.
+  test.setTimeout(180_000);
   await openWithGraph(page);
   // Low: FABRIK needs forward and backward passes (the arm alone does not reach it from the
   // first shoulder), and the body stops to reach.
@@ -98,7 +100,7 @@ test('FABRIK step by step draws the shoulder\'s cone and the elbow\'s hinge the 
       // No pose, no constraints: the caption says where they come in.
       expect(s.constraints).toBeNull();
       expect(drawn).toBeNull();
-      await expect(page.getByTestId('reach-constraints')).toContainText('applied on the way back');
+      expect(st.constraintsCaption).toContain('applied on the way back');
       forward++;
       continue;
     }
@@ -131,12 +133,12 @@ test('FABRIK step by step draws the shoulder\'s cone and the elbow\'s hinge the 
     expect(hinge.hiDeg).toBe(c.elbow.hi_deg);
     expect(hinge.angleDeg).toBeGreaterThanOrEqual(hinge.loDeg! - 1e-6);
     expect(hinge.angleDeg).toBeLessThanOrEqual(hinge.hiDeg! + 1e-6);
-    // The caption gives the core's numbers.
-    const caption = page.getByTestId('reach-constraints');
+    // The caption gives the core's numbers, and the panel shows it.
     const deg = (a: number) => `${(Math.abs(a) < 0.05 ? 0 : a).toFixed(1)}°`;
-    await expect(caption).toContainText(`bent ${deg(c.elbow.angle_deg)}`);
-    await expect(caption).toContainText(`range ${deg(c.elbow.lo_deg!)} to ${deg(c.elbow.hi_deg!)}`);
-    await expect(caption).toContainText(`semi-axes ${deg(c.shoulder!.semi_axes_deg[0])}`);
+    expect(st.constraintsCaption).toContain(`bent ${deg(c.elbow.angle_deg)}`);
+    expect(st.constraintsCaption).toContain(`range ${deg(c.elbow.lo_deg!)} to ${deg(c.elbow.hi_deg!)}`);
+    expect(st.constraintsCaption).toContain(`semi-axes ${deg(c.shoulder!.semi_axes_deg[0])}`);
+    await expect(page.getByTestId('reach-constraints')).toHaveText(st.constraintsCaption);
     if (k === 0) {
       expect(st.characterGhosted).toBe(true);
       // The first step brings the camera close to the arm: shoulder, elbow and hand in view.
