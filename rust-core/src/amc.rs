@@ -15,8 +15,8 @@ use std::fmt::Write;
 /// The header comment that states a file's frame rate: `# fps: 30`.
 pub const FPS_COMMENT: &str = "fps:";
 
-/// Files longer than this are refused rather than filling memory (≈ 70 min at 120 fps).
-pub const MAX_FRAMES: usize = 500_000;
+pub use crate::limits::MAX_FRAMES;
+use crate::limits::{pose_cells_exceeded, MAX_POSITION_M};
 
 /// A clip as channel values: frames × [`Skeleton::channel_count`] values in the skeleton's
 /// channel layout (root channels in `:root order`, then each bone's dofs in bone order).
@@ -48,6 +48,7 @@ pub fn parse_amc(
     skeleton: &Skeleton,
     fps: f64,
 ) -> Result<Motion, ParseError> {
+    crate::limits::check_file_size(file, text)?;
     let err = |line: usize, kind: K| ParseError::new(file, line, kind);
     let last_line = text.lines().count().max(1);
     if !(fps.is_finite() && fps > 0.0 && fps <= 10_000.0) {
@@ -80,6 +81,7 @@ pub fn parse_amc(
         }
     };
     let channels = skeleton.channel_count();
+    let joints = skeleton.joint_count();
     let to_m = skeleton.length_to_metres();
 
     let mut unit = skeleton.angle_unit;
@@ -166,11 +168,15 @@ pub fn parse_amc(
             if let Ok(n) = head.parse::<i64>() {
                 if !in_header {
                     close_frame(&mut seen, frame_number, frame_line)?;
-                    if n != frame_number + 1 {
+                    let next = frame_number.checked_add(1);
+                    if next != Some(n) {
                         return Err(err(
                             l.number,
                             K::Expected {
-                                expected: format!("frame {}", frame_number + 1),
+                                expected: match next {
+                                    Some(k) => format!("frame {k}"),
+                                    None => "no frame after the largest number".into(),
+                                },
                                 found: format!("frame {n}"),
                             },
                         ));
@@ -179,10 +185,20 @@ pub fn parse_amc(
                 if frames >= MAX_FRAMES {
                     return Err(err(
                         l.number,
-                        K::Invalid {
-                            what: format!(
-                                "more than {MAX_FRAMES} frames: refusing a file this long"
-                            ),
+                        K::TooLarge {
+                            what: "the clip".into(),
+                            found: format!("more than {MAX_FRAMES} frames"),
+                            limit: format!("{MAX_FRAMES} frames"),
+                        },
+                    ));
+                }
+                if let Some((found, limit)) = pose_cells_exceeded(frames + 1, joints) {
+                    return Err(err(
+                        l.number,
+                        K::TooLarge {
+                            what: "the clip".into(),
+                            found: format!("more than {found}"),
+                            limit,
                         },
                     ));
                 }
@@ -233,7 +249,18 @@ pub fn parse_amc(
             values[row + k] = if channel.is_rotation() {
                 unit.to_radians(v)
             } else {
-                v * to_m
+                let m = v * to_m;
+                if m.is_nan() || m.abs() > MAX_POSITION_M {
+                    return Err(err(
+                        l.number,
+                        K::TooLarge {
+                            what,
+                            found: format!("{m:.3e} m"),
+                            limit: format!("{MAX_POSITION_M:.0e} m (check ':units length')"),
+                        },
+                    ));
+                }
+                m
             };
         }
     }

@@ -6,7 +6,8 @@
 //! `limits (lo hi)` one per dof, continuation lines holding only `(lo hi)`), `:hierarchy`
 //! (`begin`, lines `parent child…`, `end`).
 
-use crate::error::{lines, number, Line, ParseError, ParseErrorKind as K};
+use crate::error::{clip, lines, number, Line, ParseError, ParseErrorKind as K};
+use crate::limits::{name_too_long, MAX_BONES, MAX_BONE_M, MAX_POSITION_M};
 use crate::skeleton::{compose, AngleUnit, Bone, Channel, Root, Skeleton};
 use glam::DVec3;
 use std::collections::HashMap;
@@ -14,6 +15,7 @@ use std::fmt::Write;
 
 /// Parses an ASF file's text. `file` is the name used in error messages.
 pub fn parse_asf(file: &str, text: &str) -> Result<Skeleton, ParseError> {
+    crate::limits::check_file_size(file, text)?;
     Parser::new(file, text).parse()
 }
 
@@ -54,6 +56,18 @@ impl<'a> Parser<'a> {
 
     fn expected(&self, line: usize, expected: &str, found: &str) -> ParseError {
         ParseError::expected(self.file, line, expected, found)
+    }
+
+    /// Past one of [`crate::limits`].
+    fn too_large(&self, line: usize, what: &str, found: String, limit: String) -> ParseError {
+        self.err(
+            line,
+            K::TooLarge {
+                what: what.into(),
+                found,
+                limit,
+            },
+        )
     }
 
     fn num(&self, line: usize, what: &str, token: &str) -> Result<f64, ParseError> {
@@ -129,10 +143,12 @@ impl<'a> Parser<'a> {
                         match l.tokens[0] {
                             "length" => {
                                 let [v] = self.numbers::<1>(l, "the length unit")?;
-                                if v <= 0.0 {
+                                // Metres are value / L × 0.0254: an L outside this range makes
+                                // every length vanish or overflow.
+                                if !(1e-6..=1e6).contains(&v) {
                                     return Err(self.expected(
                                         l.number,
-                                        "a positive length",
+                                        "a length unit between 1e-6 and 1e6",
                                         l.tokens[1],
                                     ));
                                 }
@@ -167,7 +183,7 @@ impl<'a> Parser<'a> {
                 ":documentation" => {
                     self.section_lines();
                 }
-                ":root" => root = Some(self.parse_root(num, angle_unit, length_multiplier)?),
+                ":root" => root = Some((num, self.parse_root(num)?)),
                 ":bonedata" => raw_bones = Some(self.parse_bonedata()?),
                 ":hierarchy" => hierarchy = Some(self.parse_hierarchy(num)?),
                 other => {
@@ -176,7 +192,7 @@ impl<'a> Parser<'a> {
             }
         }
         let last = self.last_line;
-        let root = root.ok_or_else(|| {
+        let (root_line, mut root) = root.ok_or_else(|| {
             self.err(
                 last,
                 K::MissingSection {
@@ -184,6 +200,18 @@ impl<'a> Parser<'a> {
                 },
             )
         })?;
+        // The units hold for the whole file, wherever `:units` stands: the root is converted
+        // once they are all read (as the bones are).
+        root.position *= crate::skeleton::METRES_PER_INCH / length_multiplier;
+        root.axis_rotation = euler(root.axis_order, root.orientation_values, angle_unit);
+        if !within(root.position, MAX_POSITION_M) {
+            return Err(self.too_large(
+                root_line,
+                "the root position",
+                format!("{:.3e} m from the origin", root.position.length()),
+                format!("{MAX_POSITION_M:.0e} m (check ':units length')"),
+            ));
+        }
         let raw_bones = raw_bones.ok_or_else(|| {
             self.err(
                 last,
@@ -225,7 +253,9 @@ impl<'a> Parser<'a> {
         start..self.at
     }
 
-    fn parse_root(&mut self, line: usize, unit: AngleUnit, lm: f64) -> Result<Root, ParseError> {
+    /// The `:root` section, its position and orientation as the file gives them (the caller
+    /// converts them once the units are known).
+    fn parse_root(&mut self, line: usize) -> Result<Root, ParseError> {
         let mut order = None;
         let mut axis = None;
         let mut position = DVec3::ZERO;
@@ -253,7 +283,7 @@ impl<'a> Parser<'a> {
                 }
                 "position" => {
                     let v = self.numbers::<3>(l, "the root position")?;
-                    position = DVec3::from_array(v) * (crate::skeleton::METRES_PER_INCH / lm);
+                    position = DVec3::from_array(v);
                 }
                 "orientation" => orientation = self.numbers::<3>(l, "the root orientation")?,
                 other => {
@@ -269,13 +299,12 @@ impl<'a> Parser<'a> {
         }
         let order = order.ok_or_else(|| self.expected(line, "an 'order' line in :root", "none"))?;
         let axis_order = axis.unwrap_or([Channel::Rx, Channel::Ry, Channel::Rz]);
-        let axis_rotation = euler(axis_order, orientation, unit);
         Ok(Root {
             order,
             axis_order,
             position,
             orientation_values: orientation,
-            axis_rotation,
+            axis_rotation: glam::DQuat::IDENTITY,
         })
     }
 
@@ -295,6 +324,14 @@ impl<'a> Parser<'a> {
             if head == "begin" {
                 if current.is_some() {
                     return Err(self.expected(num, "'end' before the next 'begin'", "begin"));
+                }
+                if bones.len() >= MAX_BONES {
+                    return Err(self.too_large(
+                        num,
+                        "the skeleton",
+                        format!("more than {MAX_BONES} bones"),
+                        format!("{MAX_BONES} bones"),
+                    ));
                 }
                 current = Some(RawBone {
                     line: num,
@@ -332,14 +369,21 @@ impl<'a> Parser<'a> {
                         .tokens
                         .get(1)
                         .ok_or_else(|| self.expected(num, "a bone name", "nothing"))?;
+                    if let Some((found, limit)) = name_too_long(n) {
+                        return Err(self.too_large(num, "the bone's name", found, limit));
+                    }
                     bone.name = Some(n.to_string());
                 }
                 "direction" => {
                     let v = DVec3::from_array(self.numbers::<3>(l, "the bone direction")?);
-                    if v.length() < 1e-9 {
+                    // Scaled by its largest component first: |v| of a direction such as
+                    // 1e200 0 0 overflows, and normalising it would lose the bone's extent.
+                    let big = v.abs().max_element();
+                    let unit = (v / big).normalize_or_zero();
+                    if big == 0.0 || unit.length_squared() < 0.5 || v.length() < 1e-9 {
                         return Err(self.expected(num, "a non-zero direction", "0 0 0"));
                     }
-                    bone.direction = Some(v.normalize());
+                    bone.direction = Some(unit);
                 }
                 "length" => {
                     let [v] = self.numbers::<1>(l, "the bone length")?;
@@ -518,6 +562,14 @@ impl<'a> Parser<'a> {
                     .map(|&(lo, hi)| (angle_unit.to_radians(lo), angle_unit.to_radians(hi)))
                     .collect()
             };
+            if (length * to_m).is_nan() || length * to_m > MAX_BONE_M {
+                return Err(self.too_large(
+                    b.line,
+                    &format!("bone '{}'", clip(&name)),
+                    format!("{:.3e} m long", length * to_m),
+                    format!("{MAX_BONE_M:.0} m a bone (check ':units length')"),
+                ));
+            }
             index.insert(name.clone(), bones.len());
             bones.push(Bone {
                 name,
@@ -571,28 +623,46 @@ impl<'a> Parser<'a> {
                 },
             ));
         }
-        // Cycles: follow parents from each bone; reaching the root is required.
+        // Cycles: follow parents from each bone until the root or a joint already known to
+        // reach it (so each joint is walked once: linear in the bones); meeting a joint of the
+        // walk in hand again is a cycle.
         let joints = bones.len() + 1;
-        for start in 0..bones.len() {
-            let mut seen = vec![false; joints];
-            let mut j = start + 1;
-            let mut path = vec![bones[start].name.clone()];
-            while j != 0 {
-                if seen[j] {
-                    return Err(self.err(
-                        parent_line[start],
-                        K::Cycle {
-                            path: path.join(" → "),
-                        },
-                    ));
-                }
-                seen[j] = true;
+        const UNSEEN: u8 = 0;
+        const ON_WALK: u8 = 1;
+        const REACHES_ROOT: u8 = 2;
+        let mut state = vec![UNSEEN; joints];
+        state[0] = REACHES_ROOT;
+        let mut walk = Vec::new();
+        for start in 1..joints {
+            walk.clear();
+            let mut j = start;
+            while state[j] == UNSEEN {
+                state[j] = ON_WALK;
+                walk.push(j);
                 j = bones[j - 1].parent;
-                path.push(if j == 0 {
-                    "root".into()
-                } else {
-                    bones[j - 1].name.clone()
-                });
+            }
+            if state[j] == ON_WALK {
+                // The cycle is the walk from j's first visit on.
+                let from = walk.iter().position(|&k| k == j).unwrap_or(0);
+                let cycle = &walk[from..];
+                let mut names: Vec<String> = cycle
+                    .iter()
+                    .take(6)
+                    .map(|&k| clip(&bones[k - 1].name).into_owned())
+                    .collect();
+                if cycle.len() > 6 {
+                    names.push(format!("… ({} bones)", cycle.len()));
+                }
+                names.push(clip(&bones[j - 1].name).into_owned());
+                return Err(self.err(
+                    parent_line[j - 1],
+                    K::Cycle {
+                        path: names.join(" → "),
+                    },
+                ));
+            }
+            for &k in &walk {
+                state[k] = REACHES_ROOT;
             }
         }
         let parents: Vec<Option<usize>> = std::iter::once(None)
@@ -624,6 +694,11 @@ impl<'a> Parser<'a> {
             roles: Default::default(),
         })
     }
+}
+
+/// Whether every coordinate of `v` is within `max` (metres) of 0.
+fn within(v: DVec3, max: f64) -> bool {
+    v.is_finite() && v.abs().max_element() <= max
 }
 
 fn limit_value(t: &str) -> Option<f64> {

@@ -1,7 +1,24 @@
 //! Errors are values: every failure to read a file names the file, the line and what was
 //! expected, so the CLI and the page can say it in words.
 
+use std::borrow::Cow;
 use thiserror::Error;
+
+/// Text from a file as an error message shows it: whole up to [`CLIP_CHARS`] characters, else
+/// its start and its length (a hostile file's megabyte-long token is not repeated in full).
+pub fn clip(s: &str) -> Cow<'_, str> {
+    match s.char_indices().nth(CLIP_CHARS) {
+        None => Cow::Borrowed(s),
+        Some(_) => {
+            let end = s.char_indices().nth(CLIP_KEEP).map_or(s.len(), |(i, _)| i);
+            Cow::Owned(format!("{}… ({} bytes)", &s[..end], s.len()))
+        }
+    }
+}
+
+/// The longest file text an error message shows whole, and how much of longer text it keeps.
+pub const CLIP_CHARS: usize = 80;
+const CLIP_KEEP: usize = 48;
 
 /// A file that could not be read as ASF or AMC.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -19,43 +36,43 @@ pub struct ParseError {
 pub enum ParseErrorKind {
     #[error("the file is empty")]
     Empty,
-    #[error("expected {expected}, found {found}")]
+    #[error("expected {expected}, found {}", clip(.found))]
     Expected { expected: String, found: String },
-    #[error("expected a number for {what}, found '{found}'")]
+    #[error("expected a number for {}, found '{}'", clip(.what), clip(.found))]
     NotANumber { what: String, found: String },
-    #[error("bone '{bone}' has {expected} degrees of freedom, but this line gives {found} values")]
+    #[error("bone '{}' has {expected} degrees of freedom, but this line gives {found} values", clip(.bone))]
     WrongValueCount {
         bone: String,
         expected: usize,
         found: usize,
     },
-    #[error("bone '{name}' is not in the skeleton")]
+    #[error("bone '{}' is not in the skeleton", clip(.name))]
     UnknownBone { name: String },
-    #[error("bone '{name}' appears twice in this frame")]
+    #[error("bone '{}' appears twice in this frame", clip(.name))]
     RepeatedBoneInFrame { name: String },
-    #[error("frame {frame} is truncated: missing {missing}")]
+    #[error("frame {frame} is truncated: missing {}", clip(.missing))]
     TruncatedFrame { frame: i64, missing: String },
-    #[error("bone '{name}' is defined twice")]
+    #[error("bone '{}' is defined twice", clip(.name))]
     DuplicateBone { name: String },
-    #[error("bone '{name}' is not attached to anything in :hierarchy")]
+    #[error("bone '{}' is not attached to anything in :hierarchy", clip(.name))]
     MissingFromHierarchy { name: String },
-    #[error("bone '{name}' is given a parent twice in :hierarchy")]
+    #[error("bone '{}' is given a parent twice in :hierarchy", clip(.name))]
     RepeatedInHierarchy { name: String },
     #[error("the hierarchy has a cycle: {path}")]
     Cycle { path: String },
-    #[error("unknown section '{name}'")]
+    #[error("unknown section '{}'", clip(.name))]
     UnknownSection { name: String },
-    #[error("missing section '{name}'")]
+    #[error("missing section '{}'", clip(.name))]
     MissingSection { name: String },
-    #[error("unknown field '{name}' in {context}")]
+    #[error("unknown field '{}' in {context}", clip(.name))]
     UnknownField { name: String, context: String },
-    #[error("unsupported degree of freedom '{name}' (walkreach reads rotations rx ry rz)")]
+    #[error("unsupported degree of freedom '{}' (walkreach reads rotations rx ry rz)", clip(.name))]
     UnsupportedDof { name: String },
-    #[error("joint '{name}' is defined twice")]
+    #[error("joint '{}' is defined twice", clip(.name))]
     DuplicateJoint { name: String },
-    #[error("unknown channel '{name}' (BVH channels are Xposition Yposition Zposition Xrotation Yrotation Zrotation)")]
+    #[error("unknown channel '{}' (BVH channels are Xposition Yposition Zposition Xrotation Yrotation Zrotation)", clip(.name))]
     UnknownChannel { name: String },
-    #[error("'{joint}', opened on line {opened}, is not closed by '}}'")]
+    #[error("'{}', opened on line {opened}, is not closed by '}}'", clip(.joint))]
     UnclosedBrace { joint: String, opened: usize },
     #[error("frame {frame} has {found} values, the hierarchy's channels need {expected}")]
     FrameValueCount {
@@ -68,10 +85,11 @@ pub enum ParseErrorKind {
     #[error("the file has {found} frames; walkreach refuses more than {max}")]
     TooManyFrames { found: usize, max: usize },
     #[error(
-        "the frame time must be a number of seconds of at least 0.0001 (10000 fps), not {found}"
+        "the frame time must be a number of seconds of at least 0.0001 (10000 fps), not {}",
+        clip(.found)
     )]
     BadFrameTime { found: String },
-    #[error("this file's skeleton is not the one of {first}: at joint '{joint}', {what}")]
+    #[error("this file's skeleton is not the one of {}: at joint '{}', {what}", clip(.first), clip(.joint))]
     SkeletonDiffers {
         first: String,
         joint: String,
@@ -79,6 +97,13 @@ pub enum ParseErrorKind {
     },
     #[error("{what}")]
     Invalid { what: String },
+    /// Past one of [`crate::limits`]: `what` is `found`, more than walkreach reads (`limit`).
+    #[error("{what} is {found}; walkreach reads at most {limit}")]
+    TooLarge {
+        what: String,
+        found: String,
+        limit: String,
+    },
 }
 
 impl ParseError {

@@ -16,6 +16,7 @@ pub mod graph;
 pub mod ik;
 pub mod info;
 pub mod library;
+pub mod limits;
 mod par;
 pub mod plan;
 pub mod quality;

@@ -918,7 +918,24 @@ fn end_site_names_stay_unique() {
 
 #[test]
 fn deep_nesting_does_not_overflow_the_stack() {
-    let depth = 20_000;
+    // As deep as the joint limit allows (every joint nested in the last); deeper is refused.
+    let t = nested_bvh(walkreach::limits::MAX_BONES + 1);
+    let e = parse_bvh("deep.bvh", &nested_bvh(20_000)).unwrap_err();
+    assert!(matches!(e.kind, K::TooLarge { .. }), "{e}");
+    let depth = walkreach::limits::MAX_BONES + 1;
+    let b = parse_bvh("deep.bvh", &t).unwrap();
+    let imp = b.import(Units::Metres);
+    assert_eq!(imp.skeleton.joint_count(), depth);
+    let p = core_positions(&imp);
+    assert!(p[0].iter().all(|v| v.is_finite()));
+    // Unclosed at that depth: an error, not a crash.
+    let cut = t.find("}\n").unwrap();
+    let e = parse_bvh("deep.bvh", &t[..cut]).unwrap_err();
+    assert!(matches!(e.kind, K::UnclosedBrace { .. }), "{e}");
+}
+
+/// A BVH of `depth` joints, each nested in the one before.
+fn nested_bvh(depth: usize) -> String {
     let mut t = String::from(
         "HIERARCHY\nROOT j0\n{\nOFFSET 0 0 0\nCHANNELS 3 Zrotation Xrotation Yrotation\n",
     );
@@ -930,15 +947,7 @@ fn deep_nesting_does_not_overflow_the_stack() {
     t.push_str(&"}\n".repeat(depth));
     let frame = vec!["1"; 3 + depth - 1].join(" ");
     t.push_str(&format!("MOTION\nFrames: 1\nFrame Time: 0.01\n{frame}\n"));
-    let b = parse_bvh("deep.bvh", &t).unwrap();
-    let imp = b.import(Units::Metres);
-    assert_eq!(imp.skeleton.joint_count(), depth);
-    let p = core_positions(&imp);
-    assert!(p[0].iter().all(|v| v.is_finite()));
-    // Unclosed at that depth: an error, not a crash.
-    let cut = t.find("}\n").unwrap();
-    let e = parse_bvh("deep.bvh", &t[..cut]).unwrap_err();
-    assert!(matches!(e.kind, K::UnclosedBrace { .. }), "{e}");
+    t
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -737,3 +737,46 @@ fn a_path_file_that_is_not_one_is_named_with_where_it_goes_wrong() {
         );
     }
 }
+
+#[test]
+fn a_search_of_no_expansions_is_refused_in_words() {
+    // It once exited 0 and wrote a walk `inspect` could not read.
+    let d = tmp("no-expansions");
+    let path = write(&d, "p.json", "{\"points\": [[0, 0], [0, 3]]}");
+    let out = d.join("w.amc").display().to_string();
+    let mut args: Vec<String> = vec!["plan".into()];
+    args.extend(library_args());
+    args.extend(["--path", &path, "--max-expansions", "0", "--out", &out].map(String::from));
+    let o = walkreach(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("at least one expansion"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!Path::new(&out).exists());
+}
+
+#[test]
+fn files_past_the_size_limit_are_refused_without_reading_them_whole() {
+    // A sparse file larger than the limit (no disk used), and an endless device.
+    let d = tmp("too-large");
+    let big = d.join("big.asf");
+    let f = std::fs::File::create(&big).unwrap();
+    f.set_len(walkreach::limits::MAX_FILE_BYTES as u64 + 4096)
+        .unwrap();
+    let mut files = vec![big.display().to_string()];
+    if Path::new("/dev/zero").exists() {
+        files.push("/dev/zero".into());
+    }
+    let amc = write(&d, "tiny.amc", TINY_AMC);
+    for file in &files {
+        let o = walkreach(&["inspect", "--asf", file, &amc]);
+        assert_eq!(o.status.code(), Some(1), "{file}");
+        assert!(
+            stderr(&o).contains("larger than 256.0 MiB, the most walkreach reads from one file"),
+            "{file}: {}",
+            stderr(&o)
+        );
+    }
+}

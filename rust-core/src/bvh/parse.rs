@@ -12,8 +12,10 @@
 //! frame; frames are numbered from 1 in messages.
 
 use super::{channel_name, Bvh, BvhJoint};
-use crate::amc::MAX_FRAMES;
 use crate::error::{number, ParseError, ParseErrorKind as K};
+use crate::limits::{
+    name_too_long, pose_cells_exceeded, MAX_BONES, MAX_BVH_COORDINATE, MAX_FRAMES,
+};
 use crate::skeleton::Channel;
 use glam::DVec3;
 use std::collections::HashSet;
@@ -23,6 +25,7 @@ const MIN_FRAME_TIME: f64 = 1e-4;
 
 /// Parses a BVH file's text. `file` is the name used in error messages.
 pub fn parse_bvh(file: &str, text: &str) -> Result<Bvh, ParseError> {
+    crate::limits::check_file_size(file, text)?;
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let lines = split_lines(text);
     let mut p = Parser {
@@ -186,6 +189,18 @@ impl<'a> Parser<'a> {
     }
 
     /// The next token, or an "expected …, found the end of the file" error.
+    /// A position or offset value past [`MAX_BVH_COORDINATE`].
+    fn coordinate_too_large(&self, line: usize, what: &str, v: f64) -> ParseError {
+        self.err(
+            line,
+            K::TooLarge {
+                what: what.into(),
+                found: format!("{v:.3e}"),
+                limit: format!("{MAX_BVH_COORDINATE:.0e} in the file's unit"),
+            },
+        )
+    }
+
     fn next_or(&mut self, expected: &str) -> Result<Tok<'a>, ParseError> {
         self.cursor
             .next()
@@ -208,6 +223,16 @@ impl<'a> Parser<'a> {
                 keyword.line,
                 &format!("a joint name after {}", keyword.text),
                 "nothing",
+            ));
+        }
+        if let Some((found, limit)) = name_too_long(&name) {
+            return Err(self.err(
+                keyword.line,
+                K::TooLarge {
+                    what: "the joint's name".into(),
+                    found,
+                    limit,
+                },
             ));
         }
         Ok(name)
@@ -282,6 +307,9 @@ impl<'a> Parser<'a> {
                     for x in &mut v {
                         let n = self.next_or(&format!("3 numbers after OFFSET in '{name}'"))?;
                         *x = number(self.file, n.line, &what, n.text)?;
+                        if x.abs() > MAX_BVH_COORDINATE {
+                            return Err(self.coordinate_too_large(n.line, &what, *x));
+                        }
                     }
                     if let Some(r) = stack.last_mut() {
                         r.joint.offset = DVec3::from_array(v);
@@ -374,6 +402,16 @@ impl<'a> Parser<'a> {
                     };
                     self.open_brace(&what)?;
                     let parent = slots.last().copied();
+                    if done.len() > MAX_BONES {
+                        return Err(self.err(
+                            t.line,
+                            K::TooLarge {
+                                what: "the skeleton".into(),
+                                found: format!("more than {MAX_BONES} joints and end sites"),
+                                limit: format!("{} joints and end sites", MAX_BONES + 1),
+                            },
+                        ));
+                    }
                     done.push(None);
                     slots.push(done.len() - 1);
                     stack.push(Raw {
@@ -477,6 +515,16 @@ impl<'a> Parser<'a> {
                 if count == 0 {
                     return Err(self.expected(n, "at least one frame", "Frames: 0"));
                 }
+                if let Some((found, limit)) = pose_cells_exceeded(count, joints.len()) {
+                    return Err(self.err(
+                        n,
+                        K::TooLarge {
+                            what: "the clip".into(),
+                            found,
+                            limit,
+                        },
+                    ));
+                }
                 frames = Some(count);
             } else if let Some(v) = after_keyword(&low, "frame time") {
                 if frame_time.is_some() {
@@ -521,6 +569,16 @@ impl<'a> Parser<'a> {
             }
             if found > declared {
                 first_extra.get_or_insert(n);
+                if let Some((what, limit)) = pose_cells_exceeded(found, joints.len()) {
+                    return Err(self.err(
+                        n,
+                        K::TooLarge {
+                            what: "the clip".into(),
+                            found: format!("more than {what}"),
+                            limit,
+                        },
+                    ));
+                }
             }
             let mut given = 0usize;
             for (k, tok) in s.split_whitespace().enumerate() {
@@ -529,7 +587,15 @@ impl<'a> Parser<'a> {
                     continue;
                 };
                 match tok.parse::<f64>() {
-                    Ok(v) if v.is_finite() => values.push(v),
+                    Ok(v)
+                        if v.is_finite() && (ch.is_rotation() || v.abs() <= MAX_BVH_COORDINATE) =>
+                    {
+                        values.push(v)
+                    }
+                    Ok(v) if v.is_finite() => {
+                        let what = format!("{joint} {} in frame {found}", channel_name(ch));
+                        return Err(self.coordinate_too_large(n, &what, v));
+                    }
                     // The slow path only builds the message.
                     _ => {
                         let what = format!("{joint} {} in frame {found}", channel_name(ch));

@@ -58,7 +58,7 @@ pub use arrival::{
     SETTLE_SPEED,
 };
 pub use graph::{heading_of, PlanEdge, PlanGraph};
-pub use path::{dist, FloorPath, MAX_PATH_M};
+pub use path::{dist, parse_path_file, FloorPath, MAX_PATH_M};
 pub use synthesis::{
     evaluate, frame_fits, synthesize, synthesize_walk, walk_edges, Ending, FrameFit, Synthesized,
     DOUBLE_SUPPORT_WITHIN_S, END_M,
@@ -87,6 +87,8 @@ pub enum PlanError {
     NotFinite { index: usize, x: f64, z: f64 },
     #[error("the path is {length:.0} m long; walkreach plans paths up to {max:.0} m", max = MAX_PATH_M)]
     TooLong { length: f64 },
+    #[error("the path has {points} points; walkreach reads paths of at most {max}", max = crate::limits::MAX_PATH_POINTS)]
+    TooManyPoints { points: usize },
     #[error("the motion graph has no walk to search: build a graph with transitions first")]
     NoGraph,
     #[error("{what}")]
@@ -465,6 +467,11 @@ fn check(g: &PlanGraph, p: &PlanParams) -> Result<(), PlanError> {
         if !(v.is_finite() && (0.0..=hi).contains(&v)) {
             return bad(format!("{what} must be between 0 and {hi}{unit}, not {v}"));
         }
+    }
+    if p.max_expansions == 0 {
+        return bad(
+            "the search needs at least one expansion (max_expansions 0 searches nothing)".into(),
+        );
     }
     if g.starts.is_empty() {
         return Err(PlanError::NoGraph);

@@ -26,11 +26,17 @@ pub struct FloorPath {
 }
 
 impl FloorPath {
-    /// Checks and prepares a path: finite points, at least two distinct, at most [`MAX_PATH_M`].
+    /// Checks and prepares a path: finite points, at least two distinct, at most [`MAX_PATH_M`]
+    /// and [`crate::limits::MAX_PATH_POINTS`].
     /// Repeated consecutive points are dropped.
     pub fn new(points: &[(f64, f64)]) -> Result<FloorPath, PlanError> {
         if points.is_empty() {
             return Err(PlanError::Empty);
+        }
+        if points.len() > crate::limits::MAX_PATH_POINTS {
+            return Err(PlanError::TooManyPoints {
+                points: points.len(),
+            });
         }
         if let Some((index, &(x, z))) = points
             .iter()
@@ -123,4 +129,19 @@ impl FloorPath {
     pub fn end(&self) -> (f64, f64) {
         self.points[self.points.len() - 1]
     }
+}
+
+/// A path file, `{"points": [[x, z], …]}` in metres (what `walkreach plan --path` reads and the
+/// page's "Save path" writes).
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PathFile {
+    points: Vec<[f64; 2]>,
+}
+
+/// The points of a path file's text ([`FloorPath::new`] checks them as a path). JSON's errors
+/// name the line and column where the text stops being one.
+pub fn parse_path_file(text: &str) -> Result<Vec<(f64, f64)>, serde_json::Error> {
+    let file: PathFile = serde_json::from_str(text)?;
+    Ok(file.points.into_iter().map(|[x, z]| (x, z)).collect())
 }

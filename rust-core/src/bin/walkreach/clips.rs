@@ -105,10 +105,23 @@ pub fn file_name(p: &Path) -> String {
         .unwrap_or_else(|| p.display().to_string())
 }
 
-/// A text file's contents.
+/// A text file's contents, read no further than [`walkreach::limits::MAX_FILE_BYTES`] (a device
+/// such as /dev/zero, or a file too large for walkreach, is refused once past it).
 pub fn read(p: &Path) -> Result<String, Failure> {
-    let bytes =
-        std::fs::read(p).map_err(|e| Failure(format!("{}: cannot read: {e}", p.display())))?;
+    use std::io::Read;
+    let cannot = |e: std::io::Error| Failure(format!("{}: cannot read: {e}", p.display()));
+    let limit = walkreach::limits::MAX_FILE_BYTES;
+    let mut bytes = Vec::new();
+    std::fs::File::open(p)
+        .and_then(|f| f.take(limit as u64 + 1).read_to_end(&mut bytes))
+        .map_err(cannot)?;
+    if bytes.len() > limit {
+        return Err(Failure(format!(
+            "{}: larger than {}, the most walkreach reads from one file",
+            p.display(),
+            walkreach::limits::bytes(limit)
+        )));
+    }
     String::from_utf8(bytes).map_err(|e| Failure(format!("{}: not a text file ({e})", p.display())))
 }
 

@@ -953,23 +953,15 @@ fn bench_cmd(
 }
 
 /// A path file: `{"points": [[x, z], …]}` (metres on the floor).
-#[derive(serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-struct PathFile {
-    points: Vec<[f64; 2]>,
-}
-
 /// Reads a path file; a file that is not one is named with the line and column where it
 /// stops being one.
 fn read_path(p: &Path) -> Result<Vec<(f64, f64)>, Failure> {
-    let text = read(p)?;
-    let file: PathFile = serde_json::from_str(&text).map_err(|e| {
+    walkreach::plan::parse_path_file(&read(p)?).map_err(|e| {
         Failure(format!(
             "{}: not a path file ({{\"points\": [[x, z], …]}}): {e}",
             p.display()
         ))
-    })?;
-    Ok(file.points.into_iter().map(|[x, z]| (x, z)).collect())
+    })
 }
 
 /// A `{"points": …}` file as a checked floor path (its errors name the file).
