@@ -140,6 +140,32 @@ test('files that are neither .asf, .amc nor .bvh are refused in words', async ({
   expect(await clips(page)).toEqual(before);
 });
 
+test('a file past the size limit is refused before it is read, in words, and the library stays', async ({ page }) => {
+  await openPage(page);
+  const before = await clips(page);
+  // A real 512 MiB file (one 1 MiB part, repeated) dropped with a small good one: the big one is
+  // refused by its size alone, the small one is read.
+  const transfer = await page.evaluateHandle(() => {
+    const part = new Uint8Array(1 << 20).fill(32);
+    const dt = new DataTransfer();
+    dt.items.add(new File(Array.from({ length: 512 }, () => part), 'huge.bvh'));
+    dt.items.add(new File(['hello'], 'notes.txt'));
+    return dt;
+  });
+  await page.dispatchEvent('#viewport', 'dragenter', { dataTransfer: transfer });
+  await page.dispatchEvent('#viewport', 'drop', { dataTransfer: transfer });
+  await expect.poll(async () => (await errors(page)).length).toBe(2);
+  const words = await errors(page);
+  expect(words[0]).toBe('huge.bvh: the file is 512.0 MiB; walkreach reads files of at most 256.0 MiB. Nothing of it was read.');
+  expect(words[1]).toMatch(/notes\.txt/);
+  expect(await clips(page)).toEqual(before);
+  // The page goes on: the message is dismissed and a clip still plays.
+  await page.getByRole('button', { name: 'Dismiss' }).click();
+  const last = before.at(-1)!.name;
+  await page.getByTestId('clip-list').locator('button.clip', { hasText: last }).first().click();
+  await expect.poll(async () => (await page.evaluate(() => window.__walkreach!.current.clip))).toBe(last);
+});
+
 test('a core panic shows the crash banner, keeps the view, and the core comes back', async ({ page }) => {
   await openPage(page);
   const before = await clips(page);

@@ -37,3 +37,8 @@ fn the_pages_library_types_are_generated_from_the_core() {
 fn the_ik_bench_types_are_generated_from_the_core() {
     check("ik.ts", walkreach::ik::report::typescript());
 }
+
+#[test]
+fn the_pages_limits_are_the_cores() {
+    check("limits.ts", walkreach::limits::typescript());
+}

@@ -9,6 +9,7 @@
 
 import type { ClipInfo, Footprint, PoseBuffer, RoleJoints, SkeletonInfo } from './core/types';
 import type { SkeletonRef, TextFile } from './protocol';
+import { MAX_FILE_BYTES } from './core/generated/limits';
 
 /** Where a clip came from: the built-in library (public/clips/) or files the user added. */
 export type ClipSource = 'default' | 'user';
@@ -99,6 +100,27 @@ const stem = (name: string): string => {
   const dot = name.lastIndexOf('.');
   return (dot > 0 ? name.slice(0, dot) : name).toLowerCase();
 };
+
+/** `n` bytes in words (as the core says them: "612.0 MiB"). */
+function bytes(n: number): string {
+  return n >= 1 << 20 ? `${(n / (1 << 20)).toFixed(1)} MiB` : n >= 1 << 10 ? `${(n / 1024).toFixed(1)} KiB` : `${n} bytes`;
+}
+
+/**
+ * Files past the core's size limit (rust-core/src/limits.rs) are refused before they are read:
+ * read whole, a drop of hundreds of megabytes would fill the tab's memory. The refused files'
+ * messages, and the files kept.
+ */
+export function checkSizes(files: readonly File[]): { kept: File[]; refused: string[] } {
+  const kept: File[] = [];
+  const refused: string[] = [];
+  for (const f of files) {
+    if (f.size > MAX_FILE_BYTES) {
+      refused.push(`${f.name}: the file is ${bytes(f.size)}; walkreach reads files of at most ${bytes(MAX_FILE_BYTES)}. Nothing of it was read.`);
+    } else kept.push(f);
+  }
+  return { kept, refused };
+}
 
 /**
  * Pairs dropped files. Every `.amc` needs a skeleton:

@@ -22,7 +22,7 @@
 import './style.css';
 import { CoreClient, CrashError, ParseError, type BatchResult } from './core-client';
 import { Inspector, type TransitionPlayback } from './inspector/inspector';
-import { Library, planDrop, type ClipEntry, type ClipSource, type SkeletonEntry } from './library';
+import { checkSizes, Library, planDrop, type ClipEntry, type ClipSource, type SkeletonEntry } from './library';
 import { Player, type Playable } from './player';
 import type { BvhAdded } from './core/types';
 import type { AddedClip, ClipRequest, TextFile } from './protocol';
@@ -324,11 +324,17 @@ async function loadDefaults(): Promise<void> {
 // ---------------------------------------------------------------------------------------------
 // Files from the user
 
-async function addFiles(files: File[]): Promise<void> {
-  if (files.length === 0) return;
+async function addFiles(dropped: File[]): Promise<void> {
+  if (dropped.length === 0) return;
   clearErrorPanel();
   if (coreDown) {
     showError('The core is not running: reload the page to read files again.');
+    return;
+  }
+  const { kept: files, refused } = checkSizes(dropped);
+  refused.forEach(showError);
+  if (files.length === 0) {
+    setStatus('Nothing added.');
     return;
   }
   setStatus(`Reading ${files.length === 1 ? files[0]!.name : `${files.length} files`}…`, true);

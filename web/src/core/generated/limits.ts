@@ -1,0 +1,5 @@
+// Generated from rust-core/src/limits.rs: do not edit. To rewrite it:
+// WALKREACH_WRITE_TS=1 cargo test -p walkreach --test ts_types
+
+/** Bytes of one file (ASF, AMC, BVH, a path, a scene) the page reads at most. */
+export const MAX_FILE_BYTES = 268435456;
