@@ -138,7 +138,7 @@ proptest! {
     /// rule.
     #[test]
     fn branch_and_bound_matches_exhaustive_search(g in small_graph(), path in small_path(), limit in 2usize..12, pace in prop_oneof![Just(0.0), 0.0f64..0.1], stand in prop_oneof![Just(0.0), Just(0.01)]) {
-        let t = Target { path: &path, pace, stand, goal: None };
+        let t = Target { path: &path, pace, stand, goal: None, start: None };
         same_best_walk(&g, &t, limit)?;
     }
 
@@ -146,7 +146,7 @@ proptest! {
     /// best walk and never worse than its guarantee allows.
     #[test]
     fn the_default_search_is_within_its_guarantee(g in small_graph(), path in small_path(), limit in 2usize..12, pace in prop_oneof![Just(0.0), 0.0f64..0.1], per_frame in prop_oneof![Just(0.0), 0.0f64..0.05], relative in prop_oneof![Just(0.0), 0.0f64..0.3]) {
-        let t = Target { path: &path, pace, stand: 0.01, goal: None };
+        let t = Target { path: &path, pace, stand: 0.01, goal: None, start: None };
         within_guarantee(&g, &t, limit, Tolerance { per_frame, relative }, u64::MAX)?;
     }
 
@@ -155,7 +155,7 @@ proptest! {
     /// the best walk.
     #[test]
     fn a_horizon_stopped_at_the_task_cap_is_within_its_stated_guarantee(g in small_graph(), path in small_path(), limit in 2usize..12, pace in prop_oneof![Just(0.0), 0.0f64..0.1], per_frame in prop_oneof![Just(0.0), 0.0f64..0.05], task_cap in 0u64..6) {
-        let t = Target { path: &path, pace, stand: 0.01, goal: None };
+        let t = Target { path: &path, pace, stand: 0.01, goal: None, start: None };
         within_guarantee(&g, &t, limit, Tolerance { per_frame, relative: 0.0 }, task_cap)?;
     }
 
@@ -164,7 +164,7 @@ proptest! {
     #[test]
     fn branch_and_bound_matches_exhaustive_search_toward_a_goal(g in small_graph(), path in small_path(), limit in 2usize..12, gx in -1.0f64..1.0, gz in 0.0f64..1.5, radius in 0.05f64..0.6) {
         let goal = NearPoint { at: (gx, gz), radius, refuse_below_z: f64::NEG_INFINITY, refused: AtomicUsize::new(0) };
-        let t = Target { path: &path, pace: 0.01, stand: 0.01, goal: Some(&goal) };
+        let t = Target { path: &path, pace: 0.01, stand: 0.01, goal: Some(&goal), start: None };
         same_best_walk(&g, &t, limit)?;
     }
 

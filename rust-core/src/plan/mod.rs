@@ -74,6 +74,7 @@ use search::{Budget, Ready, Search};
 pub use search::{Executor, Found, Serial, Tolerance, TASKS};
 use serde::Serialize;
 use thiserror::Error;
+pub use walk::Continue;
 pub use walk::Horizon;
 use walk::{start_state, step, State};
 
@@ -144,6 +145,11 @@ pub struct PlanParams {
     /// The walk is the same either way.
     #[serde(default)]
     pub trace_walks: u32,
+    /// The walk goes on from another on the same graph (a scene's next task): its first edge
+    /// leaves where that one's last edge ends, placed there. `None`: any start edge, placed on
+    /// the path's start facing along it.
+    #[serde(default)]
+    pub start: Option<Continue>,
 }
 
 impl PlanParams {
@@ -195,6 +201,7 @@ impl Default for PlanParams {
             task_cap: DEFAULT_TASK_CAP,
             arrive: true,
             trace_walks: 0,
+            start: None,
         }
     }
 }
@@ -476,6 +483,15 @@ fn check(g: &PlanGraph, p: &PlanParams) -> Result<(), PlanError> {
     if g.starts.is_empty() {
         return Err(PlanError::NoGraph);
     }
+    if let Some(c) = &p.start {
+        if c.after >= g.edges.len() || c.edges(g).is_empty() || !c.place.theta.is_finite() {
+            return bad(format!(
+                "the walk cannot go on from edge {} of this graph (it has {} edges)",
+                c.after,
+                g.edges.len()
+            ));
+        }
+    }
     Ok(())
 }
 
@@ -507,13 +523,7 @@ impl<'a> Walks<'a> {
 
     /// A walk that starts with edge `e` at the path's start, facing along it.
     pub fn start(&self, e: usize, h: Horizon) -> WalkAt {
-        WalkAt(step(
-            self.g,
-            self.t,
-            &start_state(self.g, self.t.path, e),
-            e,
-            h,
-        ))
+        WalkAt(step(self.g, self.t, &start_state(self.g, self.t, e), e, h))
     }
 
     /// The edges the walk may take next.

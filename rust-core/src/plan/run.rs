@@ -8,7 +8,7 @@
 use super::arrival::{APPROACH_MORE_S, APPROACH_TRIES, ARRIVE_MAX_CM, ARRIVE_MEAN_CM};
 use super::search::{Budget, Found, HorizonRun, Ready, Search, Task};
 use super::trace::{HorizonTrace, SearchTrace};
-use super::walk::{start_place, start_state, step, Horizon, State};
+use super::walk::{start_of, start_state, step, Horizon, State};
 use super::{
     evaluate, Arrival, FloorPath, Goal, Guarantee, Plan, PlanError, PlanGraph, PlanParams, Reach,
     SearchStats, Target, GOAL_OVERSHOOT_M,
@@ -369,8 +369,8 @@ impl Run {
         let mut st = match self.state {
             Some(st) => st,
             None => {
-                self.start = start_place(g, path, walk[0]);
-                start_state(g, path, walk[0])
+                self.start = start_of(g, t, walk[0]);
+                start_state(g, t, walk[0])
             }
         };
         let c = Horizon::frames(st.frames + self.commit);

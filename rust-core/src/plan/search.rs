@@ -523,26 +523,27 @@ impl<'a> Search<'a> {
                     traced: 0,
                 })
                 .collect(),
-            None => self
-                .g
-                .starts
-                .iter()
-                .map(|&e| {
-                    let state = step(self.g, self.t, &start_state(self.g, self.t.path, e), e, h);
-                    Task {
-                        walk: vec![e],
-                        state,
-                        key: self.promise(&state, h),
-                        traced: 0,
-                    }
-                })
-                .collect(),
+            None => match &self.t.start {
+                Some(c) => c.edges(self.g),
+                None => &self.g.starts,
+            }
+            .iter()
+            .map(|&e| {
+                let state = step(self.g, self.t, &start_state(self.g, self.t, e), e, h);
+                Task {
+                    walk: vec![e],
+                    state,
+                    key: self.promise(&state, h),
+                    traced: 0,
+                }
+            })
+            .collect(),
         };
         if let Some(log) = &mut log {
             // Each start is placed by its own start; the root's children where the root stands.
             let place = |t: &Task| match from {
                 Some((st, _)) => st.place,
-                None => start_state(self.g, self.t.path, t.walk[0]).place,
+                None => start_state(self.g, self.t, t.walk[0]).place,
             };
             self.log_children(log, ROOT, base, &mut frontier, place);
         }

@@ -31,6 +31,8 @@ pub struct Target<'a> {
     pub stand: f64,
     /// A place to get to instead of the path's end ([`Goal`]); `None` for a plain walk.
     pub goal: Option<&'a dyn Goal>,
+    /// The walk this one goes on from ([`PlanParams::start`](super::PlanParams::start)).
+    pub start: Option<super::Continue>,
 }
 
 /// Where a walk ends when it is not the path's end: the manipulation planner's placements.
@@ -100,6 +102,7 @@ impl<'a> Target<'a> {
             pace: p.min_speed / p.fps,
             stand: STANDING_SPEED / p.fps,
             goal,
+            start: p.start,
         }
     }
 
@@ -110,6 +113,7 @@ impl<'a> Target<'a> {
             pace: 0.0,
             stand: 0.0,
             goal: None,
+            start: None,
         }
     }
 

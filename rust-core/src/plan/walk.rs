@@ -109,8 +109,51 @@ pub(super) fn start_place(g: &PlanGraph, path: &FloorPath, e: usize) -> FloorTra
     }
 }
 
-pub(super) fn start_state(g: &PlanGraph, path: &FloorPath, e: usize) -> State {
-    State::at_start(g.edges[e].from, start_place(g, path, e), path)
+/// The state before a walk's first edge `e`: placed where `t`'s walk continues another (the
+/// end of its last edge), or else with the edge's first frame on the path's start, facing it.
+pub(super) fn start_state(g: &PlanGraph, t: &Target, e: usize) -> State {
+    State::at_start(g.edges[e].from, start_of(g, t, e), t.path)
+}
+
+/// Where a walk's first edge `e` is placed (see [`start_state`]).
+pub(super) fn start_of(g: &PlanGraph, t: &Target, e: usize) -> FloorTransform {
+    match &t.start {
+        Some(c) => c.place(g),
+        None => start_place(g, t.path, e),
+    }
+}
+
+/// Where a walk goes on from another (a scene's next task, issue 14): after edge `after` of the
+/// same graph, itself placed by `place`. The walk's first edge is one that leaves the node
+/// `after` ends at, placed where `after` leaves the root.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Continue {
+    pub after: usize,
+    pub place: FloorTransform,
+}
+
+impl Continue {
+    /// The edges such a walk may start with.
+    pub fn edges<'g>(&self, g: &'g PlanGraph) -> &'g [usize] {
+        &g.out[g.edges[self.after].to]
+    }
+
+    /// Where its first edge is placed.
+    pub fn place(&self, g: &PlanGraph) -> FloorTransform {
+        g.edges[self.after].after.then(&self.place)
+    }
+
+    /// The heading the character faces when the walk goes on (atan2(dx, dz), as a path's).
+    pub fn facing(&self, g: &PlanGraph) -> f64 {
+        g.edges[self.after].end_heading + self.place.theta
+    }
+
+    /// The floor point where the root is when the walk goes on (the last edge's end).
+    pub fn root(&self, g: &PlanGraph) -> (f64, f64) {
+        let e = &g.edges[self.after];
+        let (x, z) = *e.track.last().unwrap_or(&(0.0, 0.0));
+        self.place.apply(x, z)
+    }
 }
 
 impl State {
