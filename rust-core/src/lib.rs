@@ -22,6 +22,7 @@ pub mod plan;
 pub mod quality;
 pub mod reach;
 pub mod roles;
+pub mod scene;
 pub mod skeleton;
 pub mod synth;
 mod wire;

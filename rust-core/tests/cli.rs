@@ -780,3 +780,62 @@ fn files_past_the_size_limit_are_refused_without_reading_them_whole() {
         );
     }
 }
+
+#[test]
+fn scene_plans_its_tasks_into_one_motion_and_refuses_a_bad_file_in_words() {
+    let d = tmp("scene");
+    let scene = write(
+        &d,
+        "s.walkreach.json",
+        &json!({
+            "format": "walkreach scene",
+            "version": 1,
+            "tasks": [
+                {"walk": {"path": [[0, 0], [0, 2.5], [1, 4]]}},
+                {"stand": {"seconds": 1}},
+                {"walk": {"path": [[1, 4.2], [1.5, 6], [3, 7]]}}
+            ]
+        })
+        .to_string(),
+    );
+    let out = d.join("s.amc").display().to_string();
+    let mut args: Vec<String> = vec!["scene".into(), scene.clone()];
+    args.extend(library_args());
+    args.extend(["--out".into(), out.clone(), "--json".into()]);
+    let o = walkreach(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v = json(&o);
+    let tasks = v["tasks"].as_array().unwrap();
+    assert_eq!(tasks.len(), 3);
+    assert_eq!(tasks[1]["kind"], "stand");
+    assert_eq!(tasks[2]["to"], v["frames"]);
+    // The motion written is the scene's, and inspect reads it.
+    let asf = library_dir().join("walker.asf").display().to_string();
+    let o = walkreach(&["inspect", &asf, &out, "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(json(&o)["files"][1]["info"]["frames"], v["frames"]);
+    // A newer scene and a foreign file: exit 1, the file named.
+    for (name, text, words) in [
+        (
+            "new.walkreach.json",
+            "{\"format\": \"walkreach scene\", \"version\": 9, \"tasks\": []}",
+            "newer walkreach",
+        ),
+        (
+            "path.json",
+            "{\"points\": [[0, 0], [0, 2]]}",
+            "not a walkreach scene",
+        ),
+    ] {
+        let file = write(&d, name, text);
+        let mut args: Vec<String> = vec!["scene".into(), file];
+        args.extend(library_args());
+        let o = walkreach(&args.iter().map(String::as_str).collect::<Vec<_>>());
+        assert_eq!(o.status.code(), Some(1), "{name}");
+        assert!(
+            stderr(&o).contains(name) && stderr(&o).contains(words),
+            "{name}: {}",
+            stderr(&o)
+        );
+    }
+}

@@ -31,6 +31,7 @@ mod feet;
 mod inspect;
 mod plan_bench;
 mod scale_bench;
+mod scene;
 mod skate;
 
 #[derive(Parser)]
@@ -153,6 +154,8 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Plans a scene's tasks (walk, reach, stand) in order into one motion (docs/scene-format.md).
+    Scene(scene::SceneArgs),
     /// Times graph construction (fast and brute force) and prints a Markdown table row set.
     Bench {
         #[command(flatten)]
@@ -558,6 +561,7 @@ fn main() -> ExitCode {
         } => plan_bench::run(&clips, &graph, &search, &bench),
         Command::Skate(a) => skate::run(&a),
         Command::ScaleBench(a) => scale_bench::run(&a),
+        Command::Scene(a) => scene::run(&a),
         Command::Reach {
             clips,
             target,

@@ -1,0 +1,326 @@
+//! A scene planned task by task into one motion: each task's search goes on from where the
+//! last task's walk ended ([`plan::Continue`]: its first edge leaves the node the last edge
+//! ends at, placed there), so the motion has no seam the graph would not have; a reach eases
+//! the arm back to the walk's pose before the next task sets off.
+
+use super::{Scene, SceneError, Task};
+use crate::fk::LocalPoses;
+use crate::graph::distance::FloorTransform;
+use crate::graph::{Analysis, MotionGraph, Observer};
+use crate::plan::{self, walk_edges, Continue, FloorPath, Plan, PlanGraph, PlanParams};
+use crate::reach::{self, ReachParams, ReachResult};
+use crate::skeleton::Skeleton;
+use glam::DVec3;
+
+/// How a scene's tasks are planned: the walks' search, and the reaches' (whose own search
+/// options are `reach.plan`).
+#[derive(Debug, Clone, Default)]
+pub struct SceneParams {
+    pub walk: PlanParams,
+    pub reach: ReachParams,
+}
+
+/// One task as planned (`walkreach scene --json` writes these).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct TaskPlan {
+    pub kind: &'static str,
+    /// The frames of the scene's motion that are this task's: [from, to).
+    pub from: usize,
+    pub to: usize,
+    /// The graph's edges its walk plays (a reach's walk up to its placement).
+    pub edges: Vec<usize>,
+    /// Its search's numbers (none for a stand).
+    pub stats: Option<plan::SearchStats>,
+    /// How well its walk followed its path (none for a stand).
+    pub mean_deviation_cm: Option<f64>,
+    pub max_deviation_cm: Option<f64>,
+    /// A reach's outcome.
+    pub reach: Option<TaskReach>,
+    pub notes: Vec<String>,
+    /// Where the next task goes on from: the last edge its walk plays, and its place.
+    pub end: Option<Continue>,
+}
+
+/// How a reach task's reach went.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct TaskReach {
+    pub result: ReachResult,
+    pub hand: Option<crate::ik::Side>,
+    /// The hand's distance from the target when it holds it (mm).
+    pub error_mm: Option<f64>,
+}
+
+/// A planned scene: the whole motion (world coordinates) and each task's part of it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScenePlan {
+    pub motion: LocalPoses,
+    pub tasks: Vec<TaskPlan>,
+}
+
+/// What `walkreach scene --json` writes: the motion's rate and length, and each task's plan.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct SceneSummary<'a> {
+    pub fps: f64,
+    pub frames: usize,
+    pub seconds: f64,
+    pub tasks: &'a [TaskPlan],
+}
+
+impl ScenePlan {
+    pub fn summary(&self) -> SceneSummary<'_> {
+        SceneSummary {
+            fps: self.motion.fps,
+            frames: self.motion.frames,
+            seconds: self.motion.frames as f64 / self.motion.fps,
+            tasks: &self.tasks,
+        }
+    }
+}
+
+/// A path moved on so that it starts where the character stands: `root` is put before it where
+/// its first point is more than 5 cm from there.
+fn from_here(path: &[[f64; 2]], root: Option<(f64, f64)>) -> Vec<(f64, f64)> {
+    let mut points: Vec<(f64, f64)> = path.iter().map(|p| (p[0], p[1])).collect();
+    if let Some(r) = root {
+        if plan::dist(r, points[0]) > 0.05 {
+            points.insert(0, r);
+        }
+    }
+    points
+}
+
+/// Where the walk `edges`' last edge is placed, its first placed by `start`.
+fn last_place(g: &PlanGraph, edges: &[usize], start: FloorTransform) -> FloorTransform {
+    edges[..edges.len().saturating_sub(1)]
+        .iter()
+        .fold(start, |place, &e| g.edges[e].after.then(&place))
+}
+
+/// Where a walk ends: the continuation of its last edge (none for no edges).
+fn end_of(g: &PlanGraph, edges: &[usize], start: FloorTransform) -> Option<Continue> {
+    edges.last().map(|&after| Continue {
+        after,
+        place: last_place(g, edges, start),
+    })
+}
+
+/// Appends `m`'s frames to `motion`.
+fn append(motion: &mut LocalPoses, m: &LocalPoses) {
+    motion.frames += m.frames;
+    motion.root.extend_from_slice(&m.root);
+    motion.local.extend_from_slice(&m.local);
+}
+
+/// Plans `scene` on the graph `pg` (made from `mg` of `an`, on `skeleton`): its tasks in
+/// order, each from where the last ended, into one motion at the graph's rate.
+#[allow(clippy::too_many_arguments)]
+pub fn plan_scene(
+    skeleton: &Skeleton,
+    an: &Analysis,
+    mg: &MotionGraph,
+    pg: &PlanGraph,
+    scene: &Scene,
+    params: &SceneParams,
+    obs: &mut dyn Observer,
+) -> Result<ScenePlan, SceneError> {
+    let mut motion = LocalPoses {
+        fps: params.walk.fps,
+        frames: 0,
+        joints: skeleton.joint_count(),
+        root: Vec::new(),
+        local: Vec::new(),
+    };
+    let mut tasks = Vec::with_capacity(scene.tasks.len());
+    let mut at: Option<Continue> = None;
+    let reach_tables = scene
+        .tasks
+        .iter()
+        .any(|t| matches!(t, Task::Reach { .. }))
+        .then(|| plan::Reach::new(pg, params.reach.plan.horizon_frames()));
+    for (i, task) in scene.tasks.iter().enumerate() {
+        let fail = |why: String| SceneError::Plan {
+            task: i + 1,
+            kind: task.kind(),
+            why,
+        };
+        let from = motion.frames;
+        let here = at.map(|c| c.root(pg));
+        let planned = match task {
+            Task::Walk { path } => {
+                let path =
+                    FloorPath::new(&from_here(path, here)).map_err(|e| fail(e.to_string()))?;
+                let p = PlanParams {
+                    start: at,
+                    ..params.walk.clone()
+                };
+                let r = plan::plan(pg, &path, &p, obs).map_err(|e| fail(e.to_string()))?;
+                append(&mut motion, &mg.play_from(an, &walk_edges(pg, &r), r.start));
+                at = end_of(pg, &r.edges, r.start);
+                walked(task, &r, None)
+            }
+            Task::Stand { seconds } => {
+                let Some(c) = at else {
+                    return Err(fail(
+                        "a scene cannot begin with a stand yet: walk somewhere first".into(),
+                    ));
+                };
+                let edges =
+                    stand(pg, c, seconds * params.walk.fps, params.walk.fps).map_err(fail)?;
+                let place = c.place(pg);
+                let walk: Vec<_> = edges
+                    .iter()
+                    .flat_map(|&e| pg.edges[e].source.iter().copied())
+                    .collect();
+                append(&mut motion, &mg.play_from(an, &walk, place));
+                at = end_of(pg, &edges, place);
+                TaskPlan {
+                    kind: task.kind(),
+                    from,
+                    to: 0,
+                    edges,
+                    stats: None,
+                    mean_deviation_cm: None,
+                    max_deviation_cm: None,
+                    reach: None,
+                    notes: Vec::new(),
+                    end: None,
+                }
+            }
+            Task::Reach { target, hand, path } => {
+                let path = match path {
+                    Some(p) => {
+                        Some(FloorPath::new(&from_here(p, here)).map_err(|e| fail(e.to_string()))?)
+                    }
+                    None => None,
+                };
+                let rp = ReachParams {
+                    plan: PlanParams {
+                        start: at,
+                        ..params.reach.plan.clone()
+                    },
+                    hand: *hand,
+                    from: here.unwrap_or(params.reach.from),
+                    give_back: true,
+                    plant_feet: false,
+                    ..params.reach.clone()
+                };
+                let tables = reach_tables
+                    .as_ref()
+                    .expect("made for a scene with a reach");
+                let target = DVec3::from_array(*target);
+                let r = reach::plan_reach(
+                    skeleton,
+                    an,
+                    mg,
+                    pg,
+                    tables,
+                    target,
+                    path.as_ref(),
+                    &rp,
+                    obs,
+                )
+                .map_err(|e| fail(e.to_string()))?;
+                if r.result != ReachResult::Reached {
+                    return Err(fail(r.message.clone()));
+                }
+                if r.on_the_move && i + 1 < scene.tasks.len() {
+                    return Err(fail(
+                        "the target was reached only on the move, mid-stride; a task after such \
+                         a reach cannot go on from there yet (move the target where the \
+                         character can stop to reach it)"
+                            .into(),
+                    ));
+                }
+                append(&mut motion, &r.motion);
+                at = end_of(pg, &r.walk.edges, r.walk.start);
+                let sol = r.solution.as_ref();
+                walked(
+                    task,
+                    &r.walk,
+                    Some(TaskReach {
+                        result: r.result,
+                        hand: sol.map(|s| s.side),
+                        error_mm: sol.map(|s| s.error_m * 1000.0),
+                    }),
+                )
+            }
+        };
+        tasks.push(TaskPlan {
+            from,
+            to: motion.frames,
+            end: at,
+            ..planned
+        });
+    }
+    Ok(ScenePlan { motion, tasks })
+}
+
+/// A walking task's plan, before its frames are known.
+fn walked(task: &Task, r: &Plan, reach: Option<TaskReach>) -> TaskPlan {
+    TaskPlan {
+        kind: task.kind(),
+        from: 0,
+        to: 0,
+        edges: r.edges.clone(),
+        stats: Some(r.stats),
+        mean_deviation_cm: Some(r.mean_deviation_cm),
+        max_deviation_cm: Some(r.max_deviation_cm),
+        reach,
+        notes: r.notes.clone(),
+        end: None,
+    }
+}
+
+/// Standing edges from `c` for at least `frames` frames, ending where the character can set
+/// off again: the fewest frames past `frames` (ties: the first in the graph's order) over walks
+/// of edges whose root moves at a standing pace, that end at a node with an edge that walks. A
+/// stand that ended anywhere would leave the next walk waiting, standing, for a way to set off.
+fn stand(g: &PlanGraph, c: Continue, frames: f64, fps: f64) -> Result<Vec<usize>, String> {
+    use std::cmp::Reverse;
+    use std::collections::{BinaryHeap, HashSet};
+    let slow = plan::STANDING_SPEED / fps;
+    let standing = |e: usize| {
+        let edge = &g.edges[e];
+        edge.length <= slow * edge.track.len().max(1) as f64
+    };
+    let sets_off = |after: usize| g.out[g.edges[after].to].iter().any(|&e| !standing(e));
+    // Walks by frames played; each (edge, frames) once. Longer than 3 s past the stand asked
+    // for is not looked at.
+    let need = frames.ceil() as usize;
+    let most = need + (3.0 * fps) as usize;
+    let mut walks: Vec<(usize, Option<usize>)> = Vec::new();
+    let mut heap = BinaryHeap::new();
+    let mut seen = HashSet::new();
+    for &e in c.edges(g).iter().filter(|&&e| standing(e)) {
+        walks.push((e, None));
+        heap.push(Reverse((g.edges[e].track.len(), walks.len() - 1)));
+    }
+    while let Some(Reverse((played, at))) = heap.pop() {
+        let (e, _) = walks[at];
+        if !seen.insert((e, played)) {
+            continue;
+        }
+        if played >= need && sets_off(e) {
+            let mut edges = Vec::new();
+            let mut k = Some(at);
+            while let Some(i) = k {
+                edges.push(walks[i].0);
+                k = walks[i].1;
+            }
+            edges.reverse();
+            return Ok(edges);
+        }
+        for &next in g.out[g.edges[e].to].iter().filter(|&&n| standing(n)) {
+            let total = played + g.edges[next].track.len();
+            if total <= most {
+                walks.push((next, Some(at)));
+                heap.push(Reverse((total, walks.len() - 1)));
+            }
+        }
+    }
+    Err(format!(
+        "the character cannot stand here for {:.1} s and set off again: no walk of standing \
+         edges from where the last task ended does",
+        frames / fps
+    ))
+}
