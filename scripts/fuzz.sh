@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The readers' fuzz run (issue 14 §3): a million seeded, structure-aware mutations of real files
-# for each reader (ASF, AMC, BVH, path), built with overflow checks on; prints inputs,
+# for each reader (ASF, AMC, BVH, path, scene), built with overflow checks on; prints inputs,
 # throughput, the slowest input and the largest allocation per reader, and exits non-zero on a
 # finding (kept under target/fuzz-findings/). Arguments go to the harness, e.g.
 #   bash scripts/fuzz.sh --inputs 100000 --target bvh --seed 7

@@ -1,5 +1,5 @@
 //! The readers' fuzz run (issue 14 §3): `cargo run --release --example fuzz_readers -- [--inputs
-//! N] [--seed S] [--target asf|amc|bvh|path]…` feeds N seeded, structure-aware mutations of real
+//! N] [--seed S] [--target asf|amc|bvh|path|scene]…` feeds N seeded, structure-aware mutations of real
 //! files (`fuzz/harness.rs`) to each reader and checks every answer; it also measures each
 //! input's time and the memory it allocates at its peak (a counting allocator), so a hang or an
 //! amplification is a finding as a panic is. Findings are written to `target/fuzz-findings/`
@@ -123,6 +123,6 @@ fn main() {
 }
 
 fn usage(why: &str) -> ! {
-    eprintln!("fuzz_readers: {why}\nusage: fuzz_readers [--inputs N] [--seed S] [--target asf|amc|bvh|path]…");
+    eprintln!("fuzz_readers: {why}\nusage: fuzz_readers [--inputs N] [--seed S] [--target asf|amc|bvh|path|scene]…");
     std::process::exit(2);
 }

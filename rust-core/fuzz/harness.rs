@@ -19,10 +19,17 @@ pub enum Target {
     Amc,
     Bvh,
     Path,
+    Scene,
 }
 
 impl Target {
-    pub const ALL: [Target; 4] = [Target::Asf, Target::Amc, Target::Bvh, Target::Path];
+    pub const ALL: [Target; 5] = [
+        Target::Asf,
+        Target::Amc,
+        Target::Bvh,
+        Target::Path,
+        Target::Scene,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -30,6 +37,7 @@ impl Target {
             Target::Amc => "amc",
             Target::Bvh => "bvh",
             Target::Path => "path",
+            Target::Scene => "scene",
         }
     }
 
@@ -48,6 +56,7 @@ pub struct Seeds {
     pub skeletons: Vec<Skeleton>,
     pub bvh: Vec<String>,
     pub path: Vec<String>,
+    pub scene: Vec<String>,
 }
 
 fn read_dir(dir: &Path, ext: &str) -> Vec<PathBuf> {
@@ -149,12 +158,28 @@ impl Seeds {
             r#"{"points": [[0, 0], [1.5, 0.25], [3, 1], [4, 3]]}"#.to_string(),
             r#"{"points": [[-2, 1e-3], [2, 0]]}"#.to_string(),
         ];
+        let scene = vec![
+            walkreach::scene::Scene::new(vec![
+                walkreach::scene::Task::Walk {
+                    path: vec![[0.0, 0.0], [0.0, 2.5], [1.0, 4.0]],
+                },
+                walkreach::scene::Task::Reach {
+                    target: [1.8, 1.0, 7.5],
+                    hand: walkreach::reach::Hand::Auto,
+                    path: Some(vec![[1.0, 4.0], [1.5, 7.0]]),
+                },
+                walkreach::scene::Task::Stand { seconds: 1.5 },
+            ])
+            .to_json(),
+            r#"{"format": "walkreach scene", "version": 1, "tasks": [{"reach": {"target": [0, 1, 2], "hand": "left"}}]}"#.to_string(),
+        ];
         Seeds {
             asf,
             amc,
             skeletons,
             bvh,
             path,
+            scene,
         }
     }
 }
@@ -322,6 +347,7 @@ pub fn input(rng: &mut ChaCha8Rng, seeds: &Seeds, target: Target) -> (String, us
         Target::Amc => seeds.amc.iter().map(|(t, s)| (t.as_str(), *s)).unzip(),
         Target::Bvh => (seeds.bvh.iter().map(String::as_str).collect(), vec![]),
         Target::Path => (seeds.path.iter().map(String::as_str).collect(), vec![]),
+        Target::Scene => (seeds.scene.iter().map(String::as_str).collect(), vec![]),
     };
     let k = rng.random_range(0..pool.len());
     let other = pool[rng.random_range(0..pool.len())].as_bytes();
@@ -431,6 +457,21 @@ pub fn run(seeds: &Seeds, target: Target, text: &str, skeleton: usize) -> Result
                 Ok(())
             }
             Err(e) => check_error(&e, bvh_lines(text)),
+        },
+        Target::Scene => match walkreach::scene::Scene::read("f.walkreach.json", text) {
+            // What it reads it writes and reads back as the same scene.
+            Ok(scene) => match walkreach::scene::Scene::read("again", &scene.to_json()) {
+                Ok(again) if again == scene => Ok(()),
+                Ok(_) => Err("read back as another scene".into()),
+                Err(e) => Err(format!("its own file refused: {e}")),
+            },
+            Err(e) => {
+                let m = e.to_string();
+                if m.len() > MAX_MESSAGE {
+                    return Err(format!("a {}-byte message", m.len()));
+                }
+                Ok(())
+            }
         },
         Target::Path => match walkreach::plan::parse_path_file(text) {
             Ok(points) => match walkreach::plan::FloorPath::new(&points) {

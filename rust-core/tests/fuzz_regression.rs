@@ -46,3 +46,8 @@ fn mutated_bvh_files_are_read_or_refused_in_words() {
 fn mutated_path_files_are_read_or_refused_in_words() {
     fuzz(Target::Path);
 }
+
+#[test]
+fn mutated_scene_files_are_read_or_refused_in_words() {
+    fuzz(Target::Scene);
+}
