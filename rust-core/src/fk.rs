@@ -23,6 +23,31 @@ pub struct LocalPoses {
     pub local: Vec<DQuat>,
 }
 
+impl LocalPoses {
+    /// A 64-bit FNV-1a hash of the motion's every bit (rate, sizes, root positions, local
+    /// rotations): two motions with the same digest are, for any practical purpose, the same to
+    /// the bit — what a test compares across targets (native and WebAssembly) without moving
+    /// the motion itself.
+    pub fn digest(&self) -> u64 {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        let mut eat = |v: u64| {
+            for b in v.to_le_bytes() {
+                h = (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
+            }
+        };
+        eat(self.fps.to_bits());
+        eat(self.frames as u64);
+        eat(self.joints as u64);
+        for r in &self.root {
+            r.to_array().iter().for_each(|x| eat(x.to_bits()));
+        }
+        for q in &self.local {
+            q.to_array().iter().for_each(|x| eat(x.to_bits()));
+        }
+        h
+    }
+}
+
 /// World positions (metres, Y up) and rotations per frame and joint.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Poses {

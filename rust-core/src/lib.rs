@@ -17,6 +17,7 @@ pub mod ik;
 pub mod info;
 pub mod library;
 pub mod limits;
+pub mod num;
 mod par;
 pub mod plan;
 pub mod quality;

@@ -27,6 +27,7 @@
 //! The formulas and conventions, in words: `docs/algorithms.md` §14.
 
 use crate::fk::Poses;
+use crate::num::Det;
 use crate::roles::{self, RoleError};
 use crate::skeleton::Skeleton;
 
@@ -139,7 +140,7 @@ fn lowest(p: &Poses, joints: &[usize]) -> f64 {
 /// Joint `j`'s horizontal speed stepping from frame `a` to frame `b` (m/s).
 fn floor_speed(p: &Poses, j: usize, a: usize, b: usize) -> f64 {
     let (u, v) = (p.positions[a * p.joints + j], p.positions[b * p.joints + j]);
-    ((v.x - u.x) as f64).hypot((v.z - u.z) as f64) * p.fps
+    ((v.x - u.x) as f64).dhypot((v.z - u.z) as f64) * p.fps
 }
 
 fn foot_plants(p: &Poses, points: &[usize; 3], o: &PlantParams) -> Vec<std::ops::Range<usize>> {
@@ -303,7 +304,7 @@ pub fn skate(p: &Poses, feet: &FootJoints) -> Skate {
             let h = height(p, f, j) - floor;
             let v = floor_speed(p, j, f, f + 1);
             if h < CONTACT_HEIGHT_M {
-                weighted += v * (2.0 - (h / CONTACT_HEIGHT_M).exp2());
+                weighted += v * (2.0 - (h / CONTACT_HEIGHT_M).dexp2());
             }
             slides |= h < SLIDE_HEIGHT_M && v > SLIDE_SPEED_M_S;
         }

@@ -58,6 +58,7 @@ use crate::footskate::{CleanParams, FootCleanup};
 use crate::graph::distance::FloorTransform;
 use crate::graph::{append_placed, Analysis, MotionGraph, Observer};
 use crate::ik::{ArmChain, IkError, IkOptions, ReachSolution, ReachStatus, Side, ARM_SHOULDER};
+use crate::num::Det;
 use crate::plan::{self, FloorPath, Plan, PlanError, PlanGraph, PlanParams};
 use crate::skeleton::Skeleton;
 use glam::DVec3;
@@ -205,7 +206,7 @@ pub const HEAD_ABOVE_ROOT_M: f64 = 0.8;
 
 /// Whether `target` is inside a body whose hips (the chain root) are at `root`.
 pub fn inside_body(root: DVec3, target: DVec3) -> bool {
-    (target.x - root.x).hypot(target.z - root.z) < BODY_RADIUS_M
+    (target.x - root.x).dhypot(target.z - root.z) < BODY_RADIUS_M
         && target.y < root.y + HEAD_ABOVE_ROOT_M
 }
 
@@ -595,7 +596,7 @@ pub fn approach_beside(
     beside: f64,
 ) -> Result<FloorPath, ReachError> {
     let (dx, dz) = (target.x - from.0, target.z - from.1);
-    let distance = dx.hypot(dz);
+    let distance = dx.dhypot(dz);
     let need = standoff + 0.5;
     if distance < need {
         return Err(ReachError::TooClose { distance, need });
@@ -610,7 +611,7 @@ pub fn approach_beside(
             target.z - standoff * uz - beside * ux,
         );
         let (ex, ez) = (end.0 - from.0, end.1 - from.1);
-        let l = ex.hypot(ez);
+        let l = ex.dhypot(ez);
         (ux, uz) = (ex / l, ez / l);
     }
     Ok(FloorPath::new(&[from, end])?)

@@ -9,6 +9,7 @@
 //!          └── lowerback(…) ── upperback ── thorax ── …
 //! ```
 
+use crate::num::Det;
 use glam::{DQuat, DVec3};
 
 /// Metres per inch: CMU lengths are inches × the ASF length multiplier.
@@ -272,7 +273,7 @@ pub fn decompose(q: DQuat, dofs: &[Channel]) -> Vec<f64> {
                 _ => DVec3::Z,
             };
             let q = if q.w < 0.0 { -q } else { q };
-            vec![2.0 * q.xyz().dot(axis).atan2(q.w)]
+            vec![2.0 * q.xyz().dot(axis).datan2(q.w)]
         }
         [a, b] => {
             let full = decompose(q, &[*a, *b, third(*a, *b)]);

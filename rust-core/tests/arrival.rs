@@ -2,6 +2,7 @@
 //! the way it ends, its feet planted, its fit kept; where it cannot, the walk ends with both
 //! feet on the floor. On the README's paths and seeded ones nobody tuned for, on the default
 //! library and (when present) CMU's walks, which have no stop.
+#![allow(clippy::disallowed_methods)] // native-only test code: the standard library's math is fine here
 
 mod common;
 

@@ -6,6 +6,7 @@
 //! below (hand-chosen proportions, angles from a closed formula): run
 //! `cargo test --release -p walkreach --test bvh -- --ignored write_bvh_fixtures` after
 //! changing a model. [`fixtures_are_their_models`] checks the files on disk still match.
+#![allow(clippy::disallowed_methods)] // native-only test code: the standard library's math is fine here
 
 mod common;
 

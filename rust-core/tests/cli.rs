@@ -1,4 +1,5 @@
 //! The `walkreach` binary as a shell user meets it: exit codes, stderr words, JSON, files.
+#![allow(clippy::disallowed_methods)] // native-only test code: the standard library's math is fine here
 
 mod common;
 use common::*;

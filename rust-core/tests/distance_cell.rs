@@ -2,6 +2,7 @@
 //! default library, the cell's alignment is the one the distance stage found for that pair;
 //! its terms give D by the closed form; and B's points moved by that alignment are, summed
 //! point by point, that D (the brute-force oracle). Bad cells are refused in words.
+#![allow(clippy::disallowed_methods)] // native-only test code: the standard library's math is fine here
 
 mod common;
 use common::*;

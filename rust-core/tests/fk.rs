@@ -1,4 +1,5 @@
 //! Forward kinematics: conventions checked by hand, by an independent oracle and by invariants.
+#![allow(clippy::disallowed_methods)] // native-only test code: the standard library's math is fine here
 
 mod common;
 use common::*;

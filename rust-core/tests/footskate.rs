@@ -1,5 +1,6 @@
 //! Footskate cleanup on planned walks: feet held where they land, on the README's paths and on
 //! seeded paths nobody tuned for, on the default library and (when present) CMU's walks.
+#![allow(clippy::disallowed_methods)] // native-only test code: the standard library's math is fine here
 
 mod common;
 

@@ -1,5 +1,6 @@
 //! The motion graph: distance against brute force and invariants, minima, blends, pruning,
 //! continuity of walks, determinism, and the messages for bad input.
+#![allow(clippy::disallowed_methods)] // native-only test code: the standard library's math is fine here
 
 mod common;
 use common::*;

@@ -1,5 +1,6 @@
 //! FABRIK reaching: the bare chain against analytic answers, the arm chain on the walker and
 //! CMU skeletons against its constraints, forward kinematics and the AMC round trip.
+#![allow(clippy::disallowed_methods)] // native-only test code: the standard library's math is fine here
 
 mod common;
 use common::*;

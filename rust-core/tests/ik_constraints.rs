@@ -3,6 +3,7 @@
 //! the limits the solver holds the arm to at that step's pose. Checked against the chain's own
 //! cone and ranges and against the step's joint positions, on seeded targets, on the ASF walker
 //! and on the BVH layouts (whose shoulder cone and elbow range are the human ones).
+#![allow(clippy::disallowed_methods)] // native-only test code: the standard library's math is fine here
 
 mod common;
 use common::*;

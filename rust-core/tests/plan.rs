@@ -1,5 +1,6 @@
 //! The locomotion planner: branch and bound against exhaustive search, f = Σ g, the
 //! synthesized walk's continuity and export, determinism, and bad paths.
+#![allow(clippy::disallowed_methods)] // native-only test code: the standard library's math is fine here
 
 mod common;
 use common::*;

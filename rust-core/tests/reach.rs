@@ -1,6 +1,7 @@
 //! Walk, then reach (the manipulation planner's coordination): on the default library, the
 //! hand ends on the target, the exported AMC puts it there too, the reach eases in on a still
 //! body within the ASF limits, and bad targets get words.
+#![allow(clippy::disallowed_methods)] // native-only test code: the standard library's math is fine here
 
 mod common;
 use common::*;

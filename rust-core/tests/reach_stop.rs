@@ -3,6 +3,7 @@
 //! the library can stand (≥ 90 %), with the reaching shoulder toward the target, leaning no
 //! more than the reach needs, the other arm hanging by the side; with no stop possible it
 //! reaches on the move with the legs walking on; and `walkreach reach --out` exports all of it.
+#![allow(clippy::disallowed_methods)] // native-only test code: the standard library's math is fine here
 
 mod common;
 use common::*;

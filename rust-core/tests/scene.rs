@@ -2,6 +2,7 @@
 //! to the same motion; several tasks make one continuous motion, with no jump between tasks
 //! larger than the source clips' own largest frame-to-frame change; files that are not scenes,
 //! newer scenes and bad tasks are refused in words.
+#![allow(clippy::disallowed_methods)] // native-only test code: the standard library's math is fine here
 
 mod common;
 use common::*;

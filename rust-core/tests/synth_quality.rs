@@ -2,6 +2,7 @@
 //! crate's own forward kinematics: planted feet do not slide, feet stay above the floor,
 //! angles stay inside the ASF limits, there are no pops, and each clip goes where its name
 //! says. Each checker is also run on a deliberately corrupted copy, which it must reject.
+#![allow(clippy::disallowed_methods)] // native-only test code: the standard library's math is fine here
 
 use std::sync::OnceLock;
 use walkreach::synth::{default_library, SynthLibrary};

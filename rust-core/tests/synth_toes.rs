@@ -11,6 +11,7 @@
 //! Measured on the motion itself at the clip's 120 fps: toe-off is the end of a foot's plant
 //! (`quality::plants`, not cut by the clip's end); the toe tip (the `ltoes`/`rtoes` end point)
 //! height is taken above the clip's lowest toe-tip height.
+#![allow(clippy::disallowed_methods)] // native-only test code: the standard library's math is fine here
 
 use std::sync::OnceLock;
 use walkreach::quality::{self, FootPoints, PlantParams};

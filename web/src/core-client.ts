@@ -11,7 +11,7 @@ import type {
   TransitionInfo,
   WalkParamsIn,
   WalkPlan, PairShape } from './core/types';
-import type { BvhAdded, Census, DistanceCell, RoleJoints, RolesReport, TraceSummary, WalkFormat } from './core/types';
+import type { BvhAdded, Census, DistanceCell, RoleJoints, RolesReport, SceneSummary, TraceSummary, WalkFormat } from './core/types';
 import { GraphTables, type PageGraph } from './graph-tables';
 export type { PageGraph } from './graph-tables';
 import type { AddedClip, AddedSkeleton, BvhRequest, ClipRequest, FromWorker, BuildDebug, PlanDebug, TextFile, ToWorker } from './protocol';
@@ -269,6 +269,20 @@ export class CoreClient {
     );
   }
 
+  /** Plans a scene file on the worker's graph (see `Core.planScene`): its summary and poses.
+   *  Rejects with the core's words for a file that is not a scene or a task that cannot be done. */
+  planScene(
+    file: TextFile,
+    onProgress?: (stage: string, fraction: number) => void,
+  ): Promise<{ summary: SceneSummary; poses: Float32Array; workerMs: number }> {
+    return this.request(
+      (requestId) => ({ type: 'planScene', requestId, file }),
+      (message) =>
+        message.type === 'scene' ? { summary: message.summary, poses: message.poses, workerMs: message.workerMs } : undefined,
+      { onGraphProgress: onProgress },
+    );
+  }
+
   /** A page of horizon `horizon` of the worker's recorded search (see `Core.tracePage`). */
   tracePage(
     horizon: number,
@@ -369,6 +383,7 @@ export class CoreClient {
       case 'transition':
       case 'walk':
       case 'trace':
+      case 'scene':
       case 'tracePage':
       case 'distanceCell':
       case 'walkAmc':

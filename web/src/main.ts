@@ -999,6 +999,7 @@ expose({
     return reachTool.reachFor(target, hand);
   },
   census: () => client.census(),
+  planScene: async (name, text) => (await client.planScene({ name, text })).summary,
   get roles() {
     return rolesPanel.state;
   },

@@ -35,6 +35,7 @@ import type {
   RoleJoints,
   RolesReport,
   SkeletonInfo,
+  SceneSummary,
   TraceSummary,
   TransitionInfo,
   WalkParamsIn,
@@ -106,6 +107,7 @@ export type ToWorker =
   /** Plans the walk along `points` again with its search recorded (the step-through), in the
    *  core worker alone; the walk shown is not replaced. */
   | { type: 'traceSearch'; requestId: number; points: Float64Array; params: WalkParamsIn }
+  | { type: 'planScene'; requestId: number; file: TextFile }
   /** A page of the recorded search's horizon: its events and walks from the given ones. */
   | { type: 'tracePage'; requestId: number; horizon: number; events: [from: number, count: number]; walks: [from: number, count: number] }
   /** The last planned walk as AMC or BVH text named `name`. Replies `walkAmc`. */
@@ -160,6 +162,7 @@ export type FromWorker =
    *  coordinates; transferred). `workerMs`: the call's time inside the worker. */
   | { type: 'walk'; requestId: number; plan: WalkPlan; poses: Float32Array; workerMs: number }
   | { type: 'trace'; requestId: number; summary: TraceSummary; workerMs: number }
+  | { type: 'scene'; requestId: number; summary: SceneSummary; poses: Float32Array; workerMs: number }
   /** Events (7 numbers each), walks (5 each) and their tracks (x, z pairs; a walk's first
    *  point counts from this page's first). Transferred. */
   | { type: 'tracePage'; requestId: number; events: Float64Array; walks: Float64Array; points: Float32Array }

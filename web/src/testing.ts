@@ -11,7 +11,7 @@ import type { SearchStepsView } from './walk/search-view';
 import type { CellViewState } from './inspector/cell-view';
 import type { TourState } from './tour';
 import type { RolesStateView } from './roles-panel';
-import type { RoleJoints } from './core/types';
+import type { RoleJoints, SceneSummary } from './core/types';
 
 /** The locomotion planner as the page shows it (see walk/walk-tool.ts). */
 export interface WalkHooks extends WalkStateView {
@@ -189,6 +189,10 @@ export interface WalkreachTestHooks {
   readonly camera: CameraHooks;
   /** How many skeletons and clips the worker's core holds now (asked of the worker). */
   census(): Promise<{ skeletons: number; clips: number }>;
+  /** Plans a scene file's text on the built graph in the core worker (no view yet): the
+   *  core's summary (per task its frames and plan, the motion's digest); rejects with the
+   *  core's words. */
+  planScene(name: string, text: string): Promise<SceneSummary>;
   /** The roles panel: the skeleton shown, the core's roles report, the colouring. */
   readonly roles: RolesStateView;
   /** Picks `joint` for a limb (null: found again from the names and the rest pose). */

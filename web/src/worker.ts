@@ -74,6 +74,11 @@ function handle(core: Core, message: ToWorker): void | Promise<void> {
         const summary = core.traceSearch(message.points, params, progress);
         post({ type: 'trace', requestId: message.requestId, summary, workerMs: performance.now() - started });
       });
+    case 'planScene':
+      return pooled(core, message.requestId, undefined, 'plan', async (progress, started) => {
+        const { summary, poses } = core.planScene(message.file.name, message.file.text, progress);
+        post({ type: 'scene', requestId: message.requestId, summary, poses, workerMs: performance.now() - started }, [poses.buffer]);
+      });
     case 'tracePage':
       try {
         const page = core.tracePage(message.horizon, message.events, message.walks);

@@ -7,6 +7,7 @@
 //! human's height.
 
 use super::Bvh;
+use crate::num::Det;
 use crate::skeleton::METRES_PER_INCH;
 use std::fmt;
 
@@ -101,9 +102,9 @@ impl Units {
         let miss = |u: Units| {
             let h = height * u.metres_per_unit();
             if h < lo {
-                (lo / h).ln()
+                (lo / h).dln()
             } else if h > hi {
-                (h / hi).ln()
+                (h / hi).dln()
             } else {
                 0.0
             }

@@ -13,6 +13,7 @@
 //! Every changed dof stays inside the bone's ASF limits, or (where the source is already
 //! outside them) no further outside than the source.
 
+use crate::num::Det;
 use crate::skeleton::{Bone, Channel, Skeleton};
 use glam::{DQuat, DVec3};
 
@@ -134,14 +135,14 @@ impl Leg {
             let w = hinge.cross(v_perp);
             let (alpha, beta) = (u.dot(v_perp), u.dot(w));
             let gamma = (d * d - u.length_squared() - v.length_squared()) / 2.0 - u.dot(v_par);
-            let r = alpha.hypot(beta);
+            let r = alpha.dhypot(beta);
             if r < 1e-12 {
                 0.0
             } else {
                 let ratio = gamma / r;
                 fit.short = ratio > 1.0;
-                let base = beta.atan2(alpha);
-                let spread = ratio.clamp(-1.0, 1.0).acos();
+                let base = beta.datan2(alpha);
+                let spread = ratio.clamp(-1.0, 1.0).dacos();
                 let (a, b) = (wrap(base + spread), wrap(base - spread));
                 // The root nearer the knee of the frame before, or else the current knee.
                 let off = |phi: f64| match before {

@@ -27,6 +27,7 @@ pub mod leg;
 
 use crate::fk::{world_frame, LocalPoses};
 use crate::graph::{blend_weight, Analysis, Edge, MotionGraph};
+use crate::num::Det;
 use crate::quality::{self, FootPoints, PlantParams, Plants, QualityError, CONTACT_HEIGHT_M};
 use crate::skeleton::Skeleton;
 use glam::{DQuat, DVec3};
@@ -284,8 +285,8 @@ fn reach(s: &Skeleton, leg: &Leg, source: f64) -> f64 {
     // Hip–ankle distance d at knee flexion θ: d² = a² + b² + 2ab·cos θ.
     let flexion = ((source * source - a * a - b * b) / (2.0 * a * b))
         .clamp(-1.0, 1.0)
-        .acos();
-    let at = (a * a + b * b + 2.0 * a * b * (flexion - STRAIGHTER).max(0.0).cos()).sqrt();
+        .dacos();
+    let at = (a * a + b * b + 2.0 * a * b * (flexion - STRAIGHTER).max(0.0).dcos()).sqrt();
     at.min(leg.length(s) * REACH)
 }
 
@@ -335,7 +336,7 @@ fn in_contact(
     let touches = |f: usize| {
         points.iter().zip(floor).any(|(&j, lo)| {
             let (a, b) = (poses.at(f, j), poses.at((f + 1).min(n - 1), j));
-            a.y - lo < TOUCH_M && (b.x - a.x).hypot(b.z - a.z) * poses.fps < SWEEP_M_S
+            a.y - lo < TOUCH_M && (b.x - a.x).dhypot(b.z - a.z) * poses.fps < SWEEP_M_S
         })
     };
     let mut out: Vec<Range<usize>> = runs.to_vec();
@@ -453,9 +454,9 @@ const SWEEP_M_S: f64 = 0.5;
 fn hold_weights(poses: &Frames, f: usize, points: &[usize; 3], floor: &[f64; 3]) -> [f64; 3] {
     let motion = |k: usize| {
         let (a, b) = (poses.at(f, points[k]), poses.at(f + 1, points[k]));
-        let v = (b.x - a.x).hypot(b.z - a.z) * poses.fps;
-        let still = 1.0 / (1.0 + ((b.y - a.y) * poses.fps / STILL_M_S).powi(2));
-        let near = contact_weight(a.y - floor[k]) / (1.0 + (v / SWEEP_M_S).powi(4));
+        let v = (b.x - a.x).dhypot(b.z - a.z) * poses.fps;
+        let still = 1.0 / (1.0 + ((b.y - a.y) * poses.fps / STILL_M_S).dpowi(2));
+        let near = contact_weight(a.y - floor[k]) / (1.0 + (v / SWEEP_M_S).dpowi(4));
         (near, still)
     };
     let m = [motion(0), motion(1), motion(2)];
@@ -476,7 +477,7 @@ fn hold_weights(poses: &Frames, f: usize, points: &[usize; 3], floor: &[f64; 3])
 /// The skate measure's weight of a point `h` above the floor: 2 − 2^(h/H) under H, else 0.
 fn contact_weight(h: f64) -> f64 {
     if h < CONTACT_HEIGHT_M {
-        2.0 - (h.max(0.0) / CONTACT_HEIGHT_M).exp2()
+        2.0 - (h.max(0.0) / CONTACT_HEIGHT_M).dexp2()
     } else {
         0.0
     }
@@ -491,7 +492,7 @@ fn smoothstep(t: f64) -> f64 {
 /// How far the hip must come down for `target` to be within `reach` of it (0 if it is).
 fn drop_needed(hip: DVec3, target: DVec3, reach: f64) -> f64 {
     let d = target - hip;
-    let flat = d.x.hypot(d.z);
+    let flat = d.x.dhypot(d.z);
     if d.length() <= reach {
         return 0.0;
     }
@@ -512,7 +513,7 @@ fn smooth_envelope(need: &[f64], w: usize) -> Vec<f64> {
         let hi = (k + w).min(need.len() - 1);
         for (f, o) in out.iter_mut().enumerate().take(hi + 1).skip(lo) {
             let t = (f as f64 - k as f64).abs() / w as f64;
-            let bump = 0.5 * (1.0 + (std::f64::consts::PI * t).cos());
+            let bump = 0.5 * (1.0 + (std::f64::consts::PI * t).dcos());
             *o = o.max(v * bump);
         }
     }

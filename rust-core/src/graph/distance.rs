@@ -15,6 +15,7 @@
 //! squared over long windows would lose f32 precision.
 
 use crate::fk::Poses;
+use crate::num::Det;
 
 /// One clip's point cloud at the working rate, re-centred on the floor.
 #[derive(Debug, Clone)]
@@ -86,7 +87,7 @@ impl FloorTransform {
     /// The transform with its sine and cosine taken once, for applying it to many points
     /// (bit-identical to [`FloorTransform::apply`]).
     pub fn applier(&self) -> FloorApplier {
-        let (s, c) = self.theta.sin_cos();
+        let (s, c) = self.theta.dsin_cos();
         FloorApplier {
             s,
             c,
@@ -528,8 +529,8 @@ pub fn aligned(
     let (wa, wb) = (a.window(i, k), b.window(sb, k));
     let terms = closed_form(wa, wb, s, wsum);
     let (d, big_a, big_b) = (terms.d, terms.big_a, terms.big_b);
-    let theta = big_a.atan2(big_b);
-    let (sn, cs) = theta.sin_cos();
+    let theta = big_a.datan2(big_b);
+    let (sn, cs) = theta.dsin_cos();
     // In centred coordinates: x0 = (X̄a − X̄b·cosθ − Z̄b·sinθ)/W, z0 = (Z̄a + X̄b·sinθ − Z̄b·cosθ)/W.
     let x0c = (wa[0] - wb[0] * cs - wb[1] * sn) / wsum;
     let z0c = (wa[1] + wb[0] * sn - wb[1] * cs) / wsum;
@@ -582,7 +583,7 @@ pub fn naive_rows(
                     let (xa, ya, za) = a.position(i + s, q);
                     let (xb, yb, zb) = b.position(j + 1 - k + s, q);
                     let (xt, zt) = t.apply(xb, zb);
-                    sum += w * ((xa - xt).powi(2) + (ya - yb).powi(2) + (za - zt).powi(2));
+                    sum += w * ((xa - xt).dpowi(2) + (ya - yb).dpowi(2) + (za - zt).dpowi(2));
                 }
             }
             out[(i - row0) * nb + j] = (sum / (k as f64 * weight_sum)).sqrt() as f32;

@@ -4,6 +4,7 @@
 
 use super::rot::unit_or;
 use super::{IkOptions, Outcome, ReachStatus};
+use crate::num::Det;
 use glam::DVec3;
 
 /// Joint positions P1 … Pn and segment lengths d1 … dn−1 (`lengths[i] = |P(i+1) − P(i)|`,
@@ -169,7 +170,7 @@ impl Chain {
             let side = axis.any_orthonormal_vector();
             let k = 1;
             let d = self.lengths[0];
-            let dir = (axis * 0.2f64.cos() + side * 0.2f64.sin()).normalize();
+            let dir = (axis * 0.2f64.dcos() + side * 0.2f64.dsin()).normalize();
             self.points[k] = root + d * dir;
             for i in k..n - 1 {
                 self.points[i + 1] = self.points[i] + self.lengths[i] * axis;

@@ -1,6 +1,7 @@
 //! Small rotation helpers for the solver. Nothing here allocates: the solve loop calls them
 //! every iteration.
 
+use crate::num::Det;
 use crate::skeleton::{axis_rotation, Channel};
 use glam::{DQuat, DVec3, EulerRot};
 use std::f64::consts::TAU;
@@ -63,7 +64,7 @@ pub(crate) fn decompose_into(q: DQuat, dofs: &[Channel], out: &mut [f64; 3]) {
         [] => {}
         [c] => {
             let q = if q.w < 0.0 { -q } else { q };
-            out[0] = 2.0 * q.xyz().dot(channel_axis(*c)).atan2(q.w);
+            out[0] = 2.0 * q.xyz().dot(channel_axis(*c)).datan2(q.w);
         }
         [a, b] => {
             let third = [Channel::Rx, Channel::Ry, Channel::Rz]
@@ -113,7 +114,7 @@ pub(crate) fn best_in_range(best: f64, lo: f64, hi: f64) -> f64 {
     let b = unwrap_near(best, mid);
     if b >= lo && b <= hi {
         b
-    } else if (b - lo).cos() >= (b - hi).cos() {
+    } else if (b - lo).dcos() >= (b - hi).dcos() {
         lo
     } else {
         hi
@@ -181,8 +182,8 @@ impl Cone {
     fn measure(&self, v: DVec3) -> (f64, f64, DVec3) {
         let x = v.dot(self.t1);
         let y = v.dot(self.t2);
-        let r = x.hypot(y);
-        let theta = r.atan2(v.dot(self.u));
+        let r = x.dhypot(y);
+        let theta = r.datan2(v.dot(self.u));
         let (c, s) = if r > 1e-12 {
             (x / r, y / r)
         } else {
@@ -190,7 +191,7 @@ impl Cone {
         };
         let a = if c >= 0.0 { self.a_pos } else { self.a_neg };
         let b = if s >= 0.0 { self.b_pos } else { self.b_neg };
-        let bound = 1.0 / ((c / a).powi(2) + (s / b).powi(2)).sqrt();
+        let bound = 1.0 / ((c / a).dpowi(2) + (s / b).dpowi(2)).sqrt();
         (theta, bound, self.t1 * c + self.t2 * s)
     }
 
@@ -198,9 +199,9 @@ impl Cone {
     /// `t2`): swung from `u` by the ellipse's semi-axis blend at that azimuth (the same bound
     /// [`Cone::contains`] tests against).
     pub fn boundary(&self, phi: f64) -> DVec3 {
-        let (s, c) = phi.sin_cos();
+        let (s, c) = phi.dsin_cos();
         let (_, bound, tangent) = self.measure(self.t1 * c + self.t2 * s);
-        let (sb, cb) = bound.sin_cos();
+        let (sb, cb) = bound.dsin_cos();
         self.u * cb + tangent * sb
     }
 
@@ -231,7 +232,7 @@ impl Cone {
         if theta <= bound {
             v
         } else {
-            let (s, c) = bound.sin_cos();
+            let (s, c) = bound.dsin_cos();
             self.u * c + tangent * s
         }
     }

@@ -38,6 +38,7 @@
 
 use super::{FloorPath, GoalRegion, PlanGraph, STOP_NEAR_END};
 use crate::graph::distance::FloorTransform;
+use crate::num::Det;
 use std::f64::consts::TAU;
 
 /// Directions the support functions are sampled at (a multiple of 4, so that a direction, its
@@ -92,8 +93,8 @@ impl Turn {
 /// direction to the next: h ≤ w1·h(k) + w2·h(k+1) (see the module docs).
 fn wedge(frac: f64) -> (f64, f64) {
     (
-        ((1.0 - frac) * STEP).sin() / STEP.sin(),
-        (frac * STEP).sin() / STEP.sin(),
+        ((1.0 - frac) * STEP).dsin() / STEP.dsin(),
+        (frac * STEP).dsin() / STEP.dsin(),
     )
 }
 
@@ -121,7 +122,7 @@ impl Reach {
         let n = g.out.len();
         let w = frames + 1;
         let dirs: Vec<(f64, f64)> = (0..DIRECTIONS)
-            .map(|k| (k as f64 * STEP).sin_cos())
+            .map(|k| (k as f64 * STEP).dsin_cos())
             .collect();
         let origin: Vec<(f64, f64)> = g
             .out
@@ -260,7 +261,7 @@ impl PathFrame {
         tangent[0] = tangent[1];
         let heading = tangent
             .iter()
-            .map(|t| t.0.atan2(t.1) * DIRECTIONS as f64 / TAU)
+            .map(|t| t.0.datan2(t.1) * DIRECTIONS as f64 / TAU)
             .collect();
         PathFrame { tangent, heading }
     }

@@ -6,6 +6,7 @@ use super::dist;
 use super::target::STANDING_SPEED;
 use crate::graph::distance::FloorTransform;
 use crate::graph::{Analysis, MotionGraph};
+use crate::num::Det;
 use petgraph::graph::EdgeIndex;
 
 /// One searchable edge: its root's floor positions in its own coordinates and what it does
@@ -138,7 +139,7 @@ impl PlanGraph {
 /// The root's heading in a frame: its forward axis (+z) turned by its rotation, on the floor.
 pub fn heading_of(q: glam::DQuat) -> f64 {
     let f = q * glam::DVec3::Z;
-    f.x.atan2(f.z)
+    f.x.datan2(f.z)
 }
 
 impl PlanGraph {

@@ -1,6 +1,7 @@
 //! The floor path a walk follows, parameterised by arc length.
 
 use super::PlanError;
+use crate::num::Det;
 
 /// Floor distance between two points: √(dx² + dz²). (Not `hypot`, whose guard against
 /// overflow the planner cannot need, and which took a third of its time.)
@@ -107,7 +108,7 @@ impl FloorPath {
     /// Direction of the first segment as a heading atan2(dx, dz).
     pub fn start_heading(&self) -> f64 {
         let (a, b) = (self.points[0], self.points[1]);
-        (b.0 - a.0).atan2(b.1 - a.1)
+        (b.0 - a.0).datan2(b.1 - a.1)
     }
 
     /// The direction the path ends in, as a heading atan2(dx, dz): from its point
@@ -122,7 +123,7 @@ impl FloorPath {
         } else {
             self.at((self.length() - END_HEADING_M).max(0.0))
         };
-        (b.0 - a.0).atan2(b.1 - a.1)
+        (b.0 - a.0).datan2(b.1 - a.1)
     }
 
     /// The path's last point.

@@ -12,6 +12,7 @@
 //! * [`Kind::EndBend`]: a straight or gentle start, then a bend in the last 2 m (the end of the
 //!   path is part of the path).
 
+use crate::num::Det;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -85,8 +86,8 @@ impl Pen {
         let n = (length / SPACING_M).ceil().max(1.0) as usize;
         let d = length / n as f64;
         for _ in 0..n {
-            self.x += d * self.heading.sin();
-            self.z += d * self.heading.cos();
+            self.x += d * self.heading.dsin();
+            self.z += d * self.heading.dcos();
             self.points.push((self.x, self.z));
         }
     }
@@ -96,12 +97,12 @@ impl Pen {
         let length = radius * turn.abs();
         let n = (length / SPACING_M).ceil().max(1.0) as usize;
         let dh = turn / n as f64;
-        let chord = 2.0 * radius * (dh.abs() / 2.0).sin();
+        let chord = 2.0 * radius * (dh.abs() / 2.0).dsin();
         for _ in 0..n {
             // A chord of the arc: along the mean heading of its two ends.
             let mid = self.heading + dh / 2.0;
-            self.x += chord * mid.sin();
-            self.z += chord * mid.cos();
+            self.x += chord * mid.dsin();
+            self.z += chord * mid.dcos();
             self.heading += dh;
             self.points.push((self.x, self.z));
         }
@@ -115,7 +116,7 @@ impl Pen {
     fn length(&self) -> f64 {
         self.points
             .windows(2)
-            .map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1))
+            .map(|w| (w[1].0 - w[0].0).dhypot(w[1].1 - w[0].1))
             .sum()
     }
 }

@@ -20,6 +20,7 @@ use super::placement::{attempt, global_rotation, Attempt, Tried};
 use super::{reach_duration, ReachParams, GAZE_LEAD_S, GAZE_S};
 use crate::fk::{LocalPoses, Poses};
 use crate::ik::{ArmChain, IkError, ReachSolution, Side, ARM_SHOULDER};
+use crate::num::Det;
 use crate::skeleton::Skeleton;
 use glam::{DQuat, DVec3};
 
@@ -191,7 +192,7 @@ fn soft_clamp(d: f64, r: f64) -> f64 {
     if d <= knee {
         d
     } else {
-        r - KNEE_M * (-(d - knee) / KNEE_M).exp()
+        r - KNEE_M * (-(d - knee) / KNEE_M).dexp()
     }
 }
 

@@ -14,6 +14,7 @@
 use super::Hand;
 use crate::fk::LocalPoses;
 use crate::ik::{self, ArmChain, IkError, IkOptions, ReachSolution, Side, ARM_SHOULDER};
+use crate::num::Det;
 use crate::skeleton::Skeleton;
 use glam::{DQuat, DVec3};
 
@@ -36,7 +37,7 @@ pub const AHEAD_MIN_M: f64 = 0.2;
 /// The body's facing on the floor (unit, y = 0) for a root rotation: its forward axis (+z).
 pub fn facing_of(root_rotation: DQuat) -> DVec3 {
     let h = crate::plan::heading_of(root_rotation);
-    DVec3::new(h.sin(), 0.0, h.cos())
+    DVec3::new(h.dsin(), 0.0, h.dcos())
 }
 
 /// How far `target` lies to the body's left (m, negative: to its right) of a root at `root`

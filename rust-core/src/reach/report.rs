@@ -264,9 +264,12 @@ pub fn typescript() -> String {
         Hand::decl(&cfg),
         TraceSummary::decl(&cfg),
         HorizonSummary::decl(&cfg),
+        crate::scene::plan::SceneSummary::decl(&cfg),
+        crate::scene::plan::TaskPlan::decl(&cfg),
+        crate::scene::plan::TaskReach::decl(&cfg),
     ];
     crate::graph::report::declarations(
-        "rust-core/src/plan/report.rs and rust-core/src/reach/report.rs",
+        "rust-core/src/plan/report.rs, rust-core/src/reach/report.rs and rust-core/src/scene/plan.rs",
         &decls,
     )
 }

@@ -20,8 +20,31 @@ pub struct SceneParams {
     pub reach: ReachParams,
 }
 
+impl SceneParams {
+    /// The default search for walks and for reaches (their shorter horizon) at the graph's
+    /// rate `fps`: what `walkreach scene` and the page use unless told otherwise.
+    pub fn at(fps: f64) -> SceneParams {
+        SceneParams {
+            walk: PlanParams {
+                fps,
+                ..PlanParams::default()
+            },
+            reach: ReachParams {
+                plan: PlanParams {
+                    fps,
+                    horizon_s: reach::REACH_HORIZON_S,
+                    ..PlanParams::default()
+                },
+                ..ReachParams::default()
+            },
+        }
+    }
+}
+
 /// One task as planned (`walkreach scene --json` writes these).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
+#[cfg_attr(feature = "ts", ts(rename = "SceneTaskPlan"))]
 pub struct TaskPlan {
     pub kind: &'static str,
     /// The frames of the scene's motion that are this task's: [from, to).
@@ -38,11 +61,15 @@ pub struct TaskPlan {
     pub reach: Option<TaskReach>,
     pub notes: Vec<String>,
     /// Where the next task goes on from: the last edge its walk plays, and its place.
+    #[serde(skip)]
+    #[cfg_attr(feature = "ts", ts(skip))]
     pub end: Option<Continue>,
 }
 
 /// How a reach task's reach went.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
+#[cfg_attr(feature = "ts", ts(rename = "SceneTaskReach"))]
 pub struct TaskReach {
     pub result: ReachResult,
     pub hand: Option<crate::ik::Side>,
@@ -57,12 +84,15 @@ pub struct ScenePlan {
     pub tasks: Vec<TaskPlan>,
 }
 
-/// What `walkreach scene --json` writes: the motion's rate and length, and each task's plan.
+/// What `walkreach scene --json` writes and the page's core answers: the motion's rate, length
+/// and digest ([`LocalPoses::digest`], 16 hex digits), and each task's plan.
 #[derive(Debug, Clone, serde::Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct SceneSummary<'a> {
     pub fps: f64,
     pub frames: usize,
     pub seconds: f64,
+    pub motion_digest: String,
     pub tasks: &'a [TaskPlan],
 }
 
@@ -72,6 +102,7 @@ impl ScenePlan {
             fps: self.motion.fps,
             frames: self.motion.frames,
             seconds: self.motion.frames as f64 / self.motion.fps,
+            motion_digest: format!("{:016x}", self.motion.digest()),
             tasks: &self.tasks,
         }
     }

@@ -44,6 +44,10 @@
 //!
 //! Output is deterministic: seeded ChaCha8 variation, no clocks, no hash-map iteration.
 
+// The synthesizer runs natively only (it writes public/clips, which every target reads): the
+// standard library's math is its own, and its output files are what the freshness check pins.
+#![allow(clippy::disallowed_methods)]
+
 mod clips;
 mod gait;
 mod ik;

@@ -1,4 +1,5 @@
 //! Shared helpers for the integration tests.
+#![allow(clippy::disallowed_methods)] // native-only test code: the standard library's math is fine here
 #![allow(dead_code)]
 
 use std::path::PathBuf;

@@ -12,6 +12,7 @@ mod build;
 mod bvh;
 pub mod ik;
 mod pool;
+mod scene;
 mod trace;
 use std::sync::Mutex;
 use walkreach::footskate::FootCleanup;

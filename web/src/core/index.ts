@@ -48,6 +48,7 @@ import type {
   PairMinimum,
   PoseBuffer,
   SkeletonInfo,
+  SceneSummary,
   TraceSummary,
   TransitionInfo,
   WalkParamsIn,
@@ -340,6 +341,24 @@ export class Core {
       } finally {
         out.free();
       }
+    });
+  }
+
+  /**
+   * Plans the scene file `text` (`file` names it in errors) on the built graph with the default
+   * search (rust-core/src/scene/): its summary — per task its frames, search numbers, deviation
+   * and reach, and the motion's digest — and the motion's poses (the core's last walk, as
+   * `planWalk`'s). Throws `CoreError` in words for a file that is not a scene, a newer one, or a
+   * task that cannot be done.
+   */
+  planScene(
+    file: string,
+    text: string,
+    progress: (stage: string, fraction: number) => void,
+  ): { summary: SceneSummary; poses: PoseBuffer } {
+    return this.call(() => {
+      const summary = JSON.parse(this.library.plan_scene(file, text, progress)) as SceneSummary;
+      return { summary, poses: this.library.walk_poses() };
     });
   }
 

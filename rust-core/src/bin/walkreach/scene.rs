@@ -40,7 +40,7 @@ pub fn run(a: &SceneArgs) -> Result<ExitCode, Failure> {
         walk: a.search.params(gp.fps, walkreach::plan::DEFAULT_HORIZON_S),
         reach: reach::ReachParams {
             plan: a.search.params(gp.fps, reach::REACH_HORIZON_S),
-            ..reach::ReachParams::default()
+            ..SceneParams::at(gp.fps).reach
         },
     };
     let p = plan_scene(&s, &an, &mg, &pg, &scene, &params, &mut clock)?;

@@ -4,6 +4,7 @@
 
 use super::numeric::{boundary, plane_coords};
 use super::*;
+use crate::num::Det;
 
 impl ArmChain {
     /// Shoulder and elbow together, in closed form. From the shoulder S the backward pass
@@ -35,7 +36,7 @@ impl ArmChain {
             let elbow0 = (base * link.dir).reject_from_normalized(axis);
             let wanted = (self.fwd[ELBOW] - s.p[SHOULDER]).reject_from_normalized(axis);
             let psi0 = if elbow0.length_squared() > 1e-18 && wanted.length_squared() > 1e-18 {
-                axis.dot(elbow0.cross(wanted)).atan2(elbow0.dot(wanted))
+                axis.dot(elbow0.cross(wanted)).datan2(elbow0.dot(wanted))
             } else {
                 0.0
             };
@@ -122,12 +123,12 @@ impl ArmChain {
         let a = w.length_squared() + q.length_squared() + 2.0 * zw * zq;
         let b = 2.0 * rw * rq;
         let d = aq - aw;
-        let length_at = |t: f64| (a + b * (t + d).cos()).max(0.0).sqrt();
+        let length_at = |t: f64| (a + b * (t + d).dcos()).max(0.0).sqrt();
         if b.abs() < 1e-12 {
             return current.clamp(lo, hi);
         }
         let c = ((distance * distance - a) / b).clamp(-1.0, 1.0);
-        let root = c.acos();
+        let root = c.dacos();
         let mid = 0.5 * (lo + hi);
         let mut best: Option<f64> = None;
         for cand in [root - d, -root - d] {

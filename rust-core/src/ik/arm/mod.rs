@@ -11,6 +11,7 @@ use super::{
     LEAN_BISECTIONS,
 };
 use crate::fk::LocalPoses;
+use crate::num::Det;
 use crate::skeleton::{axis_rotation, Channel, Skeleton};
 use glam::{DMat3, DQuat, DVec3};
 
@@ -193,7 +194,7 @@ impl Link {
             .filter(|_| d.cross(now).length() > 1e-3)
             .or_else(|| d.cross(DVec3::Z).try_normalize())
             .unwrap_or_else(|| d.any_orthonormal_vector());
-        let theta = d.cross(now).dot(n).atan2(d.dot(now));
+        let theta = d.cross(now).dot(n).datan2(d.dot(now));
         let bend = DQuat::from_axis_angle(n, theta);
         self.twist = (bend.inverse() * local).normalize();
         self.c = DQuat::from_rotation_arc(DVec3::X, n);

@@ -2,6 +2,7 @@
 //! and a small dense linear solve.
 
 use super::{SWIVEL_BISECTIONS, SWIVEL_STEP_DEG};
+use crate::num::Det;
 use crate::skeleton::Channel;
 use glam::DVec3;
 
@@ -10,9 +11,9 @@ use glam::DVec3;
 /// by θ adds θ to the angle.
 pub(super) fn plane_coords(channel: Channel, v: DVec3) -> (f64, f64, f64) {
     match channel {
-        Channel::Rx => (v.z.atan2(v.y), v.y.hypot(v.z), v.x),
-        Channel::Ry => (v.x.atan2(v.z), v.z.hypot(v.x), v.y),
-        _ => (v.y.atan2(v.x), v.x.hypot(v.y), v.z),
+        Channel::Rx => (v.z.datan2(v.y), v.y.dhypot(v.z), v.x),
+        Channel::Ry => (v.x.datan2(v.z), v.z.dhypot(v.x), v.y),
+        _ => (v.y.datan2(v.x), v.x.dhypot(v.y), v.z),
     }
 }
 

@@ -1,4 +1,4 @@
-// Generated from rust-core/src/plan/report.rs and rust-core/src/reach/report.rs by ts-rs: do not edit. To rewrite it:
+// Generated from rust-core/src/plan/report.rs, rust-core/src/reach/report.rs and rust-core/src/scene/plan.rs by ts-rs: do not edit. To rewrite it:
 // WALKREACH_WRITE_TS=1 cargo test -p walkreach --test ts_types
 
 export type WalkReport = { edges: Array<WalkEdge>, 
@@ -348,3 +348,33 @@ end: string, tasks_left: number,
  * What its log holds.
  */
 events: number, walks: number, complete: boolean, };
+
+export type SceneSummary = { fps: number, frames: number, seconds: number, motion_digest: string, tasks: Array<SceneTaskPlan>, };
+
+export type SceneTaskPlan = { kind: string, 
+/**
+ * The frames of the scene's motion that are this task's: [from, to).
+ */
+from: number, to: number, 
+/**
+ * The graph's edges its walk plays (a reach's walk up to its placement).
+ */
+edges: Array<number>, 
+/**
+ * Its search's numbers (none for a stand).
+ */
+stats: SearchStats | null, 
+/**
+ * How well its walk followed its path (none for a stand).
+ */
+mean_deviation_cm: number | null, max_deviation_cm: number | null, 
+/**
+ * A reach's outcome.
+ */
+reach: SceneTaskReach | null, notes: Array<string>, };
+
+export type SceneTaskReach = { result: ReachResult, hand: Side | null, 
+/**
+ * The hand's distance from the target when it holds it (mm).
+ */
+error_mm: number | null, };
