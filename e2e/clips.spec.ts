@@ -159,6 +159,14 @@ test('a file past the size limit is refused before it is read, in words, and the
   expect(words[0]).toBe('huge.bvh: the file is 512.0 MiB; walkreach reads files of at most 256.0 MiB. Nothing of it was read.');
   expect(words[1]).toMatch(/notes\.txt/);
   expect(await clips(page)).toEqual(before);
+  // Three files of 200 MiB each pass one by one but not together: the page's check, on sizes
+  // alone (no such files are made), keeps two and refuses the third in words.
+  const checked = await page.evaluate(() =>
+    window.__walkreach!.checkSizes(['a.bvh', 'b.bvh', 'c.bvh'].map((name) => ({ name, size: 200 << 20 }))),
+  );
+  expect(checked.kept).toEqual(['a.bvh', 'b.bvh']);
+  expect(checked.refused).toEqual(['c.bvh: with the files before it, the drop passes 512.0 MiB, the most walkreach reads at once. Drop it again on its own.']);
+  expect(await clips(page)).toEqual(before);
   // The page goes on: the message is dismissed and a clip still plays.
   await page.getByRole('button', { name: 'Dismiss' }).click();
   const last = before.at(-1)!.name;

@@ -16,7 +16,7 @@ use std::fmt::Write;
 pub const FPS_COMMENT: &str = "fps:";
 
 pub use crate::limits::MAX_FRAMES;
-use crate::limits::{pose_cells_exceeded, MAX_POSITION_M};
+use crate::limits::{pose_cells_exceeded, MAX_POSITION_M, MIN_FPS};
 
 /// A clip as channel values: frames × [`Skeleton::channel_count`] values in the skeleton's
 /// channel layout (root channels in `:root order`, then each bone's dofs in bone order).
@@ -51,11 +51,11 @@ pub fn parse_amc(
     crate::limits::check_file_size(file, text)?;
     let err = |line: usize, kind: K| ParseError::new(file, line, kind);
     let last_line = text.lines().count().max(1);
-    if !(fps.is_finite() && fps > 0.0 && fps <= 10_000.0) {
+    if !(fps.is_finite() && (MIN_FPS..=10_000.0).contains(&fps)) {
         return Err(err(
             1,
             K::Invalid {
-                what: format!("the frame rate must be between 0 and 10000 fps, not {fps}"),
+                what: format!("the frame rate must be between {MIN_FPS} and 10000 fps, not {fps}"),
             },
         ));
     }
@@ -131,12 +131,12 @@ pub fn parse_amc(
             if let (true, ["#", key, value]) = (in_header, l.tokens.as_slice()) {
                 if key.eq_ignore_ascii_case(FPS_COMMENT) {
                     let v = number(file, l.number, "the frame rate", value)?;
-                    if !(v > 0.0 && v <= 10_000.0) {
+                    if !(MIN_FPS..=10_000.0).contains(&v) {
                         return Err(err(
                             l.number,
                             K::Invalid {
                                 what: format!(
-                                    "the frame rate must be between 0 and 10000 fps, not {v}"
+                                    "the frame rate must be between {MIN_FPS} and 10000 fps, not {v}"
                                 ),
                             },
                         ));
@@ -197,7 +197,7 @@ pub fn parse_amc(
                         l.number,
                         K::TooLarge {
                             what: "the clip".into(),
-                            found: format!("more than {found}"),
+                            found: format!("at least {found}"),
                             limit,
                         },
                     ));

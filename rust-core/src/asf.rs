@@ -381,7 +381,12 @@ impl<'a> Parser<'a> {
                     let big = v.abs().max_element();
                     let unit = (v / big).normalize_or_zero();
                     if big == 0.0 || unit.length_squared() < 0.5 || v.length() < 1e-9 {
-                        return Err(self.expected(num, "a non-zero direction", "0 0 0"));
+                        let found = l.tokens[1..].join(" ");
+                        return Err(self.expected(
+                            num,
+                            "a direction of length 1e-9 or more",
+                            &found,
+                        ));
                     }
                     bone.direction = Some(unit);
                 }

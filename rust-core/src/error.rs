@@ -85,7 +85,7 @@ pub enum ParseErrorKind {
     #[error("the file has {found} frames; walkreach refuses more than {max}")]
     TooManyFrames { found: usize, max: usize },
     #[error(
-        "the frame time must be a number of seconds of at least 0.0001 (10000 fps), not {}",
+        "the frame time must be a number of seconds from 0.0001 (10000 fps) to 1 (1 fps), not {}",
         clip(.found)
     )]
     BadFrameTime { found: String },

@@ -8,10 +8,16 @@
 
 /// Bytes of one file (ASF, AMC, BVH, a path, a scene).
 pub const MAX_FILE_BYTES: usize = 256 << 20;
+/// Bytes of the files of one drop in the page, together (each is read whole before the core
+/// sees it).
+pub const MAX_DROP_BYTES: usize = 512 << 20;
 /// Bones of one skeleton (ASF bones, or BVH joints and end sites).
 pub const MAX_BONES: usize = 1024;
 /// Frames of one clip (≈ 70 min at 120 fps).
 pub const MAX_FRAMES: usize = 500_000;
+/// The slowest capture rate a clip may have (fps; a BVH's frame time at most 1 s): resampled
+/// to the working rate, a clip of a lower rate would grow by the ratio.
+pub const MIN_FPS: f64 = 1.0;
 /// Frames × joints of one clip: what its poses take (32 bytes a cell as local rotations, 12 more
 /// as world positions, and up to six channel values a joint while reading). 4 M cells is 18 min
 /// of CMU's 31-bone skeleton at 120 fps, 3 h of LAFAN1's 22 joints at 30 fps.
@@ -39,8 +45,10 @@ pub const MAX_BONE_M: f64 = 1.0e3;
 /// enough for any capture volume, near enough that an `f32` still holds it to the centimetre.
 pub const MAX_POSITION_M: f64 = 1.0e5;
 
-/// A BVH offset or position value, in the file's own unit (not known while reading: metres,
-/// centimetres, inches): at most this, so that even in metres a position stays in an `f32`.
+/// A BVH offset or position value, in the file's own unit: held to this while reading, where the
+/// unit (metres, centimetres, inches, guessed later) is not known yet — 100 km in centimetres,
+/// 10,000 km in metres: finite as an `f32`, though coarser than [`MAX_POSITION_M`], which BVH
+/// positions are not checked against once their unit is chosen.
 pub const MAX_BVH_COORDINATE: f64 = 1.0e7;
 
 /// `n` bytes in words ("612.0 MiB").
@@ -94,6 +102,8 @@ pub fn typescript() -> String {
         "// Generated from rust-core/src/limits.rs: do not edit. To rewrite it:\n\
          // WALKREACH_WRITE_TS=1 cargo test -p walkreach --test ts_types\n\n\
          /** Bytes of one file (ASF, AMC, BVH, a path, a scene) the page reads at most. */\n\
-         export const MAX_FILE_BYTES = {MAX_FILE_BYTES};\n"
+         export const MAX_FILE_BYTES = {MAX_FILE_BYTES};\n\n\
+         /** Bytes of the files of one drop the page reads at most, together. */\n\
+         export const MAX_DROP_BYTES = {MAX_DROP_BYTES};\n"
     )
 }

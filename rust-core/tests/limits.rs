@@ -294,3 +294,44 @@ fn every_reader_refuses_a_file_past_the_size_limit_at_its_first_line() {
         );
     }
 }
+
+#[test]
+fn a_capture_rate_that_resampling_would_multiply_is_refused() {
+    // A short clip at a tiny rate grew by the ratio to the working rate: 100 frames at 0.0001
+    // fps were 30 M frames at 30 fps.
+    let s = tiny();
+    let slow = format!("# fps: 0.0001\n{TINY_AMC}");
+    let e = parse_amc("slow.amc", &slow, &s, 120.0).unwrap_err();
+    assert!(e.to_string().contains("between 1 and 10000 fps"), "{e}");
+    assert!(parse_amc("slow.amc", TINY_AMC, &s, 0.5).is_err());
+    let bvh = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/bvh/cmu_style.bvh"),
+    )
+    .unwrap();
+    let at = bvh.find("Frame Time:").unwrap();
+    let end = at + bvh[at..].find('\n').unwrap();
+    let e = parse_bvh(
+        "slow.bvh",
+        &format!("{}Frame Time: 100{}", &bvh[..at], &bvh[end..]),
+    )
+    .unwrap_err();
+    assert!(matches!(e.kind, K::BadFrameTime { .. }), "{e}");
+    // At the lowest rate, a clip whose poses at the working rate would pass the limit is
+    // refused by the graph build, naming it, before it is resampled.
+    let frames = MAX_POSE_CELLS / (30 * s.joint_count()) + 10;
+    let m = walkreach::Motion {
+        name: "long".into(),
+        file: "long.amc".into(),
+        fps: 1.0,
+        frames,
+        channels: s.channel_count(),
+        values: vec![0.0; frames * s.channel_count()],
+    };
+    let e = walkreach::graph::analyse(
+        &[(&s, &m)],
+        &walkreach::graph::GraphParams::default(),
+        &mut walkreach::graph::Silent,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("clip 'long' at 1 fps"), "{e}");
+}

@@ -185,6 +185,8 @@ fn files_that_are_not_scenes_or_are_newer_or_bad_are_refused_in_words() {
         ("{\"points\": [[0, 0], [0, 2]]}".into(), "not a walkreach scene"),
         ("{\"format\": \"walkreach scene\", \"version\": 7, \"tasks\": [], \"clips\": 3}".into(), "newer walkreach (scene version 7)"),
         (good.replace("\"tasks\"", "\"taskz\""), "unknown field `taskz`"),
+        // A long message keeps where it went wrong.
+        (good.replace("\"tasks\"", "\"taskz\""), "at line 4 column 9"),
         ("{\"format\": \"walkreach scene\",\n \"version\": 1,\n \"tasks\": [".into(), "line 3 column"),
         (good.replace("\"walk\"", "\"fly\""), "unknown variant `fly`"),
         ("{\"format\": \"walkreach scene\", \"version\": 1, \"tasks\": [{\"stand\": {\"seconds\": -1}}]}".into(), "task 1 (stand): a stand lasts more than 0"),

@@ -9,7 +9,7 @@
 
 import type { ClipInfo, Footprint, PoseBuffer, RoleJoints, SkeletonInfo } from './core/types';
 import type { SkeletonRef, TextFile } from './protocol';
-import { MAX_FILE_BYTES } from './core/generated/limits';
+import { MAX_DROP_BYTES, MAX_FILE_BYTES } from './core/generated/limits';
 
 /** Where a clip came from: the built-in library (public/clips/) or files the user added. */
 export type ClipSource = 'default' | 'user';
@@ -111,13 +111,19 @@ function bytes(n: number): string {
  * read whole, a drop of hundreds of megabytes would fill the tab's memory. The refused files'
  * messages, and the files kept.
  */
-export function checkSizes(files: readonly File[]): { kept: File[]; refused: string[] } {
-  const kept: File[] = [];
+export function checkSizes<F extends { name: string; size: number }>(files: readonly F[]): { kept: F[]; refused: string[] } {
+  const kept: F[] = [];
   const refused: string[] = [];
+  let total = 0;
   for (const f of files) {
     if (f.size > MAX_FILE_BYTES) {
       refused.push(`${f.name}: the file is ${bytes(f.size)}; walkreach reads files of at most ${bytes(MAX_FILE_BYTES)}. Nothing of it was read.`);
-    } else kept.push(f);
+    } else if (total + f.size > MAX_DROP_BYTES) {
+      refused.push(`${f.name}: with the files before it, the drop passes ${bytes(MAX_DROP_BYTES)}, the most walkreach reads at once. Drop it again on its own.`);
+    } else {
+      kept.push(f);
+      total += f.size;
+    }
   }
   return { kept, refused };
 }

@@ -1000,6 +1000,10 @@ expose({
   },
   census: () => client.census(),
   planScene: async (name, text) => (await client.planScene({ name, text })).summary,
+  checkSizes: (files) => {
+    const { kept, refused } = checkSizes(files);
+    return { kept: kept.map((f) => f.name), refused };
+  },
   get roles() {
     return rolesPanel.state;
   },

@@ -193,6 +193,9 @@ export interface WalkreachTestHooks {
    *  core's summary (per task its frames and plan, the motion's digest); rejects with the
    *  core's words. */
   planScene(name: string, text: string): Promise<SceneSummary>;
+  /** The drop's size check (library.ts `checkSizes`) on names and sizes alone: the names kept
+   *  and the messages of those refused. */
+  checkSizes(files: { name: string; size: number }[]): { kept: string[]; refused: string[] };
   /** The roles panel: the skeleton shown, the core's roles report, the colouring. */
   readonly roles: RolesStateView;
   /** Picks `joint` for a limb (null: found again from the names and the rest pose). */

@@ -407,8 +407,8 @@ impl<'a> Parser<'a> {
                             t.line,
                             K::TooLarge {
                                 what: "the skeleton".into(),
-                                found: format!("more than {MAX_BONES} joints and end sites"),
-                                limit: format!("{} joints and end sites", MAX_BONES + 1),
+                                found: format!("more than {} joints and end sites", MAX_BONES + 1),
+                                limit: format!("{} (the root and {MAX_BONES} more)", MAX_BONES + 1),
                             },
                         ));
                     }
@@ -531,7 +531,7 @@ impl<'a> Parser<'a> {
                     return Err(self.expected(n, "one 'Frame Time:' line", "a second one"));
                 }
                 let t = number(self.file, n, "the frame time", v)?;
-                if t < MIN_FRAME_TIME {
+                if !(MIN_FRAME_TIME..=1.0 / crate::limits::MIN_FPS).contains(&t) {
                     return Err(self.err(
                         n,
                         K::BadFrameTime {
@@ -574,7 +574,7 @@ impl<'a> Parser<'a> {
                         n,
                         K::TooLarge {
                             what: "the clip".into(),
-                            found: format!("more than {what}"),
+                            found: format!("at least {what}"),
                             limit,
                         },
                     ));

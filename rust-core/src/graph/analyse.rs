@@ -96,6 +96,18 @@ impl Prepared {
         let mut notes = Vec::new();
         let mut offset = 0;
         for (n, (s, m)) in clips.iter().enumerate() {
+            // Resampled up from a low capture rate, a short clip could ask for more poses than
+            // the readers let any file hold (crate::limits): refused before it is resampled.
+            let resampled = (m.frames as f64 * params.fps / m.fps).ceil();
+            if let Some((found, limit)) = crate::limits::pose_cells_exceeded(
+                resampled.min(usize::MAX as f64) as usize,
+                joints,
+            ) {
+                return bad(format!(
+                    "clip '{}' at {} fps is {found} at the working rate {} fps; walkreach holds                      at most {limit}",
+                    m.name, m.fps, params.fps
+                ));
+            }
             let (local, poses) = prepare(s, m, params.fps);
             if local.frames < k + 2 {
                 notes.push(format!(

@@ -484,7 +484,10 @@ fn check(g: &PlanGraph, p: &PlanParams) -> Result<(), PlanError> {
         return Err(PlanError::NoGraph);
     }
     if let Some(c) = &p.start {
-        if c.after >= g.edges.len() || c.edges(g).is_empty() || !c.place.theta.is_finite() {
+        let finite = [c.place.theta, c.place.x0, c.place.z0]
+            .iter()
+            .all(|v| v.is_finite());
+        if c.after >= g.edges.len() || c.edges(g).is_empty() || !finite {
             return bad(format!(
                 "the walk cannot go on from edge {} of this graph (it has {} edges)",
                 c.after,

@@ -128,9 +128,15 @@ impl Scene {
             format: Option<String>,
             version: Option<u32>,
         }
-        let not_json = |e: serde_json::Error| SceneError::NotJson {
-            file: file.into(),
-            why: crate::error::clip(&e.to_string()).into_owned(),
+        // serde's words clipped (they may quote the file), then where: the line and column.
+        let not_json = |e: serde_json::Error| {
+            let words = e.to_string();
+            let at = format!(" at line {} column {}", e.line(), e.column());
+            let words = words.strip_suffix(&at).unwrap_or(&words);
+            SceneError::NotJson {
+                file: file.into(),
+                why: format!("{}{at}", crate::error::clip(words)),
+            }
         };
         let head: Head = serde_json::from_str(text).map_err(not_json)?;
         let found = head.format.unwrap_or_default();
@@ -184,9 +190,12 @@ impl Scene {
                 why,
             };
             let path_ok = |p: &[[f64; 2]]| -> Result<(), SceneError> {
-                if p.len() < 2 || p.len() > MAX_PATH_POINTS {
+                // One point fewer than a path file may have: the walk may put where the
+                // character stands before it.
+                let most = MAX_PATH_POINTS - 1;
+                if p.len() < 2 || p.len() > most {
                     return Err(bad(format!(
-                        "a path needs 2 to {MAX_PATH_POINTS} points, not {}",
+                        "a path needs 2 to {most} points, not {}",
                         p.len()
                     )));
                 }

@@ -185,9 +185,22 @@ pub fn plan_scene(
                     ..params.walk.clone()
                 };
                 let r = plan::plan(pg, &path, &p, obs).map_err(|e| fail(e.to_string()))?;
-                append(&mut motion, &mg.play_from(an, &walk_edges(pg, &r), r.start));
+                let played = mg.play_from(an, &walk_edges(pg, &r), r.start);
+                append(&mut motion, &played);
                 at = end_of(pg, &r.edges, r.start);
-                walked(task, &r, None)
+                let mut t = walked(task, &r, None);
+                // A walk that did not arrive standing reaches the path's end inside its last
+                // edge; the scene plays that edge whole, so that the next task goes on from
+                // where it ends (its deviations are those of the frames up to the path's end).
+                if played.frames > r.frames {
+                    let past = played.frames - r.frames;
+                    t.notes.push(format!(
+                        "walked on {past} frames ({:.2} s) past the path's end: the walk's last \
+                         edge is played whole, for the next task to go on from its end",
+                        past as f64 / params.walk.fps
+                    ));
+                }
+                t
             }
             Task::Stand { seconds } => {
                 let Some(c) = at else {

@@ -59,7 +59,7 @@ function shoulderWords(c: NonNullable<NonNullable<ReachTraceStep['constraints']>
       : c.excess_deg > -1
         ? 'on the boundary'
         : `${deg(-c.excess_deg)} inside`;
-  const held = c.active ? '' : ' (not in force this solve: the start lies outside it)';
+  const held = c.active ? '' : ' (not in force this solve: the start lies outside it, or the cone is turned off)';
   return `Shoulder: the upper arm is ${where} its cone (semi-axes ${fwd} / ${back} and ${up} / ${down})${held}.`;
 }
 

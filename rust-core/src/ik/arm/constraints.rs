@@ -22,7 +22,8 @@ pub struct ArmConstraints {
 /// limits of the upper arm's two swing dofs, about its rest direction in the clavicle's frame.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ShoulderCone {
-    /// The cone's axis (the humerus's rest direction), world, unit.
+    /// The cone's axis, world, unit: the humerus's rest direction for a cone from the file's
+    /// limits (ASF); the arm held out to the side for the human cone of a BVH skeleton.
     pub axis: DVec3,
     /// Directions on its boundary, world, unit, at [`CONE_SAMPLES`] azimuths evenly round.
     pub boundary: Vec<DVec3>,
