@@ -51,14 +51,22 @@ pub fn parse_amc(
     crate::limits::check_file_size(file, text)?;
     let err = |line: usize, kind: K| ParseError::new(file, line, kind);
     let last_line = text.lines().count().max(1);
-    if !(fps.is_finite() && (MIN_FPS..=10_000.0).contains(&fps)) {
-        return Err(err(
-            1,
-            K::Invalid {
-                what: format!("the frame rate must be between {MIN_FPS} and 10000 fps, not {fps}"),
-            },
-        ));
-    }
+    // The caller's rate and a file's stated one are held to the same range.
+    let check_fps = |line: usize, v: f64| -> Result<f64, ParseError> {
+        if (MIN_FPS..=10_000.0).contains(&v) {
+            Ok(v)
+        } else {
+            Err(err(
+                line,
+                K::Invalid {
+                    what: format!(
+                        "the frame rate must be between {MIN_FPS} and 10000 fps, not {v}"
+                    ),
+                },
+            ))
+        }
+    };
+    check_fps(1, fps)?;
     let offsets = skeleton.channel_offsets();
     // Slot 0 is the root; slot b + 1 is bone b.
     let mut slots: HashMap<&str, (usize, usize, usize)> = HashMap::new();
@@ -131,17 +139,7 @@ pub fn parse_amc(
             if let (true, ["#", key, value]) = (in_header, l.tokens.as_slice()) {
                 if key.eq_ignore_ascii_case(FPS_COMMENT) {
                     let v = number(file, l.number, "the frame rate", value)?;
-                    if !(MIN_FPS..=10_000.0).contains(&v) {
-                        return Err(err(
-                            l.number,
-                            K::Invalid {
-                                what: format!(
-                                    "the frame rate must be between {MIN_FPS} and 10000 fps, not {v}"
-                                ),
-                            },
-                        ));
-                    }
-                    stated_fps = Some(v);
+                    stated_fps = Some(check_fps(l.number, v)?);
                 }
             }
             continue;

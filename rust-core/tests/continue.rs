@@ -7,17 +7,6 @@ use common::*;
 use walkreach::graph::Silent;
 use walkreach::plan::{self, walk_edges, Continue, FloorPath, PlanParams};
 
-/// Where `walk`'s last edge is placed, for a walk whose first edge is placed by `start`.
-fn last_place(
-    g: &plan::PlanGraph,
-    walk: &[usize],
-    start: walkreach::graph::distance::FloorTransform,
-) -> walkreach::graph::distance::FloorTransform {
-    walk[..walk.len() - 1]
-        .iter()
-        .fold(start, |place, &e| g.edges[e].after.then(&place))
-}
-
 #[test]
 fn a_walk_goes_on_from_where_the_last_one_ended() {
     let (s, ms) = default_library();
@@ -29,11 +18,8 @@ fn a_walk_goes_on_from_where_the_last_one_ended() {
         let (first, then) = (&pair[0], &pair[1]);
         let p = PlanParams::default();
         let a = plan::plan(g, &FloorPath::new(&first.points).unwrap(), &p, &mut Silent).unwrap();
-        let last = *a.edges.last().unwrap();
-        let c = Continue {
-            after: last,
-            place: last_place(g, &a.edges, a.start),
-        };
+        let c = Continue::after_walk(g, &a.edges, a.start).unwrap();
+        let last = c.after;
         // The next path, moved to start where the character stands and turned to set off the
         // way it faces (turning round on the spot first is a question for the library).
         let (rx, rz) = c.root(g);

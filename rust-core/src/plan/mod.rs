@@ -60,8 +60,8 @@ pub use arrival::{
 pub use graph::{heading_of, PlanEdge, PlanGraph};
 pub use path::{dist, parse_path_file, FloorPath, MAX_PATH_M};
 pub use synthesis::{
-    evaluate, frame_fits, synthesize, synthesize_walk, walk_edges, Ending, FrameFit, Synthesized,
-    DOUBLE_SUPPORT_WITHIN_S, END_M,
+    evaluate, frame_fits, source_edges, synthesize, synthesize_walk, walk_edges, Ending, FrameFit,
+    Synthesized, DOUBLE_SUPPORT_WITHIN_S, END_M,
 };
 pub use target::{Goal, GoalRegion, Target, SET_OFF, STANDING_SPEED, STOP_NEAR_END};
 
@@ -433,12 +433,8 @@ pub const NO_STAND: &str =
 impl Plan {
     /// How the walk's last edge ends against `a`.
     pub fn arrival_stand(&self, g: &PlanGraph, a: &Arrival) -> Stand {
-        let mut place = self.start;
-        for &e in &self.edges[..self.edges.len().saturating_sub(1)] {
-            place = g.edges[e].after.then(&place);
-        }
-        match self.edges.last() {
-            Some(&e) => a.stand_of(g, e, &place),
+        match Continue::after_walk(g, &self.edges, self.start) {
+            Some(end) => a.stand_of(g, end.after, &end.place),
             None => Stand {
                 distance: f64::INFINITY,
                 turned: std::f64::consts::PI,

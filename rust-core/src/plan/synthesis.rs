@@ -80,7 +80,12 @@ fn mean_cm(sum: f64, n: usize) -> f64 {
 
 /// The motion-graph edges a plan's walk plays, in order.
 pub fn walk_edges(g: &PlanGraph, plan: &Plan) -> Vec<EdgeIndex> {
-    plan.edges
+    source_edges(g, &plan.edges)
+}
+
+/// The motion-graph edges the search-graph edges `edges` stand for, in order.
+pub fn source_edges(g: &PlanGraph, edges: &[usize]) -> Vec<EdgeIndex> {
+    edges
         .iter()
         .flat_map(|&e| g.edges[e].source.iter().copied())
         .collect()

@@ -133,6 +133,19 @@ pub struct Continue {
 }
 
 impl Continue {
+    /// Where the walk `edges`, its first edge placed by `start`, ends: its last edge and that
+    /// edge's place (each next edge is placed by the one before, as a walk plays them). `None`
+    /// for no edges.
+    pub fn after_walk(g: &PlanGraph, edges: &[usize], start: FloorTransform) -> Option<Continue> {
+        let (&after, before) = edges.split_last()?;
+        Some(Continue {
+            after,
+            place: before
+                .iter()
+                .fold(start, |place, &e| g.edges[e].after.then(&place)),
+        })
+    }
+
     /// The edges such a walk may start with.
     pub fn edges<'g>(&self, g: &'g PlanGraph) -> &'g [usize] {
         &g.out[g.edges[self.after].to]

@@ -5,7 +5,6 @@
 
 use super::{Scene, SceneError, Task};
 use crate::fk::LocalPoses;
-use crate::graph::distance::FloorTransform;
 use crate::graph::{Analysis, MotionGraph, Observer};
 use crate::plan::{self, walk_edges, Continue, FloorPath, Plan, PlanGraph, PlanParams};
 use crate::reach::{self, ReachParams, ReachResult};
@@ -120,21 +119,6 @@ fn from_here(path: &[[f64; 2]], root: Option<(f64, f64)>) -> Vec<(f64, f64)> {
     points
 }
 
-/// Where the walk `edges`' last edge is placed, its first placed by `start`.
-fn last_place(g: &PlanGraph, edges: &[usize], start: FloorTransform) -> FloorTransform {
-    edges[..edges.len().saturating_sub(1)]
-        .iter()
-        .fold(start, |place, &e| g.edges[e].after.then(&place))
-}
-
-/// Where a walk ends: the continuation of its last edge (none for no edges).
-fn end_of(g: &PlanGraph, edges: &[usize], start: FloorTransform) -> Option<Continue> {
-    edges.last().map(|&after| Continue {
-        after,
-        place: last_place(g, edges, start),
-    })
-}
-
 /// Appends `m`'s frames to `motion`.
 fn append(motion: &mut LocalPoses, m: &LocalPoses) {
     motion.frames += m.frames;
@@ -187,7 +171,7 @@ pub fn plan_scene(
                 let r = plan::plan(pg, &path, &p, obs).map_err(|e| fail(e.to_string()))?;
                 let played = mg.play_from(an, &walk_edges(pg, &r), r.start);
                 append(&mut motion, &played);
-                at = end_of(pg, &r.edges, r.start);
+                at = Continue::after_walk(pg, &r.edges, r.start);
                 let mut t = walked(task, &r, None);
                 // A walk that did not arrive standing reaches the path's end inside its last
                 // edge; the scene plays that edge whole, so that the next task goes on from
@@ -211,12 +195,11 @@ pub fn plan_scene(
                 let edges =
                     stand(pg, c, seconds * params.walk.fps, params.walk.fps).map_err(fail)?;
                 let place = c.place(pg);
-                let walk: Vec<_> = edges
-                    .iter()
-                    .flat_map(|&e| pg.edges[e].source.iter().copied())
-                    .collect();
-                append(&mut motion, &mg.play_from(an, &walk, place));
-                at = end_of(pg, &edges, place);
+                append(
+                    &mut motion,
+                    &mg.play_from(an, &plan::source_edges(pg, &edges), place),
+                );
+                at = Continue::after_walk(pg, &edges, place);
                 TaskPlan {
                     kind: task.kind(),
                     from,
@@ -276,7 +259,7 @@ pub fn plan_scene(
                     ));
                 }
                 append(&mut motion, &r.motion);
-                at = end_of(pg, &r.walk.edges, r.walk.start);
+                at = Continue::after_walk(pg, &r.walk.edges, r.walk.start);
                 let sol = r.solution.as_ref();
                 walked(
                     task,
