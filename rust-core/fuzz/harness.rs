@@ -172,6 +172,39 @@ impl Seeds {
             ])
             .to_json(),
             r#"{"format": "walkreach scene", "version": 1, "tasks": [{"reach": {"target": [0, 1, 2], "hand": "left"}}]}"#.to_string(),
+            // Version 2: the graph's settings and a clip list, one clip embedded.
+            {
+                use walkreach::scene::{sha256_hex, ClipKind, SceneClip, SceneGraph};
+                let mut s = walkreach::scene::Scene::new(vec![walkreach::scene::Task::Walk {
+                    path: vec![[0.0, 0.0], [0.0, 2.5]],
+                }]);
+                let text = "1\nroot 0 0 0 0 0 0\n";
+                s.graph = Some(SceneGraph {
+                    clips: vec!["walk".into(), "mine".into()],
+                    options: walkreach::info::GraphOptions {
+                        fps: Some(30.0),
+                        threshold_cm: Some(5.0),
+                        weights: Some(vec![1.0, 0.5]),
+                        ..Default::default()
+                    },
+                });
+                let clip = |name: &str, kind, embedded: Option<&str>| SceneClip {
+                    name: name.into(),
+                    kind,
+                    sha256: sha256_hex(embedded.unwrap_or(name)),
+                    fps: None,
+                    units: None,
+                    skeleton: None,
+                    embedded: embedded.map(str::to_string),
+                };
+                let mut mine = clip("mine.amc", ClipKind::Amc, Some(text));
+                mine.skeleton = Some("walker.asf".into());
+                mine.fps = Some(120.0);
+                let mut bvh = clip("take.bvh", ClipKind::Bvh, None);
+                bvh.units = Some("cm".into());
+                s.clips = Some(vec![clip("walker.asf", ClipKind::Asf, None), mine, bvh]);
+                s.to_json()
+            },
         ];
         Seeds {
             asf,

@@ -118,24 +118,30 @@ pub struct BvhAdded {
     pub warnings: Vec<String>,
 }
 
-/// Options of a graph build, as the page sends them: every field optional, the core's
-/// defaults where absent.
-#[derive(Debug, Clone, Default, Deserialize)]
+/// Options of a graph build, as the page sends them (and a scene file keeps them,
+/// `scene::SceneGraph`): every field optional, the core's defaults where absent; written
+/// without the absent ones.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 #[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[cfg_attr(feature = "ts", ts(rename = "GraphParamsIn", optional_fields))]
 pub struct GraphOptions {
     /// Working rate in fps: clips are resampled to it before anything else.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub fps: Option<f64>,
     /// Window k in frames at the working rate (default: a third of a second, Kovar's).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub window: Option<usize>,
     /// Transition threshold, RMS cm.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub threshold_cm: Option<f64>,
     /// One weight per joint, in `SkeletonInfo.joints` order (root first); null = all 1.
     #[cfg_attr(feature = "ts", ts(as = "Option<Option<Vec<f64>>>"))]
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub weights: Option<Vec<f64>>,
     /// Where `threshold_cm` keeps under a fifth of the frames, build at the smallest threshold
     /// that keeps half instead (`GraphJson.threshold_note` says so).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub auto_threshold: Option<bool>,
 }
 

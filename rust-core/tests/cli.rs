@@ -840,3 +840,172 @@ fn scene_plans_its_tasks_into_one_motion_and_refuses_a_bad_file_in_words() {
         );
     }
 }
+
+/// A version-2 scene of a walk and a stand that lists the default library's clips, each
+/// carried in the file where `embed` says so; `graph`: its graph settings, if any.
+fn library_scene(embed: impl Fn(&str) -> bool, graph: Option<serde_json::Value>) -> String {
+    use walkreach::scene::sha256_hex;
+    let dir = library_dir();
+    let clip = |name: &str, kind: &str| {
+        let text = read(&dir, name);
+        let mut c = json!({"name": name, "kind": kind, "sha256": sha256_hex(&text)});
+        if kind == "amc" {
+            c["skeleton"] = json!("walker.asf");
+        }
+        if embed(name) {
+            c["embedded"] = json!(text);
+        }
+        c
+    };
+    let mut clips = vec![clip("walker.asf", "asf")];
+    clips.extend(
+        LIBRARY_CLIPS
+            .iter()
+            .map(|n| clip(&format!("{n}.amc"), "amc")),
+    );
+    let mut s = json!({
+        "format": "walkreach scene",
+        "version": 2,
+        "tasks": [
+            {"walk": {"path": [[0, 0], [0, 2.5], [1, 4]]}},
+            {"stand": {"seconds": 1}}
+        ],
+        "clips": clips,
+    });
+    if let Some(g) = graph {
+        s["graph"] = g;
+    }
+    s.to_string()
+}
+
+/// `walkreach scene FILE ARGS… --json`.
+fn scene_cmd(file: &str, args: &[String]) -> Output {
+    let mut all: Vec<&str> = vec!["scene", file];
+    all.extend(args.iter().map(String::as_str));
+    all.push("--json");
+    walkreach(&all)
+}
+
+#[test]
+fn a_scene_refuses_clip_files_other_than_those_it_was_saved_with() {
+    let d = tmp("scene-hashes");
+    // The scene lists walk_normal.amc with another file's hash.
+    let text = library_scene(|_| false, None);
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let other = walkreach::scene::sha256_hex("another take");
+    let have = walkreach::scene::sha256_hex(&read(&library_dir(), "walk_normal.amc"));
+    for c in v["clips"].as_array_mut().unwrap() {
+        if c["name"] == "walk_normal.amc" {
+            c["sha256"] = json!(other);
+        }
+    }
+    let bad = write(&d, "bad.walkreach.json", &v.to_string());
+    let o = scene_cmd(&bad, &library_args());
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("walk_normal.amc")
+            && e.contains(&have[..12])
+            && e.contains(&other[..12])
+            && e.contains("the scene was saved with other clips"),
+        "{e}"
+    );
+    // With the hashes of the files given, it plans.
+    let good = write(&d, "good.walkreach.json", &text);
+    let o = scene_cmd(&good, &library_args());
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn a_scene_that_carries_its_clips_is_planned_on_them_without_clip_files() {
+    let d = tmp("scene-embedded");
+    let file = write(&d, "e.walkreach.json", &library_scene(|_| true, None));
+    let o = scene_cmd(&file, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let carried = json(&o);
+    // The same motion, to the bit, as on the same files given.
+    let o = scene_cmd(&file, &library_args());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(carried["motion_digest"], json(&o)["motion_digest"]);
+    assert_eq!(carried["tasks"].as_array().unwrap().len(), 2);
+    // A clip only referenced, and no files: refused, saying which and how to give it.
+    let file = write(
+        &d,
+        "r.walkreach.json",
+        &library_scene(|n| n != "idle.amc", None),
+    );
+    let o = scene_cmd(&file, &[]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("the scene references default-library clip idle.amc")
+            && stderr(&o).contains("--amc"),
+        "{}",
+        stderr(&o)
+    );
+    // A scene without clips, and no files.
+    let file = write(
+        &d,
+        "n.walkreach.json",
+        r#"{"format": "walkreach scene", "version": 2, "tasks": [{"walk": {"path": [[0, 0], [0, 2]]}}]}"#,
+    );
+    let o = scene_cmd(&file, &[]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("no clips"), "{}", stderr(&o));
+}
+
+#[test]
+fn a_scenes_graph_settings_are_used_unless_the_command_line_gives_them() {
+    let d = tmp("scene-graph");
+    let digest = |file: &str, extra: &[&str]| {
+        let mut args = library_args();
+        args.extend(extra.iter().map(|s| s.to_string()));
+        let o = scene_cmd(file, &args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        (json(&o)["motion_digest"].clone(), stderr(&o))
+    };
+    let plain = write(&d, "p.walkreach.json", &library_scene(|_| false, None));
+    let (base, _) = digest(&plain, &[]);
+    let settings = json!({"clips": [], "options": {"threshold_cm": 8}});
+    let eight = write(
+        &d,
+        "8.walkreach.json",
+        &library_scene(|_| false, Some(settings)),
+    );
+    let (from_file, said) = digest(&eight, &[]);
+    assert_ne!(from_file, base, "the scene's threshold changes the graph");
+    assert!(
+        said.contains("graph settings from the scene: threshold 8 cm"),
+        "{said}"
+    );
+    // As the same threshold given on the command line.
+    assert_eq!(digest(&plain, &["--threshold-cm", "8"]).0, from_file);
+    // The command line's own wins.
+    let (given, said) = digest(&eight, &["--threshold-cm", "5"]);
+    assert_eq!(given, base);
+    assert!(!said.contains("threshold 8"), "{said}");
+    // The graph's clips, by name: built on fewer clips, another motion; a clip not given is
+    // refused.
+    let some = json!({
+        "clips": ["idle", "start", "stop", "walk_slow", "walk_normal", "walk_fast", "veer_left", "veer_right"],
+        "options": {}
+    });
+    let fewer = write(
+        &d,
+        "f.walkreach.json",
+        &library_scene(|_| false, Some(some)),
+    );
+    assert_ne!(digest(&fewer, &[]).0, base);
+    let missing = json!({"clips": ["idle", "moonwalk"], "options": {}});
+    let file = write(
+        &d,
+        "m.walkreach.json",
+        &library_scene(|_| false, Some(missing)),
+    );
+    let o = scene_cmd(&file, &library_args());
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("built on clip moonwalk, which is not among the clips given"),
+        "{}",
+        stderr(&o)
+    );
+}

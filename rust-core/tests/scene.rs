@@ -86,12 +86,9 @@ fn walk(points: &[(f64, f64)]) -> Task {
     }
 }
 
-#[test]
-fn three_tasks_make_one_continuous_motion() {
-    let (s, ms) = default_library();
-    let lib = WalkLibrary::of(s, &ms);
-    let limit = source_steps(&lib, &ms);
-    let scene = Scene::new(vec![
+/// The docs' example: a walk, a reach where the walk ends, a stand, a walk on.
+fn walk_reach_stand_walk() -> Scene {
+    Scene::new(vec![
         walk(&[(0.0, 0.0), (0.0, 2.5), (1.0, 4.0)]),
         Task::Reach {
             target: [1.8, 1.0, 7.5],
@@ -100,7 +97,15 @@ fn three_tasks_make_one_continuous_motion() {
         },
         Task::Stand { seconds: 1.5 },
         walk(&[(1.7, 7.6), (1.9, 9.0), (3.0, 10.5)]),
-    ]);
+    ])
+}
+
+#[test]
+fn three_tasks_make_one_continuous_motion() {
+    let (s, ms) = default_library();
+    let lib = WalkLibrary::of(s, &ms);
+    let limit = source_steps(&lib, &ms);
+    let scene = walk_reach_stand_walk();
     let p = plan(&lib, &scene).unwrap();
     assert_eq!(p.tasks.len(), 4);
     seams_hold(&p, limit, "walk, reach, stand, walk");
@@ -221,4 +226,328 @@ fn files_that_are_not_scenes_or_are_newer_or_bad_are_refused_in_words() {
     ]);
     let e = plan(&lib, &far).unwrap_err().to_string();
     assert!(e.starts_with("task 2 (reach): "), "{e}");
+}
+
+/// Checks that each task's pieces tile its frames, in order, one piece per motion-graph edge
+/// its walk plays (as many frames as the graph plays of it, named by the graph's clips), and a
+/// reach's own frames as one last piece.
+fn pieces_hold(lib: &WalkLibrary, p: &ScenePlan, what: &str) {
+    use walkreach::graph::Edge;
+    use walkreach::scene::plan::PieceKind;
+    let name = |c: usize| lib.an.clips[c].name.as_str();
+    for (k, t) in p.tasks.iter().enumerate() {
+        let what = format!("{what}, task {} ({})", k + 1, t.kind);
+        let pieces = &t.pieces;
+        assert!(!pieces.is_empty(), "{what}: no pieces");
+        assert_eq!(
+            pieces[0].from, t.from,
+            "{what}: the first piece starts the task"
+        );
+        assert_eq!(
+            pieces.last().unwrap().to,
+            t.to,
+            "{what}: the last piece ends it"
+        );
+        for w in pieces.windows(2) {
+            assert_eq!(w[0].to, w[1].from, "{what}: pieces are contiguous: {w:?}");
+        }
+        assert!(
+            pieces.iter().all(|x| x.from < x.to),
+            "{what}: an empty piece"
+        );
+        let edges = walkreach::plan::source_edges(&lib.pg, &t.edges);
+        let played: Vec<_> = pieces
+            .iter()
+            .filter(|x| x.kind != PieceKind::Reach)
+            .collect();
+        let reach = pieces.iter().filter(|x| x.kind == PieceKind::Reach).count();
+        if t.kind == "reach" {
+            assert_eq!(reach, 1, "{what}: one reach piece");
+            let last = pieces.last().unwrap();
+            assert_eq!(last.kind, PieceKind::Reach, "{what}: the reach comes last");
+            let hand = format!("{:?}", t.reach.unwrap().hand.unwrap()).to_lowercase();
+            assert_eq!(last.label, format!("reach ({hand} hand)"), "{what}");
+            assert!(
+                played.len() <= edges.len(),
+                "{what}: more pieces than edges"
+            );
+        } else {
+            assert_eq!(reach, 0, "{what}: a reach piece");
+            assert_eq!(played.len(), edges.len(), "{what}: one piece per edge");
+        }
+        for (n, (x, &e)) in played.iter().zip(&edges).enumerate() {
+            let frames = lib.mg.edge_frames(&lib.an, e).frames;
+            // Only a reach's walk is cut, at the placement, inside its last piece.
+            let cut = t.kind == "reach" && n + 1 == played.len();
+            if cut {
+                assert!(x.to - x.from <= frames, "{what}: piece {n} {x:?}");
+            } else {
+                assert_eq!(x.to - x.from, frames, "{what}: piece {n} {x:?}");
+            }
+            match lib.mg.graph[e] {
+                Edge::Clip { clip, .. } => {
+                    assert_eq!(x.kind, PieceKind::Clip, "{what}: piece {n}");
+                    assert_eq!((x.clip, x.transition), (Some(clip), None), "{what}");
+                    assert_eq!(x.label, name(clip), "{what}: piece {n}");
+                }
+                Edge::Transition { index } => {
+                    let c = &lib.mg.transitions[index].candidate;
+                    assert_eq!(x.kind, PieceKind::Transition, "{what}: piece {n}");
+                    assert_eq!((x.clip, x.transition), (None, Some(index)), "{what}");
+                    assert_eq!(x.label, format!("{} → {}", name(c.from), name(c.to)));
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn each_task_is_tiled_by_the_clips_and_transitions_it_plays() {
+    let (s, ms) = default_library();
+    let lib = WalkLibrary::of(s, &ms);
+    // Walk, reach (stopped), stand, walk.
+    let scene = walk_reach_stand_walk();
+    let p = plan(&lib, &scene).unwrap();
+    pieces_hold(&lib, &p, "walk, reach, stand, walk");
+    // Both clips and transitions are played, and named by the graph's clips.
+    let kinds: std::collections::HashSet<_> = p
+        .tasks
+        .iter()
+        .flat_map(|t| t.pieces.iter().map(|x| x.kind))
+        .collect();
+    assert_eq!(kinds.len(), 3, "{kinds:?}");
+    // The summary carries them.
+    let json = serde_json::to_value(p.summary()).unwrap();
+    let first = &json["tasks"][0]["pieces"][0];
+    assert!(
+        ["clip", "transition"].contains(&first["kind"].as_str().unwrap()),
+        "{first}"
+    );
+    assert_eq!(first["from"], 0, "{first}");
+    // Seeded scenes of walks.
+    // (Each second path is walked to from where the first ended.)
+    let suite = walkreach::plan::suite::suite(4, 12);
+    let mut planned = 0;
+    for (k, pair) in suite.chunks(2).enumerate() {
+        let scene = Scene::new(vec![walk(&pair[0].points), walk(&pair[1].points)]);
+        if let Ok(p) = plan(&lib, &scene) {
+            pieces_hold(&lib, &p, &format!("seeded scene {k}"));
+            planned += 1;
+        }
+    }
+    assert!(planned >= 1, "no seeded scene planned");
+}
+
+mod format {
+    use walkreach::info::GraphOptions;
+    use walkreach::scene::{sha256_hex, ClipKind, Scene, SceneClip, SceneGraph, Task, VERSION};
+
+    /// The example of docs/scene-format.md as version 1 wrote it.
+    const V1: &str = r#"{
+  "format": "walkreach scene",
+  "version": 1,
+  "tasks": [
+    {"walk":  {"path": [[0, 0], [0, 2.5], [1, 4]]}},
+    {"reach": {"target": [1.8, 1.0, 7.5], "hand": "auto"}},
+    {"stand": {"seconds": 1.5}},
+    {"walk":  {"path": [[1.7, 7.6], [1.9, 9.0], [3.0, 10.5]]}}
+  ]
+}"#;
+
+    const ASF: &str = ":version 1.10\n:name user\n";
+
+    fn clip(name: &str, kind: ClipKind, text: Option<&str>) -> SceneClip {
+        SceneClip {
+            name: name.into(),
+            kind,
+            sha256: sha256_hex(text.unwrap_or(name)),
+            fps: None,
+            units: None,
+            skeleton: None,
+            embedded: text.map(str::to_string),
+        }
+    }
+
+    /// A version-2 scene with its graph and clips: a referenced library skeleton and clip, and
+    /// an embedded user skeleton and clip, and a BVH.
+    fn v2() -> Scene {
+        let mut s = Scene::new(vec![Task::Walk {
+            path: vec![[0.0, 0.0], [0.0, 2.0]],
+        }]);
+        s.graph = Some(SceneGraph {
+            clips: vec!["walk".into(), "mine".into()],
+            options: GraphOptions {
+                fps: Some(30.0),
+                window: Some(10),
+                threshold_cm: Some(6.5),
+                weights: None,
+                auto_threshold: Some(false),
+            },
+        });
+        let mut amc = clip("walk.amc", ClipKind::Amc, None);
+        amc.skeleton = Some("walker.asf".into());
+        let mut mine = clip("mine.amc", ClipKind::Amc, Some("1\nroot 0 0 0 0 0 0\n"));
+        mine.skeleton = Some("user.asf".into());
+        mine.fps = Some(60.0);
+        let mut bvh = clip("take.bvh", ClipKind::Bvh, None);
+        bvh.units = Some("cmu".into());
+        s.clips = Some(vec![
+            clip("walker.asf", ClipKind::Asf, None),
+            amc,
+            clip("user.asf", ClipKind::Asf, Some(ASF)),
+            mine,
+            bvh,
+        ]);
+        s
+    }
+
+    fn refused(text: &str, words: &str) {
+        let e = Scene::read("x.walkreach.json", text)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("x.walkreach.json: ") && e.contains(words),
+            "{words}: {e}"
+        );
+    }
+
+    #[test]
+    fn a_version_1_file_still_opens_as_it_was() {
+        let s = Scene::read("old.walkreach.json", V1).unwrap();
+        assert_eq!((s.version, &s.graph, &s.clips), (1, &None, &None));
+        assert_eq!(s.tasks.len(), 4);
+        let text = s.to_json();
+        assert!(
+            text.contains("\"version\": 1") && !text.contains("graph"),
+            "{text}"
+        );
+        assert_eq!(Scene::read("again", &text).unwrap(), s);
+        // A new scene is version 2.
+        assert_eq!(Scene::new(s.tasks.clone()).version, 2);
+        assert_eq!(VERSION, 2);
+    }
+
+    #[test]
+    fn a_version_2_scene_reads_back_as_itself() {
+        let s = v2();
+        let text = s.to_json();
+        let again = Scene::read("s.walkreach.json", &text).unwrap();
+        assert_eq!(again, s);
+        // Absent fields are not written.
+        assert!(
+            !text.contains("null") && !text.contains("weights"),
+            "{text}"
+        );
+        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        assert_eq!(v["clips"][1]["kind"], "amc");
+        assert_eq!(v["clips"][4]["units"], "cmu");
+        assert_eq!(v["graph"]["options"]["threshold_cm"], 6.5);
+        // A version-2 file without graph or clips is read too.
+        let bare = Scene::new(s.tasks.clone());
+        assert_eq!(Scene::read("b", &bare.to_json()).unwrap(), bare);
+    }
+
+    #[test]
+    fn sha256_is_the_standard_digest_in_lowercase_hex() {
+        assert_eq!(
+            sha256_hex(""),
+            "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855"
+        );
+        assert_eq!(
+            sha256_hex("abc"),
+            "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
+        );
+        // Of the text's UTF-8.
+        assert_eq!(
+            sha256_hex("é"),
+            "4a99557e4033c3539de2eb65472017cad5f9557f7a0625a09f1c3f6e2ba69c4c"
+        );
+    }
+
+    #[test]
+    fn a_newer_file_or_version_2_fields_in_a_version_1_file_are_refused() {
+        let newer = v2().to_json().replace("\"version\": 2", "\"version\": 3");
+        refused(&newer, "written by a newer walkreach (scene version 3)");
+        let with = |field: &str| {
+            V1.replacen(
+                "\"tasks\"",
+                &format!(
+                    "\"{field}\": {},\n  \"tasks\"",
+                    if field == "graph" {
+                        r#"{"clips": [], "options": {}}"#
+                    } else {
+                        "[]"
+                    }
+                ),
+                1,
+            )
+        };
+        refused(
+            &with("graph"),
+            "\"graph\" is a field of scene version 2 on; this file says version 1",
+        );
+        refused(&with("clips"), "\"clips\" is a field of scene version 2 on");
+        // Even null.
+        refused(
+            &V1.replacen("\"tasks\"", "\"clips\": null, \"tasks\"", 1),
+            "\"clips\" is a field",
+        );
+        // The same fields in version 2 are read.
+        let ok = with("graph").replace("\"version\": 1", "\"version\": 2");
+        assert!(Scene::read("x", &ok).unwrap().graph.is_some());
+        // Unknown fields stay refused, at every level.
+        refused(
+            &V1.replacen("\"tasks\"", "\"clipz\": [], \"tasks\"", 1),
+            "unknown field `clipz`",
+        );
+        let s = v2().to_json();
+        refused(
+            &s.replacen("\"kind\": \"asf\"", "\"kind\": \"asf\", \"size\": 3", 1),
+            "unknown field `size`",
+        );
+        refused(
+            &s.replacen("\"window\": 10", "\"windows\": 10", 1),
+            "unknown field `windows`",
+        );
+        refused(
+            &s.replacen("\"kind\": \"asf\"", "\"kind\": \"fbx\"", 1),
+            "unknown variant `fbx`",
+        );
+    }
+
+    #[test]
+    fn each_bad_clip_or_graph_setting_is_refused_naming_it() {
+        type Edit = fn(&mut Scene);
+        let cases: Vec<(Edit, &str)> = vec![
+            (|s| s.clips.as_mut().unwrap()[0].sha256 = "ABC".into(), "clip 1 ('walker.asf'): \"sha256\" must be 64 lowercase hex digits, not 'ABC'"),
+            (|s| s.clips.as_mut().unwrap()[0].sha256 = s.clips.as_ref().unwrap()[0].sha256.to_uppercase(), "must be 64 lowercase hex digits"),
+            (|s| s.clips.as_mut().unwrap()[2].embedded = Some(":version 1.10\n:name other\n".into()), "clip 3 ('user.asf'): the embedded text's SHA-256 is"),
+            (|s| s.clips.as_mut().unwrap()[1].name = String::new(), "clip 2 (''): the name is empty"),
+            (|s| s.clips.as_mut().unwrap()[1].name = "n".repeat(300), "the name is 300 characters long; names are at most 256 characters"),
+            (|s| s.clips.as_mut().unwrap()[1].name = "walker.asf".into(), "clip 2 ('walker.asf'): the list names this clip twice"),
+            (|s| s.clips.as_mut().unwrap()[3].fps = Some(0.5), "clip 4 ('mine.amc'): \"fps\": the frame rate must be between 1 and 10000 fps, not 0.5"),
+            (|s| s.clips.as_mut().unwrap()[3].fps = Some(1e5), "not 100000"),
+            (|s| s.clips.as_mut().unwrap()[4].fps = Some(30.0), "clip 5 ('take.bvh'): \"fps\" is for AMC files, not BVH"),
+            (|s| s.clips.as_mut().unwrap()[4].units = Some("mm".into()), "clip 5 ('take.bvh'): \"units\" is 'mm', not one of cm, m, in, cmu"),
+            (|s| s.clips.as_mut().unwrap()[1].units = Some("cm".into()), "clip 2 ('walk.amc'): \"units\" is for BVH files"),
+            (|s| s.clips.as_mut().unwrap()[1].skeleton = Some("user.amc".into()), "clip 2 ('walk.amc'): its \"skeleton\" 'user.amc' is not an ASF of the list"),
+            (|s| s.clips.as_mut().unwrap()[1].skeleton = Some("mine.amc".into()), "its \"skeleton\" 'mine.amc' is not an ASF"),
+            (|s| s.clips.as_mut().unwrap()[4].skeleton = Some("walker.asf".into()), "\"skeleton\" is for AMC files"),
+            (|s| {
+                let c = s.clips.as_ref().unwrap()[0].clone();
+                *s.clips.as_mut().unwrap() = (0..4097).map(|i| SceneClip { name: format!("{i}.asf"), ..c.clone() }).collect();
+            }, "\"clips\" lists 4097 clips; a scene lists at most 4096"),
+            (|s| s.graph.as_mut().unwrap().clips[1] = "walk".into(), "\"graph.clips\" names 'walk' twice"),
+            (|s| s.graph.as_mut().unwrap().clips[0] = String::new(), "\"graph.clips\" clip 1: the name is empty"),
+            (|s| s.graph.as_mut().unwrap().options.threshold_cm = Some(0.0), "\"graph.options.threshold_cm\": a threshold is more than 0 and at most 50 cm, not 0"),
+            (|s| s.graph.as_mut().unwrap().options.fps = Some(0.0), "\"graph.options.fps\": the working rate must be between 1"),
+            (|s| s.graph.as_mut().unwrap().options.window = Some(1), "\"graph.options.window\": a window is 2 frames or more, not 1"),
+            (|s| s.graph.as_mut().unwrap().options.weights = Some(vec![1.0, -1.0]), "\"graph.options.weights\": weight 1 is -1"),
+        ];
+        for (edit, words) in cases {
+            let mut s = v2();
+            edit(&mut s);
+            refused(&s.to_json(), words);
+        }
+    }
 }

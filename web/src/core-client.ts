@@ -283,6 +283,15 @@ export class CoreClient {
     );
   }
 
+  /** A scene file read by the core (see `Core.readScene`): its text as this version writes
+   *  it. Rejects with the core's words for a file that is not a scene, a newer one, or bad. */
+  readScene(file: TextFile): Promise<string> {
+    return this.request(
+      (requestId) => ({ type: 'readScene', requestId, file }),
+      (message) => (message.type === 'sceneFile' ? message.text : undefined),
+    );
+  }
+
   /** A page of horizon `horizon` of the worker's recorded search (see `Core.tracePage`). */
   tracePage(
     horizon: number,
@@ -384,6 +393,7 @@ export class CoreClient {
       case 'walk':
       case 'trace':
       case 'scene':
+      case 'sceneFile':
       case 'tracePage':
       case 'distanceCell':
       case 'walkAmc':

@@ -17,6 +17,10 @@
  * (follow-camera.ts, the "Follow camera" switch) watches the walk: every playback in Move view,
  * and in the drawing tools one the user asks for (Play, the Walk and "Walk and reach" buttons);
  * a walk that plays by itself after an edit of the path leaves the view where the user draws.
+ *
+ * The scene editor (scene/) sits in the planner's panel: tasks in order, planned as one motion,
+ * shown with a timeline under the player. What the user dropped and the scene are kept in the
+ * browser (scene/store.ts) and come back on reload; a link's scene (#scene=…) opens on load.
  */
 
 import './style.css';
@@ -36,6 +40,9 @@ import { WalkTool, type WalkPlayback } from './walk/walk-tool';
 import { SearchView } from './walk/search-view';
 import { CellView } from './inspector/cell-view';
 import { Tour } from './tour';
+import { SceneTool } from './scene/scene-tool';
+import { PageStore, type StoredFile } from './scene/store';
+import { sameGraph, type SceneFile, type SceneGraph } from './scene/scene-file';
 import { byId, messageOf } from './util';
 
 /** A crashed core is restarted this many times at most; after that the page asks for a reload. */
@@ -357,6 +364,7 @@ async function addFiles(dropped: File[]): Promise<void> {
       plan.bvh.map((file) => ({ file, units })),
     );
     const added = commit(plan.skeletons, requests, result, 'user', [], plan.bvh);
+    void store.saveFiles(userFiles());
     const ignored = plan.ignored.length > 0 ? ` Ignored ${plan.ignored.join(', ')} (not .asf, .amc or .bvh).` : '';
     const bvhNote = bvhSummary(result.bvh);
     const what =
@@ -416,6 +424,132 @@ document.addEventListener('drop', (event) => {
   const files = Array.from(event.dataTransfer?.files ?? []);
   enqueue(() => addFiles(files));
 });
+
+// ---------------------------------------------------------------------------------------------
+// What the browser keeps: the user's files and the scene
+
+const store = new PageStore((message) => setStatus(message));
+
+/** The user's files in the library, as the store keeps them: each ASF before its AMCs. */
+function userFiles(): StoredFile[] {
+  const out: StoredFile[] = [];
+  for (const skeleton of library.skeletons) {
+    const clips = library.clips.filter((c) => c.skeletonKey === skeleton.key && c.source === 'user');
+    if (clips.length === 0) continue;
+    if (skeleton.bvhUnits !== null) {
+      for (const c of clips) out.push({ name: c.file.name, kind: 'bvh', text: c.file.text, fps: null, units: skeleton.bvhUnits, skeleton: null });
+      continue;
+    }
+    out.push({ name: skeleton.file.name, kind: 'asf', text: skeleton.file.text, fps: null, units: null, skeleton: null });
+    for (const c of clips) {
+      out.push({ name: c.file.name, kind: 'amc', text: c.file.text, fps: c.fps, units: null, skeleton: skeleton.file.name });
+    }
+  }
+  return out;
+}
+
+/** Reads stored (or a scene's) files into the library as the user's: each ASF with its AMCs
+ *  at their rates, each BVH file in its units. Throws the core's words; runs on the queue. */
+async function addStoredFiles(files: readonly StoredFile[]): Promise<void> {
+  const added: ClipEntry[] = [];
+  for (const asf of files.filter((f) => f.kind === 'asf')) {
+    const skeleton = { name: asf.name, text: asf.text };
+    const requests: ClipRequest[] = files
+      .filter((f) => f.kind === 'amc' && f.skeleton === asf.name)
+      .map((f) => ({ file: { name: f.name, text: f.text }, skeleton: { batch: 0 }, fps: f.fps ?? DEFAULT_FPS }));
+    const result = await client.add([skeleton], requests);
+    added.push(...commit([skeleton], requests, result, 'user'));
+  }
+  const bvh = files.filter((f) => f.kind === 'bvh');
+  for (const f of bvh) {
+    const file = { name: f.name, text: f.text };
+    const result = await client.add([], [], undefined, [{ file, units: f.units }]);
+    added.push(...commit([], [], result, 'user', [], [file]));
+  }
+  if (added.length > 0) inspector.clipsAdded(added);
+  void store.saveFiles(userFiles());
+}
+
+/** Runs `op` on the queue and resolves (or rejects) with it. */
+function onQueue<T>(op: () => Promise<T>): Promise<T> {
+  return new Promise<T>((resolve, reject) => enqueue(() => op().then(resolve, reject)));
+}
+
+let restored = false;
+
+/** After the default library: the user's files the browser kept, then (once the graph builds
+ *  queued by then are done) the scene it kept, then a link's scene. */
+async function restoreSaved(): Promise<void> {
+  const files = await store.loadFiles();
+  if (files.length > 0) {
+    try {
+      await addStoredFiles(files);
+      setStatus(`Restored ${files.length} file${files.length === 1 ? '' : 's'} you added before.`);
+    } catch (thrown) {
+      if (thrown instanceof CrashError) return;
+      showError(`The files kept from before could not be read again: ${messageOf(thrown)}`);
+    }
+  }
+  void restoreScene();
+}
+
+async function restoreScene(): Promise<void> {
+  try {
+    const text = await store.loadScene();
+    if (text !== null) {
+      try {
+        const file = JSON.parse(await client.readScene({ name: 'the scene kept in this browser', text })) as SceneFile;
+        if (file.graph) {
+          // Wait for the builds queued so far (the default library's, the restored files'):
+          // the graph the file records is built only where it differs from theirs.
+          await onQueue(async () => undefined);
+          if (!sameGraph(file.graph, inspector.sceneGraph())) await sceneGraphBuild(file.graph).catch(() => undefined);
+        }
+        sceneTool.restore(file.tasks);
+      } catch (thrown) {
+        setStatus(`The scene kept in this browser could not be read (${messageOf(thrown)}): starting with an empty scene.`);
+      }
+    }
+    await openLinkedScene();
+  } finally {
+    restored = true;
+  }
+  // A link pasted into this tab's address bar changes only the fragment: open it too.
+  window.addEventListener('hashchange', () => void openLinkedScene());
+}
+
+/** Opens the scene the address's fragment carries (#scene=…), if it does, and takes it off the
+ *  address: a reload then shows the scene as edited since, not the link's again. */
+async function openLinkedScene(): Promise<void> {
+  if (!/(^#|&)scene=/.test(window.location.hash)) return;
+  const fragment = window.location.hash;
+  window.history.replaceState(null, '', window.location.pathname + window.location.search);
+  setWalkOpen(true);
+  await sceneTool.openFragment(fragment);
+}
+
+/** Builds the graph a scene file records. */
+function sceneGraphBuild(graph: SceneGraph): Promise<unknown> {
+  const o = graph.options;
+  return inspector.build({
+    clips: graph.clips,
+    ...(o.fps !== undefined ? { fps: o.fps } : {}),
+    ...(o.window !== undefined ? { window: o.window } : {}),
+    ...(o.threshold_cm !== undefined ? { thresholdCm: o.threshold_cm } : {}),
+    ...(o.weights ? { weights: o.weights } : {}),
+  });
+}
+
+/** "Start fresh": forgets what the browser keeps and takes the user's clips out. */
+async function startFresh(): Promise<void> {
+  await store.clear();
+  const users = library.clips.filter((c) => c.source === 'user');
+  if (users.length === 0) return;
+  await onQueue(async () => {
+    for (const c of users) await removeClip(c);
+  });
+  await store.clear();
+}
 
 // ---------------------------------------------------------------------------------------------
 // Library list and playback
@@ -489,6 +623,7 @@ async function removeClip(clip: ClipEntry): Promise<void> {
     return;
   }
   library.removeClip(clip.key);
+  void store.saveFiles(userFiles());
   if (lastClip?.key === clip.key) lastClip = null;
   if (player.clip === clip) {
     const next = library.clips[0];
@@ -635,6 +770,7 @@ function tick(now: number): void {
   if (player.clip) {
     viewer.setPose(player.interpolated(), player.cursor);
     updateTransport();
+    sceneTool.frameShown(player.frame);
     if (playingTransition()) {
       overlay.update(player.cursor, player.frame);
       viewer.setTint(overlay.inBlend(player.frame) ? BLEND_TINT : null);
@@ -710,7 +846,10 @@ const walkTool = new WalkTool({
   graphSkeleton: () => inspector.graphSkeleton(),
   graphClips: () => inspector.graphClips(),
   rebuildGraph: (clipNames) => inspector.build({ clips: clipNames }),
-  showWalk,
+  showWalk(walk) {
+    sceneTool.walkPlanned();
+    showWalk(walk);
+  },
   playback(playable) {
     const shown = playable !== null && player.clip === playable;
     const p = player.clip ? player.interpolated() : null;
@@ -730,6 +869,41 @@ const reachTool = new ReachTool(viewer, walkTool, document.getElementById('walk-
   player.seek(frame);
   shownFrame = -1;
 });
+const sceneTool = new SceneTool(
+  {
+    client,
+    viewer,
+    walk: walkTool,
+    reach: reachTool,
+    enqueue,
+    coreUp: () => !restarting && !coreDown,
+    graphSkeleton: () => inspector.graphSkeleton(),
+    graphClips: () => inspector.graphClips(),
+    sceneGraph: () => inspector.sceneGraph(),
+    buildGraph: sceneGraphBuild,
+    addFiles: (files) => onQueue(() => addStoredFiles(files)),
+    library: () => library,
+    showScene(walk) {
+      walkAsked = true;
+      showWalk(walk);
+    },
+    seek(frame) {
+      setPlaying(false);
+      player.seek(frame);
+      shownFrame = -1;
+    },
+    playback(playable) {
+      const shown = playable !== null && player.clip === playable;
+      return { shown, frame: shown ? player.frame : 0 };
+    },
+    persist: (text) => void store.saveScene(text),
+    status: (text) => setStatus(text),
+  },
+  document.getElementById('walk-panel')!,
+  document.querySelector('#walk-panel .walk-actions'),
+  byId<HTMLDivElement>('scene-timeline'),
+  startFresh,
+);
 const searchView = new SearchView({ client, viewer, enqueue, input: () => walkTool.searchInput() });
 
 byId<HTMLButtonElement>('walk-plan').addEventListener('click', () => (walkAsked = true));
@@ -761,6 +935,7 @@ function setWalkOpen(open: boolean, restore = true): void {
   }
   walkTool.setOpen(open);
   reachTool.setVisible(open);
+  sceneTool.setVisible(open);
   if (!open && restore && lastClip) select(lastClip, true);
 }
 ui.walkToggle.addEventListener('click', () => setWalkOpen(!walkTool.isOpen));
@@ -1000,6 +1175,22 @@ expose({
   },
   census: () => client.census(),
   planScene: async (name, text) => (await client.planScene({ name, text })).summary,
+  scene: {
+    get state() {
+      return sceneTool.state;
+    },
+    get restored() {
+      return restored;
+    },
+    play: () => {
+      setWalkOpen(true);
+      return sceneTool.play();
+    },
+    select: (index) => {
+      setWalkOpen(true);
+      sceneTool.select(index);
+    },
+  },
   checkSizes: (files) => {
     const { kept, refused } = checkSizes(files);
     return { kept: kept.map((f) => f.name), refused };
@@ -1040,5 +1231,6 @@ expose({
 
 renderList();
 enqueue(loadDefaults);
+enqueue(restoreSaved);
 requestAnimationFrame(tick);
 tour.startIfNew();

@@ -107,7 +107,11 @@ export type ToWorker =
   /** Plans the walk along `points` again with its search recorded (the step-through), in the
    *  core worker alone; the walk shown is not replaced. */
   | { type: 'traceSearch'; requestId: number; points: Float64Array; params: WalkParamsIn }
+  /** Plans a scene file on the last build. Replies `scene`, with `graphProgress` before. */
   | { type: 'planScene'; requestId: number; file: TextFile }
+  /** Reads a scene file with the core's reader (its version, limits, the hashes of the clips
+   *  it carries) and replies `sceneFile` with it as this version writes it. */
+  | { type: 'readScene'; requestId: number; file: TextFile }
   /** A page of the recorded search's horizon: its events and walks from the given ones. */
   | { type: 'tracePage'; requestId: number; horizon: number; events: [from: number, count: number]; walks: [from: number, count: number] }
   /** The last planned walk as AMC or BVH text named `name`. Replies `walkAmc`. */
@@ -163,6 +167,7 @@ export type FromWorker =
   | { type: 'walk'; requestId: number; plan: WalkPlan; poses: Float32Array; workerMs: number }
   | { type: 'trace'; requestId: number; summary: TraceSummary; workerMs: number }
   | { type: 'scene'; requestId: number; summary: SceneSummary; poses: Float32Array; workerMs: number }
+  | { type: 'sceneFile'; requestId: number; text: string }
   /** Events (7 numbers each), walks (5 each) and their tracks (x, z pairs; a walk's first
    *  point counts from this page's first). Transferred. */
   | { type: 'tracePage'; requestId: number; events: Float64Array; walks: Float64Array; points: Float32Array }

@@ -12,6 +12,22 @@ import type { CellViewState } from './inspector/cell-view';
 import type { TourState } from './tour';
 import type { RolesStateView } from './roles-panel';
 import type { RoleJoints, SceneSummary } from './core/types';
+import type { SceneStateView } from './scene/scene-tool';
+
+/** The scene editor (scene/scene-tool.ts). */
+export interface SceneHooks {
+  /** tasks: the scene's tasks as its file holds them; selected: the task being edited;
+   *  canUndo/canRedo; planning; summary: the last plan's (null when none or stale); stale;
+   *  message(s): what the panel said; link: the last link made; timeline: the tasks and pieces
+   *  drawn; shown/frame: the scene's motion is the one shown, at that frame; plans. */
+  readonly state: SceneStateView;
+  /** The page has restored what the browser kept (files, scene) and opened a link's scene. */
+  readonly restored: boolean;
+  /** Plans and plays the scene, as "Play scene" does; resolves when done. */
+  play(): Promise<void>;
+  /** Chooses task `index` for editing (null: none), as a click on its row does. */
+  select(index: number | null): void;
+}
 
 /** The locomotion planner as the page shows it (see walk/walk-tool.ts). */
 export interface WalkHooks extends WalkStateView {
@@ -193,6 +209,7 @@ export interface WalkreachTestHooks {
    *  core's summary (per task its frames and plan, the motion's digest); rejects with the
    *  core's words. */
   planScene(name: string, text: string): Promise<SceneSummary>;
+  readonly scene: SceneHooks;
   /** The drop's size check (library.ts `checkSizes`) on names and sizes alone: the names kept
    *  and the messages of those refused. */
   checkSizes(files: { name: string; size: number }[]): { kept: string[]; refused: string[] };

@@ -79,6 +79,13 @@ function handle(core: Core, message: ToWorker): void | Promise<void> {
         const { summary, poses } = core.planScene(message.file.name, message.file.text, progress);
         post({ type: 'scene', requestId: message.requestId, summary, poses, workerMs: performance.now() - started }, [poses.buffer]);
       });
+    case 'readScene':
+      try {
+        post({ type: 'sceneFile', requestId: message.requestId, text: core.readScene(message.file.name, message.file.text) });
+      } catch (thrown) {
+        failed(message.requestId, thrown);
+      }
+      return;
     case 'tracePage':
       try {
         const page = core.tracePage(message.horizon, message.events, message.walks);

@@ -576,6 +576,15 @@ impl MotionGraph {
         }
     }
 
+    /// How many frames an edge plays: `edge_frames(analysis, e).frames`, without making them
+    /// (a clip edge's span, a transition's window of blended frames).
+    pub fn edge_frame_count(&self, analysis: &Analysis, e: EdgeIndex) -> usize {
+        match self.graph[e] {
+            Edge::Clip { start, end, .. } => end - start,
+            Edge::Transition { .. } => analysis.params.window,
+        }
+    }
+
     /// An edge's root path and its root's local rotation at the first and last frame: what
     /// [`MotionGraph::edge_frames`] gives of the root, without blending the other joints.
     pub fn edge_root(&self, analysis: &Analysis, e: EdgeIndex) -> (Vec<glam::DVec3>, DQuat, DQuat) {

@@ -267,9 +267,20 @@ pub fn typescript() -> String {
         crate::scene::plan::SceneSummary::decl(&cfg),
         crate::scene::plan::TaskPlan::decl(&cfg),
         crate::scene::plan::TaskReach::decl(&cfg),
+        crate::scene::plan::ScenePiece::decl(&cfg),
+        crate::scene::plan::PieceKind::decl(&cfg),
+        crate::scene::Scene::decl(&cfg),
+        crate::scene::Task::decl(&cfg),
+        crate::scene::SceneGraph::decl(&cfg),
+        crate::scene::SceneClip::decl(&cfg),
+        crate::scene::ClipKind::decl(&cfg),
     ];
-    crate::graph::report::declarations(
-        "rust-core/src/plan/report.rs, rust-core/src/reach/report.rs and rust-core/src/scene/plan.rs",
+    let out = crate::graph::report::declarations(
+        "rust-core/src/plan/report.rs, rust-core/src/reach/report.rs and rust-core/src/scene/",
         &decls,
-    )
+    );
+    // The scene file's graph settings are the page's graph options, declared with the
+    // library's types.
+    let (header, body) = out.split_at(out.find("\n\n").expect("a header") + 2);
+    format!("{header}import type {{ GraphParamsIn }} from './library';\n\n{body}")
 }

@@ -5,11 +5,12 @@
 
 use super::{Scene, SceneError, Task};
 use crate::fk::LocalPoses;
-use crate::graph::{Analysis, MotionGraph, Observer};
+use crate::graph::{Analysis, Edge, MotionGraph, Observer};
 use crate::plan::{self, walk_edges, Continue, FloorPath, Plan, PlanGraph, PlanParams};
 use crate::reach::{self, ReachParams, ReachResult};
 use crate::skeleton::Skeleton;
 use glam::DVec3;
+use petgraph::graph::EdgeIndex;
 
 /// How a scene's tasks are planned: the walks' search, and the reaches' (whose own search
 /// options are `reach.plan`).
@@ -59,10 +60,93 @@ pub struct TaskPlan {
     /// A reach's outcome.
     pub reach: Option<TaskReach>,
     pub notes: Vec<String>,
+    /// What the task's frames play, in order: one piece per motion-graph edge its walk plays
+    /// (a clip's frames, or a transition's blend), and a reach's own frames as one last piece.
+    /// The pieces tile [from, to) exactly, for the page's timeline.
+    pub pieces: Vec<ScenePiece>,
     /// Where the next task goes on from: the last edge its walk plays, and its place.
     #[serde(skip)]
     #[cfg_attr(feature = "ts", ts(skip))]
     pub end: Option<Continue>,
+}
+
+/// A stretch of a task's frames that plays one thing: frames [from, to) of the scene's motion.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
+pub struct ScenePiece {
+    pub kind: PieceKind,
+    /// In words: the clip's name, "A → B" for a transition from clip A to clip B, or
+    /// "reach (right hand)".
+    pub label: String,
+    pub from: usize,
+    pub to: usize,
+    /// A clip piece's clip: its index among the graph's clips (`Analysis::clips`).
+    pub clip: Option<usize>,
+    /// A transition piece's transition: its index into `MotionGraph::transitions`.
+    pub transition: Option<usize>,
+}
+
+/// What a [`ScenePiece`] plays.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
+#[cfg_attr(feature = "ts", ts(rename = "ScenePieceKind"))]
+pub enum PieceKind {
+    /// Frames of a clip as captured.
+    Clip,
+    /// A transition's blended frames.
+    Transition,
+    /// A reach's frames after its walk: the hand reaching, holding and giving back (the legs
+    /// stand, or walk on under it on the move).
+    Reach,
+}
+
+/// The pieces of a walk played from scene frame `from`: one per motion-graph edge of `edges`,
+/// each as many frames as [`MotionGraph::play_from`] appends of it, the walk cut after
+/// `until` frames (a reach's walk ends at its placement; `None`: played whole).
+fn walk_pieces(
+    an: &Analysis,
+    mg: &MotionGraph,
+    edges: &[EdgeIndex],
+    from: usize,
+    until: Option<usize>,
+) -> Vec<ScenePiece> {
+    let end = until.map_or(usize::MAX, |u| from + u);
+    let mut pieces = Vec::with_capacity(edges.len());
+    let mut at = from;
+    for &e in edges {
+        if at >= end {
+            break;
+        }
+        let to = (at + mg.edge_frame_count(an, e)).min(end);
+        let (kind, label, clip, transition) = match mg.graph[e] {
+            Edge::Clip { clip, .. } => (
+                PieceKind::Clip,
+                an.clips[clip].name.clone(),
+                Some(clip),
+                None,
+            ),
+            Edge::Transition { index } => {
+                let c = &mg.transitions[index].candidate;
+                (
+                    PieceKind::Transition,
+                    format!("{} → {}", an.clips[c.from].name, an.clips[c.to].name),
+                    None,
+                    Some(index),
+                )
+            }
+        };
+        pieces.push(ScenePiece {
+            kind,
+            label,
+            from: at,
+            to,
+            clip,
+            transition,
+        });
+        at = to;
+    }
+    pieces
 }
 
 /// How a reach task's reach went.
@@ -169,10 +253,12 @@ pub fn plan_scene(
                     ..params.walk.clone()
                 };
                 let r = plan::plan(pg, &path, &p, obs).map_err(|e| fail(e.to_string()))?;
-                let played = mg.play_from(an, &walk_edges(pg, &r), r.start);
+                let edges = walk_edges(pg, &r);
+                let played = mg.play_from(an, &edges, r.start);
                 append(&mut motion, &played);
                 at = Continue::after_walk(pg, &r.edges, r.start);
                 let mut t = walked(task, &r, None);
+                t.pieces = walk_pieces(an, mg, &edges, from, None);
                 // A walk that did not arrive standing reaches the path's end inside its last
                 // edge; the scene plays that edge whole, so that the next task goes on from
                 // where it ends (its deviations are those of the frames up to the path's end).
@@ -195,11 +281,10 @@ pub fn plan_scene(
                 let edges =
                     stand(pg, c, seconds * params.walk.fps, params.walk.fps).map_err(fail)?;
                 let place = c.place(pg);
-                append(
-                    &mut motion,
-                    &mg.play_from(an, &plan::source_edges(pg, &edges), place),
-                );
+                let source = plan::source_edges(pg, &edges);
+                append(&mut motion, &mg.play_from(an, &source, place));
                 at = Continue::after_walk(pg, &edges, place);
+                let pieces = walk_pieces(an, mg, &source, from, None);
                 TaskPlan {
                     kind: task.kind(),
                     from,
@@ -210,6 +295,7 @@ pub fn plan_scene(
                     max_deviation_cm: None,
                     reach: None,
                     notes: Vec::new(),
+                    pieces,
                     end: None,
                 }
             }
@@ -261,7 +347,7 @@ pub fn plan_scene(
                 append(&mut motion, &r.motion);
                 at = Continue::after_walk(pg, &r.walk.edges, r.walk.start);
                 let sol = r.solution.as_ref();
-                walked(
+                let mut t = walked(
                     task,
                     &r.walk,
                     Some(TaskReach {
@@ -269,9 +355,36 @@ pub fn plan_scene(
                         hand: sol.map(|s| s.side),
                         error_mm: sol.map(|s| s.error_m * 1000.0),
                     }),
-                )
+                );
+                // The reach's motion is its walk as the graph plays it, cut at the placement
+                // (`walk_frames`), then the reach: the walk's pieces up to there, and the rest
+                // one piece (on the move the legs walk on under it).
+                let walk = walk_edges(pg, &r.walk);
+                t.pieces = walk_pieces(an, mg, &walk, from, Some(r.walk_frames));
+                let reach_from = t.pieces.last().map_or(from, |p| p.to);
+                if reach_from < motion.frames {
+                    t.pieces.push(ScenePiece {
+                        kind: PieceKind::Reach,
+                        label: match sol.map(|s| s.side) {
+                            Some(crate::ik::Side::Left) => "reach (left hand)".into(),
+                            Some(crate::ik::Side::Right) => "reach (right hand)".into(),
+                            None => "reach".into(),
+                        },
+                        from: reach_from,
+                        to: motion.frames,
+                        clip: None,
+                        transition: None,
+                    });
+                }
+                t
             }
         };
+        debug_assert!(
+            planned.pieces.first().is_none_or(|p| p.from == from)
+                && planned.pieces.windows(2).all(|w| w[0].to == w[1].from)
+                && planned.pieces.last().is_none_or(|p| p.to == motion.frames),
+            "a task's pieces tile its frames"
+        );
         tasks.push(TaskPlan {
             from,
             to: motion.frames,
@@ -294,6 +407,7 @@ fn walked(task: &Task, r: &Plan, reach: Option<TaskReach>) -> TaskPlan {
         max_deviation_cm: Some(r.max_deviation_cm),
         reach,
         notes: r.notes.clone(),
+        pieces: Vec::new(),
         end: None,
     }
 }

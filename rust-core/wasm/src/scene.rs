@@ -7,8 +7,21 @@
 
 use crate::{js_err, JsObserver, Library, Walked};
 use walkreach::scene::plan::{plan_scene, SceneParams};
-use walkreach::scene::Scene;
+use walkreach::scene::{Scene, VERSION};
 use wasm_bindgen::prelude::*;
+
+/// Reads the scene file `text` (named `file_name` in errors) as `Scene::read` does and gives
+/// it back as this version writes it (`SceneFile` JSON): an older file comes back as the
+/// newest version, with what it said and nothing more (a version-1 file has no graph or clips).
+/// Throws in words for a file that is not a scene, a newer one, a bad task, or a clip list
+/// that does not hold (a hash of the wrong shape, or not its embedded text's, …). The page
+/// opens a file with it before it plans or edits it.
+#[wasm_bindgen]
+pub fn read_scene(file_name: &str, text: &str) -> Result<String, JsError> {
+    let mut scene = Scene::read(file_name, text).map_err(js_err)?;
+    scene.version = VERSION;
+    Ok(scene.to_json())
+}
 
 #[wasm_bindgen]
 impl Library {

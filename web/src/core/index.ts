@@ -30,6 +30,7 @@ import init, {
   core_version,
   debug_panic,
   install_panic_hook,
+  read_scene,
   take_panic_message,
 } from '../wasm/pkg/walkreach_wasm.js';
 import type {
@@ -360,6 +361,16 @@ export class Core {
       const summary = JSON.parse(this.library.plan_scene(file, text, progress)) as SceneSummary;
       return { summary, poses: this.library.walk_poses() };
     });
+  }
+
+  /**
+   * Reads the scene file `text` (`file` names it in errors) as `walkreach scene` reads it — its
+   * format and version, its limits, the hashes of the clips it carries — and gives it back as
+   * this version writes it (an older file comes back in the newest version). Throws
+   * `CoreError` in words, naming the line and column or the task.
+   */
+  readScene(file: string, text: string): string {
+    return this.call(() => read_scene(file, text));
   }
 
   /** The walk the core just planned, from its reply: the plan with its footprints, and its poses. */

@@ -304,6 +304,16 @@ export class Inspector {
     return [...(this.built?.entries ?? [])];
   }
 
+  /** The graph the worker holds as a scene file records it (issue 14 §2): its clips' page
+   *  names in graph order and the settings it was built with, the threshold as it is now (the
+   *  number itself, so that the file builds the same graph whatever the core would choose).
+   *  Null before a build. */
+  sceneGraph(): { clips: string[]; options: GraphParamsIn } | null {
+    const b = this.built;
+    if (!b) return null;
+    return { clips: [...b.names], options: { ...b.request.params, threshold_cm: this.threshold, auto_threshold: false } };
+  }
+
   /** Builds finished so far (the planner notices a new graph by it). */
   get buildCount(): number {
     return this.builds;
@@ -770,6 +780,13 @@ export class Inspector {
 
   private applyOptions(options: BuildOptions): void {
     const ui = this.ui;
+    // Clips named: the skeleton whose clips they are (a scene's graph names its clips).
+    const names = options.clips;
+    const holding = names ? this.groups().find((g) => names.every((n) => g.clips.some((c) => c.name === n))) : undefined;
+    if (holding && holding.key !== this.groupKey) {
+      this.groupKey = holding.key;
+      this.renderClipChoice();
+    }
     if (options.fps !== undefined) ui.fps.value = String(options.fps);
     if (options.window !== undefined) ui.window.value = String(options.window);
     if (options.thresholdCm !== undefined) {

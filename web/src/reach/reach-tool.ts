@@ -115,6 +115,7 @@ export class ReachTool {
       this.marker,
       () => this.fromMarker(),
       () => {
+        this.targetChanged();
         if (this.enabled) void this.plan();
       },
     );
@@ -137,6 +138,7 @@ export class ReachTool {
       input.addEventListener('change', () => {
         this.target[i] = Number(input.value);
         this.placeMarker();
+        this.targetChanged();
         if (this.enabled) void this.plan();
       });
       label.append(input);
@@ -150,6 +152,7 @@ export class ReachTool {
     for (const h of ['auto', 'left', 'right']) hand.append(el('option', { value: h, textContent: h }));
     hand.addEventListener('change', () => {
       this.hand = hand.value as ReachParamsIn['hand'];
+      this.targetChanged();
       if (this.enabled) void this.plan();
     });
     handLabel.append(hand);
@@ -233,6 +236,32 @@ export class ReachTool {
   }
 
   private readonly gizmo: ReturnType<Viewer['attachGizmo']>;
+  private readonly targetListeners: ((target: [number, number, number], hand: ReachParamsIn['hand']) => void)[] = [];
+
+  /** Calls `listener` after the user moves the target (let go of the gizmo, typed) or picks a
+   *  hand (the scene's task list follows the reach task being edited). */
+  onTargetChange(listener: (target: [number, number, number], hand: ReachParamsIn['hand']) => void): void {
+    this.targetListeners.push(listener);
+  }
+
+  private targetChanged(): void {
+    for (const listener of this.targetListeners) listener([...this.target], this.hand);
+  }
+
+  /** The target and hand now. */
+  get targetNow(): { target: [number, number, number]; hand: ReachParamsIn['hand'] } {
+    return { target: [...this.target], hand: this.hand };
+  }
+
+  /** Puts a target up for editing (a reach task chosen in the scene), without planning. */
+  setTarget(target: readonly [number, number, number], hand: ReachParamsIn['hand']): void {
+    this.target = [target[0], target[1], target[2]];
+    this.hand = hand;
+    this.ui.hand.value = hand;
+    this.ui.xyz.forEach((input, i) => (input.value = String(this.target[i])));
+    this.placeMarker();
+    this.setVisible(true);
+  }
 
   get state(): ReachStateView {
     const t = this.target;

@@ -36,6 +36,7 @@ import {
   pathLength,
   polylineToPath,
   resample,
+  SAMPLE_STEP,
   softMove,
   standingShare,
   strokeToPath,
@@ -231,6 +232,7 @@ export class WalkTool {
   private dawdling: string[] | null = null;
   private readonly standing = new Map<number, number>();
   private reachHook: ReachHook | null = null;
+  private readonly pathListeners: ((path: FloorPoint[]) => void)[] = [];
 
   constructor(private readonly host: WalkHost) {
     this.layer.group.visible = false;
@@ -394,6 +396,36 @@ export class WalkTool {
     this.version += 1;
     this.drawLayer();
     this.requestPlan(true);
+    const control = model.control.map((p) => [p[0], p[1]] as FloorPoint);
+    for (const listener of this.pathListeners) listener(control);
+  }
+
+  /** Calls `listener` with the path's control points (a polyline's corners, a stroke's
+   *  smoothed points) each time a path is made or edited (the scene's task list follows the
+   *  task being edited). */
+  onPathChange(listener: (path: FloorPoint[]) => void): void {
+    this.pathListeners.push(listener);
+  }
+
+  /** Takes the path and the walk off the floor (as Clear does). */
+  clearPath(): void {
+    this.clear();
+  }
+
+  /** The path's control points now ([] without one). */
+  get controlPoints(): FloorPoint[] {
+    return (this.model?.control ?? []).map((p) => [p[0], p[1]] as FloorPoint);
+  }
+
+  /** Puts `points` up for editing as they are (a few corners as a polyline, a dense path as a
+   *  stroke) and plans them; resolves when planning settles. */
+  editPath(points: readonly FloorPoint[]): Promise<void> {
+    if (!this.open) this.setOpen(true);
+    this.cancelGesture();
+    const control = points.map((p) => [p[0], p[1]] as FloorPoint);
+    const dense = control.length > 2 && pathLength(control) / (control.length - 1) < 2 * SAMPLE_STEP;
+    this.submit({ kind: dense ? 'draw' : 'points', control });
+    return this.settled();
   }
 
   private clear(): void {

@@ -25,7 +25,7 @@ pub struct ClipArgs {
     pub units: Option<Units>,
 }
 
-fn parse_units(s: &str) -> Result<Units, String> {
+pub fn parse_units(s: &str) -> Result<Units, String> {
     Units::parse(s).ok_or_else(|| format!("'{s}' is not a unit: cm, m, in or cmu"))
 }
 

@@ -1,6 +1,6 @@
 //! `walkreach`: the shell's view of the core. People read stderr; machines read `--json` on stdout.
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Subcommand};
 use clips::{read, ClipArgs};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -34,7 +34,7 @@ mod scale_bench;
 mod scene;
 mod skate;
 
-#[derive(Parser)]
+#[derive(clap::Parser)]
 #[command(
     name = "walkreach",
     version,
@@ -220,6 +220,10 @@ struct GraphArgs {
     /// Use the brute-force O(N²·k·J) distance (the test oracle).
     #[arg(long)]
     naive: bool,
+    /// One weight per joint (none: all 1); not an option of the shell, but a scene file's
+    /// graph settings may give them (`walkreach scene`).
+    #[arg(skip)]
+    weights: Option<Vec<f64>>,
 }
 
 /// `--threshold-cm`: a number of cm, or chosen from the clips.
@@ -227,6 +231,8 @@ struct GraphArgs {
 enum Threshold {
     Auto,
     Cm(f64),
+    /// `auto` from this threshold rather than the default (a scene file's settings ask it).
+    AutoFrom(f64),
 }
 
 fn parse_threshold(s: &str) -> Result<Threshold, String> {
@@ -326,10 +332,11 @@ impl GraphArgs {
                 .window
                 .unwrap_or_else(|| ((self.fps / 3.0).round() as usize).max(2)),
             threshold_cm: match self.threshold_cm {
-                Threshold::Cm(t) => t,
+                Threshold::Cm(t) | Threshold::AutoFrom(t) => t,
                 Threshold::Auto => graph::DEFAULT_THRESHOLD_CM,
             },
             naive: self.naive,
+            weights: self.weights.clone(),
             ..GraphParams::default()
         }
     }
@@ -374,8 +381,12 @@ fn graph_at(
 ) -> Result<(graph::MotionGraph, Option<graph::ThresholdChoice>), Failure> {
     match g.threshold_cm {
         Threshold::Cm(t) => Ok((an.graph(t, clock)?, None)),
-        Threshold::Auto => {
-            let choice = an.choose_threshold(graph::DEFAULT_THRESHOLD_CM);
+        Threshold::Auto | Threshold::AutoFrom(_) => {
+            let asked = match g.threshold_cm {
+                Threshold::AutoFrom(t) => t,
+                _ => graph::DEFAULT_THRESHOLD_CM,
+            };
+            let choice = an.choose_threshold(asked);
             if !choice.has_graph() {
                 return Err(Failure(format!("no graph: {choice}")));
             }
@@ -500,7 +511,12 @@ impl<E: std::fmt::Display> From<E> for Failure {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    // As `Cli::parse()`, keeping the matches: `walkreach scene` asks which graph options were
+    // given on the command line (a scene file's settings stand in for the others).
+    let matches = Cli::command().get_matches();
+    let cli = Cli::from_arg_matches(&matches)
+        .map_err(|e| e.format(&mut Cli::command()))
+        .unwrap_or_else(|e| e.exit());
     let result = match cli.command {
         Command::Inspect {
             files,
@@ -561,7 +577,21 @@ fn main() -> ExitCode {
         } => plan_bench::run(&clips, &graph, &search, &bench),
         Command::Skate(a) => skate::run(&a),
         Command::ScaleBench(a) => scale_bench::run(&a),
-        Command::Scene(a) => scene::run(&a),
+        Command::Scene(a) => {
+            let m = matches
+                .subcommand_matches("scene")
+                .expect("the scene command's matches");
+            let given =
+                |id: &str| m.value_source(id) == Some(clap::parser::ValueSource::CommandLine);
+            scene::run(
+                &a,
+                scene::Given {
+                    fps: given("fps"),
+                    window: given("window"),
+                    threshold: given("threshold_cm"),
+                },
+            )
+        }
         Command::Reach {
             clips,
             target,

@@ -1,5 +1,7 @@
-// Generated from rust-core/src/plan/report.rs, rust-core/src/reach/report.rs and rust-core/src/scene/plan.rs by ts-rs: do not edit. To rewrite it:
+// Generated from rust-core/src/plan/report.rs, rust-core/src/reach/report.rs and rust-core/src/scene/ by ts-rs: do not edit. To rewrite it:
 // WALKREACH_WRITE_TS=1 cargo test -p walkreach --test ts_types
+
+import type { GraphParamsIn } from './library';
 
 export type WalkReport = { edges: Array<WalkEdge>, 
 /**
@@ -371,10 +373,93 @@ mean_deviation_cm: number | null, max_deviation_cm: number | null,
 /**
  * A reach's outcome.
  */
-reach: SceneTaskReach | null, notes: Array<string>, };
+reach: SceneTaskReach | null, notes: Array<string>, 
+/**
+ * What the task's frames play, in order: one piece per motion-graph edge its walk plays
+ * (a clip's frames, or a transition's blend), and a reach's own frames as one last piece.
+ * The pieces tile [from, to) exactly, for the page's timeline.
+ */
+pieces: Array<ScenePiece>, };
 
 export type SceneTaskReach = { result: ReachResult, hand: Side | null, 
 /**
  * The hand's distance from the target when it holds it (mm).
  */
 error_mm: number | null, };
+
+export type ScenePiece = { kind: ScenePieceKind, 
+/**
+ * In words: the clip's name, "A → B" for a transition from clip A to clip B, or
+ * "reach (right hand)".
+ */
+label: string, from: number, to: number, 
+/**
+ * A clip piece's clip: its index among the graph's clips (`Analysis::clips`).
+ */
+clip: number | null, 
+/**
+ * A transition piece's transition: its index into `MotionGraph::transitions`.
+ */
+transition: number | null, };
+
+export type ScenePieceKind = "clip" | "transition" | "reach";
+
+export type SceneFile = { 
+/**
+ * [`FORMAT`]: a JSON file that is not a scene is told apart from an old scene.
+ */
+format: string, 
+/**
+ * The version that wrote it (1 …); a newer file than this build reads is refused in words.
+ */
+version: number, tasks: Array<SceneTask>, 
+/**
+ * The graph the scene was planned on (version 2 on; absent: not said).
+ */
+graph?: SceneGraph, 
+/**
+ * The clip files the graph was built from (version 2 on; absent: not said).
+ */
+clips?: Array<SceneClip>, };
+
+export type SceneTask = { "walk": { path: Array<[number, number]>, } } | { "reach": { target: [number, number, number], hand: Hand, path: Array<[number, number]> | null, } } | { "stand": { seconds: number, } };
+
+export type SceneGraph = { 
+/**
+ * The names of the clips the graph was built on, in order, as the page names them (a
+ * clip file's name without its extension: `16_15` for `16_15.amc`).
+ */
+clips: Array<string>, 
+/**
+ * The build's settings (the core's defaults where a field is absent).
+ */
+options: GraphParamsIn, };
+
+export type SceneClip = { 
+/**
+ * The file's name (`16_15.amc`), unique in the list.
+ */
+name: string, kind: SceneClipKind, 
+/**
+ * The SHA-256 of the file's text as UTF-8: 64 lowercase hex digits ([`sha256_hex`]).
+ */
+sha256: string, 
+/**
+ * An AMC's capture rate (fps), where it is not the reader's default.
+ */
+fps?: number, 
+/**
+ * A BVH's length unit: `cm`, `m`, `in` or `cmu` (absent: guessed from its height).
+ */
+units?: string, 
+/**
+ * An AMC's skeleton: the name of an ASF in the list (absent: the list's only ASF).
+ */
+skeleton?: string, 
+/**
+ * The file's whole text, where the scene carries it (a user's own clips); absent, the
+ * clip is only referenced (the default library's), and whoever opens the scene gives it.
+ */
+embedded?: string, };
+
+export type SceneClipKind = "asf" | "amc" | "bvh";
