@@ -81,7 +81,7 @@ test('a clip removed from the library is freed in the worker and leaves the grap
   await page.getByRole('button', { name: `Remove ${victim}` }).click();
   await expect.poll(async () => (await clips(page)).map((c) => c.name)).toEqual(before.filter((c) => c.name !== victim).map((c) => c.name));
   await expect(page.getByTestId('status')).toContainText(`Removed ${victim}.`);
-  expect(await page.evaluate(() => window.__walkreach!.census())).toEqual({ skeletons: census.skeletons, clips: census.clips - 1 });
+  expect(await page.evaluate(() => window.__walkreach!.census())).toMatchObject({ skeletons: census.skeletons, clips: census.clips - 1 });
   // The graph that held it is built again without it.
   await expect.poll(async () => (await graphState(page))!.builds, { timeout: 30_000 }).toBeGreaterThan(builds);
   await expect.poll(async () => (await graphState(page))!.building).toBe(false);
@@ -89,10 +89,11 @@ test('a clip removed from the library is freed in the worker and leaves the grap
   expect(await errors(page)).toEqual([]);
 });
 
-test('a rejected drop leaves nothing behind in the worker', async ({ page }) => {
+test('a rejected drop leaves nothing behind in the worker, its heap as it was', async ({ page }) => {
   await openWithGraph(page);
   const before = await clips(page);
   const census = await page.evaluate(() => window.__walkreach!.census());
+  expect(census.heap_bytes).toBeGreaterThan(1_000_000);
   const files = synthetic(0.5, 4);
   const asf = files.find((f) => f.name.endsWith('.asf'))!;
   const [good, other] = files.filter((f) => f.name.endsWith('.amc'));
@@ -103,7 +104,10 @@ test('a rejected drop leaves nothing behind in the worker', async ({ page }) => 
   await expect.poll(async () => (await errors(page)).length).toBe(1);
   expect((await errors(page))[0]).toContain('zz_broken.amc, line');
   expect(await clips(page)).toEqual(before);
-  expect(await page.evaluate(() => window.__walkreach!.census())).toEqual(census);
+  // The same clips, and the allocator holds the same bytes: what the drop read was freed.
+  const after = await page.evaluate(() => window.__walkreach!.census());
+  console.log(`rejected drop: worker heap ${census.heap_bytes} bytes before, ${after.heap_bytes} after (drop ${(asf.text.length + good!.text.length + bad.text.length)} bytes)`);
+  expect(after).toEqual(census);
 });
 
 test('the distance pass shared by helper workers gives the graph of one worker, also when they fail', async ({ page }) => {

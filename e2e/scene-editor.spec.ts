@@ -16,6 +16,7 @@ const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
 const clipsDir = path.join(root, 'public/clips');
 
 const scene = (page: Page) => page.evaluate(() => window.__walkreach!.scene.state);
+const roles = (page: Page) => page.evaluate(() => window.__walkreach!.roles);
 const tasks = async (page: Page) => (await scene(page)).tasks;
 const restored = (page: Page) => expect.poll(() => page.evaluate(() => window.__walkreach?.scene.restored ?? false), { timeout: 60_000 }).toBe(true);
 
@@ -89,9 +90,12 @@ test('a three-task scene authored in the panel plays as one motion with its time
   // Each task's row says how it went.
   await expect(page.getByTestId('scene-task-result')).toHaveCount(3);
 
+  // The graph's settings are kept with the scene: a threshold moved comes back.
+  await page.evaluate(() => window.__walkreach!.setThreshold(7));
   await openEditor(page);
   expect(await tasks(page)).toEqual(made);
   await expect(page.getByTestId('scene-task')).toHaveCount(3);
+  await expect.poll(async () => (await page.evaluate(() => window.__walkreach!.graph))!.threshold).toBe(7);
   console.log(`scene editor: 3 tasks, ${summary.frames} frames, ${await pieces.count()} pieces; kept over a reload`);
 });
 
@@ -192,10 +196,20 @@ test('the user\'s dropped clips are kept over a reload, carried in the saved sce
   await dropFiles(page, [{ name: 'mine.asf', text: asf }, { name: 'mine.amc', text: amc }]);
   await expect.poll(async () => (await page.evaluate(() => window.__walkreach!.clips)).some((c) => c.name === 'mine' && c.source === 'user')).toBe(true);
   await expect.poll(async () => (await page.evaluate(() => window.__walkreach!.graph))?.building).toBe(false);
+  // A role picked by hand on the user's skeleton (shown: its clip plays) is kept too.
+  await expect.poll(async () => (await roles(page)).report !== null).toBe(true);
+  const key = (await roles(page)).report!.left_arm.key;
+  expect(key).not.toBeNull();
+  await page.evaluate((k) => window.__walkreach!.pickRole('left_wrist', k), key);
+  await expect.poll(async () => (await roles(page)).report!.picked.left_wrist).toBe(key);
 
   await openEditor(page);
   const after = await page.evaluate(() => window.__walkreach!.clips);
   expect(after.filter((c) => c.source === 'user').map((c) => c.name)).toEqual(['mine']);
+  await page.getByTestId('walk-toggle').click();
+  await page.locator('button.clip', { hasText: 'mine' }).click();
+  await expect.poll(async () => (await roles(page)).report?.picked.left_wrist ?? null).toBe(key);
+  await page.getByTestId('walk-toggle').click();
 
   // A scene on the user's clip carries it whole, and cannot go in a link.
   await page.evaluate(() => window.__walkreach!.buildGraph({ clips: ['mine'] }));

@@ -74,6 +74,9 @@ impl<'a> ClipInfo<'a> {
 pub struct Census {
     pub skeletons: usize,
     pub clips: usize,
+    /// The bytes the core's allocator holds now, where it counts them (the page's WebAssembly
+    /// core does; null natively).
+    pub heap_bytes: Option<usize>,
 }
 
 /// Where the blend lies in a transition's pose buffer (the source clip's frames before it, the

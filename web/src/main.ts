@@ -437,10 +437,12 @@ function userFiles(): StoredFile[] {
     const clips = library.clips.filter((c) => c.skeletonKey === skeleton.key && c.source === 'user');
     if (clips.length === 0) continue;
     if (skeleton.bvhUnits !== null) {
-      for (const c of clips) out.push({ name: c.file.name, kind: 'bvh', text: c.file.text, fps: null, units: skeleton.bvhUnits, skeleton: null });
+      const roles = skeleton.roles ? { roles: skeleton.roles } : {};
+      for (const c of clips) out.push({ name: c.file.name, kind: 'bvh', text: c.file.text, fps: null, units: skeleton.bvhUnits, skeleton: null, ...roles });
       continue;
     }
-    out.push({ name: skeleton.file.name, kind: 'asf', text: skeleton.file.text, fps: null, units: null, skeleton: null });
+    const roles = skeleton.roles ? { roles: skeleton.roles } : {};
+    out.push({ name: skeleton.file.name, kind: 'asf', text: skeleton.file.text, fps: null, units: null, skeleton: null, ...roles });
     for (const c of clips) {
       out.push({ name: c.file.name, kind: 'amc', text: c.file.text, fps: c.fps, units: null, skeleton: skeleton.file.name });
     }
@@ -459,15 +461,25 @@ async function addStoredFiles(files: readonly StoredFile[]): Promise<void> {
       .map((f) => ({ file: { name: f.name, text: f.text }, skeleton: { batch: 0 }, fps: f.fps ?? DEFAULT_FPS }));
     const result = await client.add([skeleton], requests);
     added.push(...commit([skeleton], requests, result, 'user'));
+    await pickRoles(result.skeletons[0]?.id, asf);
   }
   const bvh = files.filter((f) => f.kind === 'bvh');
   for (const f of bvh) {
     const file = { name: f.name, text: f.text };
     const result = await client.add([], [], undefined, [{ file, units: f.units }]);
     added.push(...commit([], [], result, 'user', [], [file]));
+    if (result.bvh[0]?.skeleton.isNew) await pickRoles(result.bvh[0].skeleton.id, f);
   }
   if (added.length > 0) inspector.clipsAdded(added);
   void store.saveFiles(userFiles());
+}
+
+/** Gives the core a stored skeleton's roles picked by hand (before its graph is built). */
+async function pickRoles(coreId: number | undefined, stored: StoredFile): Promise<void> {
+  const entry = library.skeletons.find((s) => s.coreId === coreId);
+  if (!entry || !stored.roles) return;
+  const report = await client.roles(entry.coreId, stored.roles);
+  entry.roles = report.picked;
 }
 
 /** Runs `op` on the queue and resolves (or rejects) with it. */
@@ -510,8 +522,10 @@ async function restoreScene(): Promise<void> {
         setStatus(`The scene kept in this browser could not be read (${messageOf(thrown)}): starting with an empty scene.`);
       }
     }
+    sceneTool.restored();
     await openLinkedScene();
   } finally {
+    sceneTool.restored();
     restored = true;
   }
   // A link pasted into this tab's address bar changes only the fragment: open it too.
@@ -784,6 +798,7 @@ function tick(now: number): void {
 // The motion-graph inspector
 
 const inspector = new Inspector({
+  graphShown: () => sceneTool.keep(),
   library,
   client,
   enqueue,
@@ -807,7 +822,10 @@ const rolesPanel = new RolesPanel({
   setRoleColours: (skeleton, colours) => viewer.setRoleColours(skeleton, colours),
   colouredBones: () => viewer.roleColouredBones,
   sides: () => viewer.mannequinSides,
-  rolesChanged: (entry) => inspector.rolesChanged(entry.key),
+  rolesChanged: (entry) => {
+    inspector.rolesChanged(entry.key);
+    void store.saveFiles(userFiles());
+  },
 });
 
 function setInspectorOpen(open: boolean): void {

@@ -11,7 +11,7 @@ import type { SearchStepsView } from './walk/search-view';
 import type { CellViewState } from './inspector/cell-view';
 import type { TourState } from './tour';
 import type { RolesStateView } from './roles-panel';
-import type { RoleJoints, SceneSummary } from './core/types';
+import type { Census, RoleJoints, SceneSummary } from './core/types';
 import type { SceneStateView } from './scene/scene-tool';
 
 /** The scene editor (scene/scene-tool.ts). */
@@ -203,8 +203,9 @@ export interface WalkreachTestHooks {
   reachFor(target: [number, number, number], hand?: 'left' | 'right' | 'auto'): Promise<void>;
   /** The camera and what is on screen. */
   readonly camera: CameraHooks;
-  /** How many skeletons and clips the worker's core holds now (asked of the worker). */
-  census(): Promise<{ skeletons: number; clips: number }>;
+  /** How many skeletons and clips the worker's core holds now, and the bytes its allocator
+   *  holds (asked of the worker). */
+  census(): Promise<Census>;
   /** Plans a scene file's text on the built graph in the core worker (no view yet): the
    *  core's summary (per task its frames and plan, the motion's digest); rejects with the
    *  core's words. */

@@ -10,6 +10,7 @@
 
 mod build;
 mod bvh;
+mod heap;
 pub mod ik;
 mod pool;
 mod scene;
@@ -301,11 +302,13 @@ impl Library {
         Ok(())
     }
 
-    /// `{"skeletons": n, "clips": n}`: how many of each the library holds now (not removed).
+    /// `{"skeletons": n, "clips": n, "heap_bytes": n}`: how many of each the library holds now
+    /// (not removed), and the bytes this instance's allocator holds.
     pub fn census(&self) -> String {
         let census = walkreach::info::Census {
             skeletons: self.skeletons.iter().flatten().count(),
             clips: self.clips.iter().flatten().count(),
+            heap_bytes: Some(heap::live_bytes()),
         };
         serde_json::to_string(&census).unwrap_or_default()
     }

@@ -54,6 +54,8 @@ export interface TransitionPlayback {
 }
 
 export interface InspectorHost {
+  /** A build or a re-threshold is shown (the page keeps the scene's graph settings). */
+  graphShown?(): void;
   readonly library: Library;
   readonly client: CoreClient;
   /** Runs `op` after every library change and build queued before it. */
@@ -607,6 +609,7 @@ export class Inspector {
     this.drawLegends();
     this.renderPlaying();
     this.settleWaiters();
+    this.host.graphShown?.();
   }
 
   private syncThreshold(): void {

@@ -134,6 +134,8 @@ export class SceneTool {
   private readonly layer = new SceneLayer();
   private readonly timeline: Timeline;
   private dragFrom: number | null = null;
+  /** Until the kept scene is restored, builds must not overwrite it with the empty scene. */
+  private restoring = true;
   private readonly ui: {
     list: HTMLOListElement;
     seconds: HTMLInputElement;
@@ -312,8 +314,14 @@ export class SceneTool {
   }
 
   private changed(): void {
-    this.host.persist(sceneText(this.doc, this.host.sceneGraph(), null));
+    this.keep();
     this.render();
+  }
+
+  /** Keeps the scene in the browser with the graph it is on now (after each edit, and after
+   *  each build or threshold change: a reload then builds the same graph). */
+  keep(): void {
+    if (!this.restoring) this.host.persist(sceneText(this.doc, this.host.sceneGraph(), null));
   }
 
   private addWalk(): void {
@@ -466,7 +474,13 @@ export class SceneTool {
   restore(tasks: readonly SceneTask[]): void {
     this.history.replace({ tasks });
     this.selected = null;
+    this.restoring = false;
     this.render();
+  }
+
+  /** Nothing was kept to restore (or it could not be read): edits and builds are kept from now. */
+  restored(): void {
+    this.restoring = false;
   }
 
   private say(message: string | null): void {

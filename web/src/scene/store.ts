@@ -1,7 +1,7 @@
 /**
  * What the page keeps across reloads (issue 14 §2), in the browser's IndexedDB (through
- * idb-keyval): the files the user dropped, as they were read (their text, capture rate, units),
- * and the current scene as its file text. Nothing else: the default library comes from the
+ * idb-keyval): the files the user dropped, as they were read (their text, capture rate, units,
+ * the roles picked by hand on their skeletons), and the current scene as its file text. Nothing else: the default library comes from the
  * server each time, and the graph is rebuilt from the scene's settings.
  *
  * Writes happen after each change; a failed write (private windows, a full disk) is reported
@@ -9,6 +9,7 @@
  */
 
 import { createStore, del, get, set, type UseStore } from 'idb-keyval';
+import type { RoleJoints } from '../core/types';
 
 /** A file of the user's library, enough to read it again as it was read. */
 export interface StoredFile {
@@ -21,6 +22,8 @@ export interface StoredFile {
   units: string | null;
   /** An AMC's skeleton: the name of its ASF among the stored files. */
   skeleton: string | null;
+  /** An ASF's (or a BVH skeleton's) joints picked by hand for its roles, if any. */
+  roles?: RoleJoints;
 }
 
 /** The layout of what is stored; a page that finds another layout starts fresh (and says so). */

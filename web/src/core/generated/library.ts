@@ -34,7 +34,12 @@ skeleton: number, frames: number, fps: number,
  */
 duration: number, };
 
-export type Census = { skeletons: number, clips: number, };
+export type Census = { skeletons: number, clips: number, 
+/**
+ * The bytes the core's allocator holds now, where it counts them (the page's WebAssembly
+ * core does; null natively).
+ */
+heap_bytes: number | null, };
 
 export type TransitionInfo = { fps: number, frames: number, 
 /**
