@@ -95,6 +95,66 @@ pub fn pose_cells_exceeded(frames: usize, joints: usize) -> Option<(String, Stri
     })
 }
 
+/// Reads a JSON array field into a `Vec`, refusing it as soon as it passes `MAX` items: a
+/// file's arrays are held to their limits while they are read, so a 256 MiB file of points is
+/// refused at the point past the limit rather than held whole first (`#[serde(deserialize_with
+/// = "limits::at_most::<_, _, N>")]`). The error is JSON's, with the line and column.
+pub fn at_most<'de, D, T, const MAX: usize>(d: D) -> Result<Vec<T>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: serde::Deserialize<'de>,
+{
+    d.deserialize_seq(AtMost::<T, MAX>(std::marker::PhantomData))
+}
+
+/// [`at_most`] for an optional array (absent or null: `None`).
+pub fn at_most_opt<'de, D, T, const MAX: usize>(d: D) -> Result<Option<Vec<T>>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: serde::Deserialize<'de>,
+{
+    struct Some_<T, const MAX: usize>(std::marker::PhantomData<T>);
+    impl<'de, T: serde::Deserialize<'de>, const MAX: usize> serde::de::Visitor<'de> for Some_<T, MAX> {
+        type Value = Option<Vec<T>>;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            write!(f, "null or an array of at most {MAX} items")
+        }
+        fn visit_none<E: serde::de::Error>(self) -> Result<Self::Value, E> {
+            Ok(None)
+        }
+        fn visit_unit<E: serde::de::Error>(self) -> Result<Self::Value, E> {
+            Ok(None)
+        }
+        fn visit_some<D2: serde::Deserializer<'de>>(self, d: D2) -> Result<Self::Value, D2::Error> {
+            at_most::<D2, T, MAX>(d).map(Some)
+        }
+    }
+    d.deserialize_option(Some_::<T, MAX>(std::marker::PhantomData))
+}
+
+struct AtMost<T, const MAX: usize>(std::marker::PhantomData<T>);
+
+impl<'de, T: serde::Deserialize<'de>, const MAX: usize> serde::de::Visitor<'de> for AtMost<T, MAX> {
+    type Value = Vec<T>;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        write!(f, "an array of at most {MAX} items")
+    }
+
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<Vec<T>, A::Error> {
+        let mut out = Vec::with_capacity(seq.size_hint().unwrap_or(0).min(1024));
+        while let Some(item) = seq.next_element()? {
+            if out.len() == MAX {
+                return Err(serde::de::Error::custom(format!(
+                    "more than {MAX} items here: walkreach reads at most {MAX}"
+                )));
+            }
+            out.push(item);
+        }
+        Ok(out)
+    }
+}
+
 /// The limits the page checks before it hands a file to the core, as TypeScript
 /// (`web/src/core/generated/limits.ts`, kept current by `tests/ts_types.rs`).
 pub fn typescript() -> String {

@@ -335,3 +335,79 @@ fn a_capture_rate_that_resampling_would_multiply_is_refused() {
     .unwrap_err();
     assert!(e.to_string().contains("clip 'long' at 1 fps"), "{e}");
 }
+
+#[test]
+fn json_arrays_are_held_to_their_limits_while_they_are_read() {
+    use walkreach::limits::MAX_PATH_POINTS;
+    use walkreach::scene::{Scene, MAX_TASKS};
+    // A path file one point past the limit: refused where the point past it stands.
+    let points = |n: usize| vec!["[0.5, 1.5]"; n].join(",\n");
+    let text = format!("{{\"points\": [\n{}\n]}}", points(MAX_PATH_POINTS + 1));
+    let err = walkreach::plan::parse_path_file(&text)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains(&format!("more than {MAX_PATH_POINTS} items")),
+        "{err}"
+    );
+    // JSON's position: where the reader stands once the item past the limit is read (its
+    // line, or the next when the item ends it).
+    let line: usize = err
+        .split("line ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(
+        (MAX_PATH_POINTS + 2..=MAX_PATH_POINTS + 3).contains(&line),
+        "{err}"
+    );
+    // At the limit it reads.
+    let text = format!("{{\"points\": [\n{}\n]}}", points(MAX_PATH_POINTS));
+    assert_eq!(
+        walkreach::plan::parse_path_file(&text).unwrap().len(),
+        MAX_PATH_POINTS
+    );
+    // A scene's walk path, and its task list.
+    let walk = format!(
+        "{{\"format\": \"walkreach scene\", \"version\": 2, \"tasks\": [{{\"walk\": {{\"path\": [\n{}\n]}}}}]}}",
+        points(MAX_PATH_POINTS + 1)
+    );
+    let err = Scene::read("w.walkreach.json", &walk)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains(&format!("more than {MAX_PATH_POINTS} items")),
+        "{err}"
+    );
+    let reach = walk.replace(
+        "{\"walk\": {\"path\"",
+        "{\"reach\": {\"target\": [1, 1, 1], \"path\"",
+    );
+    let err = Scene::read("r.walkreach.json", &reach)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains(&format!("more than {MAX_PATH_POINTS} items")),
+        "{err}"
+    );
+    let stand = "{\"stand\": {\"seconds\": 1}}";
+    let many = format!(
+        "{{\"format\": \"walkreach scene\", \"version\": 2, \"tasks\": [\n{}\n]}}",
+        vec![stand; 10 * MAX_TASKS + 1].join(",\n")
+    );
+    let err = Scene::read("m.walkreach.json", &many)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains(&format!("more than {} items", 10 * MAX_TASKS)),
+        "{err}"
+    );
+    // Past the exact task limit but under the reading bound: the worded limit.
+    let some = many.replacen(&format!(",\n{stand}"), "", 10 * MAX_TASKS - MAX_TASKS - 1);
+    let err = Scene::read("s.walkreach.json", &some)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains(&format!("at most {MAX_TASKS}")), "{err}");
+}

@@ -137,6 +137,9 @@ impl FloorPath {
 #[derive(serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 struct PathFile {
+    #[serde(
+        deserialize_with = "crate::limits::at_most::<_, _, { crate::limits::MAX_PATH_POINTS }>"
+    )]
     points: Vec<[f64; 2]>,
 }
 

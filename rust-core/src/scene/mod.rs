@@ -44,13 +44,21 @@ pub struct Scene {
     pub format: String,
     /// The version that wrote it (1 …); a newer file than this build reads is refused in words.
     pub version: u32,
+    /// Held while read to ten times [`MAX_TASKS`] (a huge list stops there); the exact limit
+    /// is checked after, in words.
+    #[serde(deserialize_with = "crate::limits::at_most::<_, _, { 10 * MAX_TASKS }>")]
     pub tasks: Vec<Task>,
     /// The graph the scene was planned on (version 2 on; absent: not said).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[cfg_attr(feature = "ts", ts(optional))]
     pub graph: Option<SceneGraph>,
-    /// The clip files the graph was built from (version 2 on; absent: not said).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// The clip files the graph was built from (version 2 on; absent: not said). Held while
+    /// read to ten times [`MAX_CLIPS`], the exact limit checked after.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "crate::limits::at_most_opt::<_, _, { 10 * MAX_CLIPS }>"
+    )]
     #[cfg_attr(feature = "ts", ts(optional))]
     pub clips: Option<Vec<SceneClip>>,
 }
@@ -62,6 +70,7 @@ pub struct Scene {
 pub struct SceneGraph {
     /// The names of the clips the graph was built on, in order, as the page names them (a
     /// clip file's name without its extension: `16_15` for `16_15.amc`).
+    #[serde(deserialize_with = "crate::limits::at_most::<_, _, { 10 * MAX_CLIPS }>")]
     pub clips: Vec<String>,
     /// The build's settings (the core's defaults where a field is absent).
     pub options: GraphOptions,
@@ -138,14 +147,20 @@ pub fn sha256_hex(text: &str) -> String {
 pub enum Task {
     /// Walk along a floor path (x, z in metres; its first point is moved to where the
     /// character stands when the task begins, if it is not there already).
-    Walk { path: Vec<[f64; 2]> },
+    Walk {
+        #[serde(deserialize_with = "crate::limits::at_most::<_, _, MAX_PATH_POINTS>")]
+        path: Vec<[f64; 2]>,
+    },
     /// Walk to a target and reach it with a hand: along `path` if there is one, else straight
     /// toward it. The arm returns to rest before the next task.
     Reach {
         target: [f64; 3],
         #[serde(default = "auto")]
         hand: Hand,
-        #[serde(default)]
+        #[serde(
+            default,
+            deserialize_with = "crate::limits::at_most_opt::<_, _, MAX_PATH_POINTS>"
+        )]
         path: Option<Vec<[f64; 2]>>,
     },
     /// Stand where the character is for a time (s).
