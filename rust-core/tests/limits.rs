@@ -411,3 +411,46 @@ fn json_arrays_are_held_to_their_limits_while_they_are_read() {
         .to_string();
     assert!(err.contains(&format!("at most {MAX_TASKS}")), "{err}");
 }
+
+#[test]
+fn bvh_lengths_are_held_to_the_core_limits_once_their_unit_is_chosen() {
+    use walkreach::bvh::{read_library, Units};
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/bvh/cmu_style.bvh"),
+    )
+    .unwrap();
+    // 5,000 in the file's unit: 50 m a bone in cm, 5 km in metres.
+    let offset = text.replacen("OFFSET 0.000000", "OFFSET 5000", 1);
+    let offset_line = text
+        .lines()
+        .position(|l| l.contains("OFFSET 0.000000"))
+        .unwrap()
+        + 1;
+    assert!(read_library(&[("o.bvh", &offset)], Some(Units::Centimetres)).is_ok());
+    let e = read_library(&[("o.bvh", &offset)], Some(Units::Metres)).unwrap_err();
+    assert!(matches!(e.kind, K::TooLarge { .. }), "{e}");
+    assert!(e.to_string().contains("OFFSET"), "{e}");
+    assert!(e.to_string().contains("check the units"), "{e}");
+    // The joint's line: its ROOT keyword's, above the OFFSET changed.
+    let root = line_starting(&text, "ROOT");
+    assert!(root < offset_line, "the OFFSET changed is the root's");
+    assert_eq!(e.line, root, "{e}");
+    // A root position of 500,000 in the second frame: 5 km in cm, 500 km in metres.
+    let frame = line_starting(&text, "Frame Time") + 2;
+    let lines: Vec<String> = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| {
+            if i + 1 == frame {
+                format!("500000 {}", l.split_once(' ').unwrap().1)
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    let moved = lines.join("\n");
+    assert!(read_library(&[("p.bvh", &moved)], Some(Units::Centimetres)).is_ok());
+    let e = read_library(&[("p.bvh", &moved)], Some(Units::Metres)).unwrap_err();
+    assert_eq!(e.line, frame, "{e}");
+    assert!(e.to_string().contains("in frame 2"), "{e}");
+}

@@ -174,6 +174,7 @@ impl SkeletonLayout {
                 frames: 0,
                 frame_time: 1.0 / 120.0,
                 values: Vec::new(),
+                frame_lines: Vec::new(),
             },
             joint_of: joint_of.into_iter().map(|j| j.unwrap_or(0)).collect(),
             rotates: out.rotates,

@@ -46,10 +46,12 @@ pub fn read_library(
         Some(u) => (u, format!("{u} as given")),
         None => Units::guess(first),
     };
+    first.check_extent(units)?;
     let skeleton = first.to_skeleton(units);
     let mut motions = Vec::with_capacity(parsed.len());
     let mut warnings = Vec::new();
     for bvh in &parsed {
+        bvh.check_extent(units)?;
         same_skeleton(first, bvh, units)?;
         let import = bvh.import(units);
         warnings.extend(import.warnings.into_iter().map(|w| (bvh.file.clone(), w)));

@@ -88,6 +88,8 @@ pub struct Bvh {
     /// `values[f * channel_count + first_channel + i]` is joint channel `i` in frame `f`
     /// (0-based), as written in the file.
     pub values: Vec<f64>,
+    /// The 1-based line of each frame's values in the file (empty for a BVH made here).
+    pub frame_lines: Vec<usize>,
 }
 
 /// One BVH joint, or an End Site.

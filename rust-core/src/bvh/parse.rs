@@ -40,13 +40,14 @@ pub fn parse_bvh(file: &str, text: &str) -> Result<Bvh, ParseError> {
         },
     };
     let joints = p.hierarchy()?;
-    let (frames, frame_time, values) = p.motion(&joints)?;
+    let (frames, frame_time, values, frame_lines) = p.motion(&joints)?;
     Ok(Bvh {
         file: file.to_string(),
         joints,
         frames,
         frame_time,
         values,
+        frame_lines,
     })
 }
 
@@ -480,7 +481,11 @@ impl<'a> Parser<'a> {
     }
 
     /// The MOTION section after the MOTION line: (frames, frame time, values).
-    fn motion(&mut self, joints: &[BvhJoint]) -> Result<(usize, f64, Vec<f64>), ParseError> {
+    #[allow(clippy::type_complexity)]
+    fn motion(
+        &mut self,
+        joints: &[BvhJoint],
+    ) -> Result<(usize, f64, Vec<f64>, Vec<usize>), ParseError> {
         let rest = &self.cursor.lines[self.cursor.next.min(self.cursor.lines.len())..];
         let mut lines = rest.iter().filter(|(_, s)| !s.trim().is_empty());
         let mut frames: Option<usize> = None;
@@ -556,8 +561,10 @@ impl<'a> Parser<'a> {
         let mut values = Vec::with_capacity(declared.saturating_mul(channels).min(1 << 24));
         let mut found = 0usize;
         let mut first_extra = None;
+        let mut frame_lines = Vec::with_capacity(declared.min(MAX_FRAMES));
         for &(n, s) in lines {
             found += 1;
+            frame_lines.push(n);
             if found > MAX_FRAMES {
                 return Err(self.err(
                     n,
@@ -620,7 +627,7 @@ impl<'a> Parser<'a> {
                 K::FrameCountMismatch { declared, found },
             ));
         }
-        Ok((declared, frame_time, values))
+        Ok((declared, frame_time, values, frame_lines))
     }
 }
 

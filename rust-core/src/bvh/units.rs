@@ -142,3 +142,59 @@ impl fmt::Display for Units {
         })
     }
 }
+
+impl Bvh {
+    /// Whether the file's lengths, once in `units`, are ones the core holds: no OFFSET longer
+    /// than [`MAX_BONE_M`] and no position channel farther than [`MAX_POSITION_M`], as the ASF
+    /// and AMC readers hold theirs (the parser, which cannot know the unit, holds the values to
+    /// [`crate::limits::MAX_BVH_COORDINATE`] in the file's own). The error names the joint and
+    /// its line, or the frame's.
+    pub fn check_extent(&self, units: Units) -> Result<(), crate::ParseError> {
+        use crate::limits::{MAX_BONE_M, MAX_POSITION_M};
+        use crate::ParseErrorKind as K;
+        let m = units.metres_per_unit();
+        let too_large = |line: usize, what: String, v: f64, limit: String| {
+            crate::ParseError::new(
+                &self.file,
+                line,
+                K::TooLarge {
+                    what,
+                    found: format!("{v:.3e} m"),
+                    limit: format!("{limit} (the file read in {units}: check the units)"),
+                },
+            )
+        };
+        for j in &self.joints {
+            let d = j.offset.length() * m;
+            if d > MAX_BONE_M {
+                let what = format!("{}'s OFFSET", j.name);
+                return Err(too_large(
+                    j.line,
+                    what,
+                    d,
+                    format!("{MAX_BONE_M:.0} m a bone"),
+                ));
+            }
+        }
+        let per_frame = self.channel_count();
+        for (f, row) in self.values.chunks(per_frame.max(1)).enumerate() {
+            for j in &self.joints {
+                for (i, c) in j.channels.iter().enumerate() {
+                    let v = row.get(j.first_channel + i).copied().unwrap_or(0.0) * m;
+                    if !c.is_rotation() && v.abs() > MAX_POSITION_M {
+                        let line = self.frame_lines.get(f).copied().unwrap_or(1);
+                        let what =
+                            format!("{} {} in frame {}", j.name, super::channel_name(*c), f + 1);
+                        return Err(too_large(
+                            line,
+                            what,
+                            v.abs(),
+                            format!("{MAX_POSITION_M:.0e} m"),
+                        ));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+}

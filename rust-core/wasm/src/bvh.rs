@@ -68,10 +68,14 @@ impl Library {
                     Some(u) => (u, format!("{u} as given")),
                     None => Units::guess(&b),
                 };
+                b.check_extent(units).map_err(js_err)?;
                 self.skeletons.push(Some(b.to_skeleton(units)));
                 (self.skeletons.len() - 1, units, why, true)
             }
         };
+        if !new_skeleton {
+            b.check_extent(units).map_err(js_err)?;
+        }
         let import = b.import(units);
         let poses = fk::motion_poses(self.skeleton_at(skeleton), &import.motion);
         self.clips.push(Some(Clip {
