@@ -26,6 +26,7 @@ echo "public/clips matches the synthesizer"
 
 echo "== wasm and page"
 bash scripts/build-wasm.sh
+echo "fuzzing the wasm entry points: 400 seeded inputs a target (scripts/fuzz-wasm.mjs)" && node scripts/fuzz-wasm.mjs --inputs 400 --quiet
 npm run typecheck
 npm run build
 

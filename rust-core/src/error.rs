@@ -16,6 +16,35 @@ pub fn clip(s: &str) -> Cow<'_, str> {
     }
 }
 
+/// `message` as a page or a shell should show it: whole up to [`MESSAGE_CHARS`] characters,
+/// else its start and its end (where the reason stands) with the count of what was left out
+/// between — a message that echoes an argument (a megabyte file name, a JSON value) stays
+/// readable.
+pub fn clip_message(message: &str) -> Cow<'_, str> {
+    let chars = message.chars().count();
+    if chars <= MESSAGE_CHARS {
+        return Cow::Borrowed(message);
+    }
+    let keep = MESSAGE_CHARS / 2 - 20;
+    let head_end = message
+        .char_indices()
+        .nth(keep)
+        .map_or(message.len(), |(i, _)| i);
+    let tail_start = message
+        .char_indices()
+        .nth(chars - keep)
+        .map_or(message.len(), |(i, _)| i);
+    Cow::Owned(format!(
+        "{} … ({} characters left out) … {}",
+        &message[..head_end],
+        chars - 2 * keep,
+        &message[tail_start..]
+    ))
+}
+
+/// The longest error message shown whole (characters).
+pub const MESSAGE_CHARS: usize = 1000;
+
 /// The longest file text an error message shows whole, and how much of longer text it keeps.
 pub const CLIP_CHARS: usize = 80;
 const CLIP_KEEP: usize = 48;

@@ -113,3 +113,42 @@ fn missing_repeated_or_foreign_batches_are_refused() {
         "{e}"
     );
 }
+
+/// A batch result that decodes but does not fit the pass (bytes from another worker, changed
+/// on the way: found by scripts/fuzz-wasm.mjs) is refused in words, not merged into a panic.
+#[test]
+fn a_batch_result_that_does_not_fit_the_pass_is_refused() {
+    let (s, ms) = library();
+    let clips: Vec<_> = ms.iter().map(|m| (&s, m)).collect();
+    let p = GraphParams::default();
+    let prepared = Prepared::new(&clips, &p, &mut Silent).unwrap();
+    let n = prepared.pass().batches();
+    // Batch 0 with no minima and one block of cells of no columns, then with a block whose
+    // first row lies far past the overview (postcard: varints, f32 little-endian).
+    let no_columns = [
+        0u8, 0, 1, 0, 0, 0, 1, 0, 0, 0x80, 0x3f, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0,
+    ];
+    let far_row = [
+        0u8, 0, 1, 0x80, 0xd1, 0xe9, 0x55, 0, 1, 1, 0, 0, 0x80, 0x3f, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0,
+        0, 0, 0, 0, 0, 0,
+    ];
+    for (what, bytes) in [
+        ("no columns", &no_columns[..]),
+        ("a row far past", &far_row[..]),
+    ] {
+        let Ok(bad) = BatchResult::from_bytes(bytes) else {
+            panic!("{what}: the bytes should decode as a batch result");
+        };
+        assert_eq!(bad.batch(), 0, "{what}");
+        let prepared = Prepared::new(&clips, &p, &mut Silent).unwrap();
+        let mut results = vec![bad];
+        results.extend((1..n).map(|b| prepared.pass().run_batch(b, &mut Silent)));
+        let e = prepared
+            .finish(results, 0.0, &mut Silent)
+            .err()
+            .unwrap_or_else(|| panic!("{what}: refused"))
+            .to_string();
+        assert!(e.contains("does not fit"), "{what}: {e}");
+    }
+    drop(prepared);
+}

@@ -454,3 +454,24 @@ fn bvh_lengths_are_held_to_the_core_limits_once_their_unit_is_chosen() {
     assert_eq!(e.line, frame, "{e}");
     assert!(e.to_string().contains("in frame 2"), "{e}");
 }
+
+#[test]
+fn a_message_that_echoes_a_huge_argument_is_clipped_keeping_its_reason() {
+    use walkreach::error::{clip_message, MESSAGE_CHARS};
+    let m = format!(
+        "{}.bvh: 'x' is not a unit: cm, m, in or cmu",
+        "é".repeat(1 << 20)
+    );
+    let c = clip_message(&m);
+    assert!(c.chars().count() <= MESSAGE_CHARS + 40, "{}", c.len());
+    assert!(c.ends_with("is not a unit: cm, m, in or cmu"), "{c}");
+    assert!(
+        c.contains(&format!(
+            "({} characters left out)",
+            m.chars().count() - 2 * (MESSAGE_CHARS / 2 - 20)
+        )),
+        "{c}"
+    );
+    let short = "16.asf, line 3: expected a number";
+    assert_eq!(clip_message(short), short);
+}

@@ -222,6 +222,63 @@ fn worker_bytes_that_are_not_a_plan_are_refused() {
     }
 }
 
+/// A graph, a wave and a task result that decode but are not of this graph (an index past
+/// the end: found by scripts/fuzz-wasm.mjs) are refused in words before anything is searched.
+#[test]
+fn worker_bytes_that_decode_but_do_not_fit_the_graph_are_refused() {
+    let (s, ms) = default_library();
+    let g = graph(&s, &ms);
+    let mut bent = g.clone();
+    bent.edges[0].to = g.out.len() + 90;
+    let e = PlanGraph::from_bytes(&bent.to_bytes().unwrap())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("edge 0 does not join two of its"), "{e}");
+    let mut bent = g.clone();
+    bent.out[0].push(g.edges.len() + 5);
+    let e = PlanGraph::from_bytes(&bent.to_bytes().unwrap())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("node 0 lists edge"), "{e}");
+    let mut bent = g.clone();
+    bent.edges[1].track[0].0 = f64::NAN;
+    let e = PlanGraph::from_bytes(&bent.to_bytes().unwrap())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("not finite"), "{e}");
+    // A wave planned on the graph, read by a worker of a smaller one: its tasks' walks and
+    // nodes are past that graph's.
+    let p = PlanParams {
+        threads: 2,
+        ..modes()[0].clone()
+    };
+    let reach = Reach::new(&g, p.horizon_frames());
+    let path = FloorPath::new(&[(0.0, 0.0), (0.0, 4.0), (4.0, 4.0)]).unwrap();
+    let mut session = plan::Session::new(&g, path, &p, &mut Silent).unwrap();
+    let wave = session.next(&g, &reach, &mut Silent).unwrap();
+    // One node with one edge that loops on it.
+    let mut small = PlanGraph {
+        edges: g.edges[..1].to_vec(),
+        out: vec![vec![0]],
+        starts: vec![0],
+    };
+    small.edges[0].from = 0;
+    small.edges[0].to = 0;
+    let worker = plan::Worker::from_bytes(&small, &session.worker().to_bytes().unwrap()).unwrap();
+    let e = worker
+        .wave_from_bytes(&small, &wave.to_bytes().unwrap())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("is not a walk on this graph"), "{e}");
+    // On its own graph the same wave reads, and its results too.
+    let worker = plan::Worker::from_bytes(&g, &session.worker().to_bytes().unwrap()).unwrap();
+    let wave = worker
+        .wave_from_bytes(&g, &wave.to_bytes().unwrap())
+        .unwrap();
+    let found = worker.run(&g, &reach, &wave, 0).to_bytes().unwrap();
+    assert!(worker.found_from_bytes(&g, &found).is_ok());
+}
+
 /// Exact search with the reachable-set bound finds the walks it finds without it, with far
 /// fewer expansions (a 2 s horizon: without the bound a 3 s one takes minutes).
 #[test]

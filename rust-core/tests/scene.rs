@@ -210,12 +210,6 @@ fn files_that_are_not_scenes_or_are_newer_or_bad_are_refused_in_words() {
     // Planned, a task that cannot be done names itself.
     let (s, ms) = default_library();
     let lib = WalkLibrary::of(s, &ms);
-    let e = plan(&lib, &Scene::new(vec![Task::Stand { seconds: 1.0 }])).unwrap_err();
-    assert!(
-        e.to_string()
-            .starts_with("task 1 (stand): a scene cannot begin with a stand"),
-        "{e}"
-    );
     let far = Scene::new(vec![
         walk(&[(0.0, 0.0), (0.0, 2.0)]),
         Task::Reach {
@@ -267,35 +261,86 @@ fn pieces_hold(lib: &WalkLibrary, p: &ScenePlan, what: &str) {
             assert_eq!(last.kind, PieceKind::Reach, "{what}: the reach comes last");
             let hand = format!("{:?}", t.reach.unwrap().hand.unwrap()).to_lowercase();
             assert_eq!(last.label, format!("reach ({hand} hand)"), "{what}");
-            assert!(
-                played.len() <= edges.len(),
-                "{what}: more pieces than edges"
-            );
         } else {
             assert_eq!(reach, 0, "{what}: a reach piece");
-            assert_eq!(played.len(), edges.len(), "{what}: one piece per edge");
         }
-        for (n, (x, &e)) in played.iter().zip(&edges).enumerate() {
+        // What the pieces should be, from the edges: each transition one piece, each run of
+        // clip edges that goes on in the same clip (one edge's end frame the next one's start)
+        // one piece; a reach's walk is cut at the placement, inside its last piece.
+        #[allow(clippy::type_complexity)]
+        let mut want: Vec<(
+            PieceKind,
+            String,
+            Option<usize>,
+            Option<usize>,
+            usize,
+            Option<[usize; 2]>,
+        )> = Vec::new();
+        for &e in &edges {
             let frames = lib.mg.edge_frames(&lib.an, e).frames;
-            // Only a reach's walk is cut, at the placement, inside its last piece.
-            let cut = t.kind == "reach" && n + 1 == played.len();
-            if cut {
-                assert!(x.to - x.from <= frames, "{what}: piece {n} {x:?}");
-            } else {
-                assert_eq!(x.to - x.from, frames, "{what}: piece {n} {x:?}");
-            }
             match lib.mg.graph[e] {
-                Edge::Clip { clip, .. } => {
-                    assert_eq!(x.kind, PieceKind::Clip, "{what}: piece {n}");
-                    assert_eq!((x.clip, x.transition), (Some(clip), None), "{what}");
-                    assert_eq!(x.label, name(clip), "{what}: piece {n}");
+                Edge::Clip { clip, start, end } => {
+                    assert_eq!(end - start, frames);
+                    match want.last_mut() {
+                        Some(w) if w.2 == Some(clip) && w.5.is_some_and(|s| s[1] == start) => {
+                            w.4 += frames;
+                            w.5 = Some([w.5.unwrap()[0], end]);
+                        }
+                        _ => want.push((
+                            PieceKind::Clip,
+                            name(clip).to_string(),
+                            Some(clip),
+                            None,
+                            frames,
+                            Some([start, end]),
+                        )),
+                    }
                 }
                 Edge::Transition { index } => {
                     let c = &lib.mg.transitions[index].candidate;
-                    assert_eq!(x.kind, PieceKind::Transition, "{what}: piece {n}");
-                    assert_eq!((x.clip, x.transition), (None, Some(index)), "{what}");
-                    assert_eq!(x.label, format!("{} → {}", name(c.from), name(c.to)));
+                    let label = format!("{} → {}", name(c.from), name(c.to));
+                    want.push((
+                        PieceKind::Transition,
+                        label,
+                        None,
+                        Some(index),
+                        frames,
+                        None,
+                    ));
                 }
+            }
+        }
+        if t.kind == "reach" {
+            assert!(
+                played.len() <= want.len(),
+                "{what}: more pieces than runs of edges"
+            );
+        } else {
+            assert_eq!(
+                played.len(),
+                want.len(),
+                "{what}: one piece per run of edges"
+            );
+        }
+        for (n, (x, w)) in played.iter().zip(&want).enumerate() {
+            assert_eq!(
+                (x.kind, &x.label, x.clip, x.transition),
+                (w.0, &w.1, w.2, w.3),
+                "{what}: piece {n}"
+            );
+            let cut = t.kind == "reach" && n + 1 == played.len();
+            if cut {
+                assert!(x.to - x.from <= w.4, "{what}: piece {n} {x:?}");
+                if let (Some(s), Some(ws)) = (x.source, w.5) {
+                    assert_eq!(
+                        (s[0], s[1] - s[0]),
+                        (ws[0], x.to - x.from),
+                        "{what}: piece {n}"
+                    );
+                }
+            } else {
+                assert_eq!(x.to - x.from, w.4, "{what}: piece {n} {x:?}");
+                assert_eq!(x.source, w.5, "{what}: piece {n}");
             }
         }
     }
@@ -309,6 +354,14 @@ fn each_task_is_tiled_by_the_clips_and_transitions_it_plays() {
     let scene = walk_reach_stand_walk();
     let p = plan(&lib, &scene).unwrap();
     pieces_hold(&lib, &p, "walk, reach, stand, walk");
+    // Runs of a clip's edges are one piece: the walks have fewer pieces than edges.
+    let first_walk = &p.tasks[0];
+    let edges = walkreach::plan::source_edges(&lib.pg, &first_walk.edges).len();
+    assert!(
+        first_walk.pieces.len() < edges,
+        "{} pieces for {edges} edges",
+        first_walk.pieces.len()
+    );
     // Both clips and transitions are played, and named by the graph's clips.
     let kinds: std::collections::HashSet<_> = p
         .tasks
@@ -336,6 +389,293 @@ fn each_task_is_tiled_by_the_clips_and_transitions_it_plays() {
         }
     }
     assert!(planned >= 1, "no seeded scene planned");
+}
+
+/// The scene planned as the graph plays it, its feet not held (`reach.plant_feet` false).
+fn plan_raw(lib: &WalkLibrary, scene: &Scene) -> Result<ScenePlan, SceneError> {
+    let params = SceneParams {
+        reach: walkreach::reach::ReachParams {
+            plant_feet: false,
+            ..SceneParams::default().reach
+        },
+        ..SceneParams::default()
+    };
+    plan_scene(
+        &lib.s,
+        &lib.an,
+        &lib.mg,
+        &lib.pg,
+        scene,
+        &params,
+        &mut Silent,
+    )
+}
+
+/// A stand, then a walk from where it ends.
+fn stand_then_walk() -> Scene {
+    Scene::new(vec![
+        Task::Stand { seconds: 1.0 },
+        walk(&[(0.0, 0.0), (0.0, 3.0), (1.0, 5.0)]),
+    ])
+}
+
+#[test]
+fn a_scene_can_begin_with_a_stand_at_the_origin_facing_z() {
+    use walkreach::plan::{heading_of, STANDING_SPEED};
+    let (s, ms) = default_library();
+    let lib = WalkLibrary::of(s, &ms);
+    let limit = source_steps(&lib, &ms);
+    // The stand alone: a stand does not depend on what follows it.
+    let alone = plan_raw(&lib, &Scene::new(vec![Task::Stand { seconds: 1.0 }])).unwrap();
+    let end = alone.tasks[0].end.unwrap().root(&lib.pg);
+    // A walk drawn from where it ends. (Drawn from the origin, the walk first goes back to
+    // it: the library sets off from idle through the start clip's first, slow frames, and
+    // the stand that can set off ends 10 cm on. That walk is the held-feet test's.)
+    let scene = Scene::new(vec![
+        Task::Stand { seconds: 1.0 },
+        walk(&[end, (0.0, 3.0), (1.0, 5.0)]),
+    ]);
+    // Held feet or not, the stand is the same walk of standing edges.
+    for (what, p) in [
+        ("held", plan(&lib, &scene).unwrap()),
+        ("raw", plan_raw(&lib, &scene).unwrap()),
+    ] {
+        assert_eq!(p.tasks.len(), 2, "{what}");
+        seams_hold(&p, limit, &format!("stand, walk ({what})"));
+        pieces_hold(&lib, &p, &format!("stand, walk ({what})"));
+        let stand = &p.tasks[0];
+        assert_eq!(stand.kind, "stand");
+        assert_eq!(
+            (stand.from, &stand.edges, stand.end),
+            (0, &alone.tasks[0].edges, alone.tasks[0].end),
+            "{what}"
+        );
+        assert!(stand.to >= 30, "{what}: the stand lasts 1 s: {stand:?}");
+        assert!(stand.stats.is_none() && !stand.edges.is_empty(), "{what}");
+        // It starts at the origin, facing +z, as a first walk starts on its path's start.
+        let r0 = p.motion.root[0];
+        assert!(
+            r0.x.abs() < 1e-9 && r0.z.abs() < 1e-9,
+            "{what}: starts at {r0}"
+        );
+        let facing = heading_of(p.motion.local[0]);
+        assert!(
+            facing.abs() < 1e-9,
+            "{what}: starts facing {facing} rad from +z"
+        );
+        // The root stands: its floor speed, over the stand and over each half second of it,
+        // is a standing pace (single frames sway faster with the idle's weight shifts).
+        let floor = |f: usize| (p.motion.root[f].x, p.motion.root[f].z);
+        let speed = |a: usize, b: usize| {
+            let (x, y) = (floor(a), floor(b));
+            (x.0 - y.0).hypot(x.1 - y.1) * 30.0 / (b - a) as f64
+        };
+        let whole = speed(0, stand.to - 1);
+        let half = (0..stand.to - 15)
+            .map(|f| speed(f, f + 15))
+            .fold(0.0, f64::max);
+        println!(
+            "{what}: the stand's root: {whole:.3} m/s over it, at most {half:.3} m/s over 0.5 s"
+        );
+        assert!(
+            whole <= STANDING_SPEED && half <= STANDING_SPEED,
+            "{what}: the stand's root moves {whole} m/s (at most {half} over 0.5 s)"
+        );
+        // The walk goes on from it and follows its path.
+        let w = &p.tasks[1];
+        assert!(w.mean_deviation_cm.unwrap() < 15.0, "{what}: {w:?}");
+    }
+    // Raw, the stand's frames are the stand alone's.
+    let raw = plan_raw(&lib, &scene).unwrap();
+    let n = alone.motion.frames;
+    assert_eq!(raw.motion.root[..n], alone.motion.root[..]);
+    assert_eq!(
+        raw.motion.local[..n * raw.motion.joints],
+        alone.motion.local[..]
+    );
+    assert_eq!(plan(&lib, &scene).unwrap(), plan(&lib, &scene).unwrap());
+    // A longer stand alone, and a stand between walks after one at the start (the walk between
+    // long enough to start and stop again: 2.9 m from standing does not arrive standing, and a
+    // stand cannot begin mid-stride).
+    let p = plan(&lib, &Scene::new(vec![Task::Stand { seconds: 2.0 }])).unwrap();
+    assert!(p.motion.frames >= 60, "{}", p.motion.frames);
+    let p = plan(
+        &lib,
+        &Scene::new(vec![
+            Task::Stand { seconds: 1.0 },
+            walk(&[end, (0.5, 4.0)]),
+            Task::Stand { seconds: 1.0 },
+            walk(&[(0.5, 4.0), (-1.0, 6.0)]),
+        ]),
+    )
+    .unwrap();
+    seams_hold(&p, limit, "stand, walk, stand, walk");
+    pieces_hold(&lib, &p, "stand, walk, stand, walk");
+}
+
+/// The default library's walks alone: no idle, no start or stop (so no stand, and a reach
+/// happens on the move).
+fn walks_alone() -> WalkLibrary {
+    let (s, ms) = default_library();
+    let walks: Vec<_> = LIBRARY_CLIPS
+        .iter()
+        .zip(ms)
+        .filter(|(n, _)| !["idle", "start", "stop"].contains(n))
+        .map(|(_, m)| m)
+        .collect();
+    WalkLibrary::of(s, &walks)
+}
+
+#[test]
+fn a_reach_on_the_move_keeps_its_hand_on_the_target_and_the_feet_are_not_held() {
+    use walkreach::scene::plan::PieceKind;
+    let lib = walks_alone();
+    let scene = Scene::new(vec![
+        walk(&[(0.0, 0.0), (0.0, 3.0)]),
+        Task::Reach {
+            target: [0.5, 1.0, 5.0],
+            hand: Hand::Auto,
+            path: None,
+        },
+    ]);
+    let p = plan(&lib, &scene).unwrap();
+    let raw = plan_raw(&lib, &scene).unwrap();
+    // Held, the legs walking on under the hand would lower the root (14 mm here) and the hand
+    // with it: the scene keeps the graph's motion, and says why.
+    assert!(p.feet.is_none());
+    assert_eq!(p.motion, raw.motion);
+    let reach = &p.tasks[1];
+    assert!(reach.pieces.iter().any(|x| x.kind == PieceKind::Reach));
+    assert!(reach.reach.unwrap().error_mm.unwrap() < 1.0, "{reach:?}");
+    assert!(
+        reach.notes.iter().any(|n| n.starts_with(
+            "the scene's feet are not held where they land: holding them would lower the body"
+        )),
+        "{:?}",
+        reach.notes
+    );
+}
+
+#[test]
+fn a_scene_cannot_begin_with_a_stand_on_a_graph_that_cannot_stand() {
+    let lib = walks_alone();
+    let e = plan(&lib, &Scene::new(vec![Task::Stand { seconds: 1.0 }]))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("task 1 (stand): the character cannot begin by standing for 1.0 s"),
+        "{e}"
+    );
+}
+
+/// The joints the footskate cleanup may turn: the legs' (thigh, shin, foot).
+const LEG_JOINTS: [&str; 6] = ["lfemur", "ltibia", "lfoot", "rfemur", "rtibia", "rfoot"];
+
+#[test]
+fn the_feet_of_a_scene_are_held_where_they_land_and_skate_less() {
+    use walkreach::quality::{skate, FootJoints};
+    use walkreach::scene::plan::PieceKind;
+    let (s, ms) = default_library();
+    let lib = WalkLibrary::of(s, &ms);
+    let limit = source_steps(&lib, &ms);
+    let legs: Vec<usize> = LEG_JOINTS
+        .iter()
+        .map(|n| lib.s.joint_index(n).unwrap())
+        .collect();
+    let joints = FootJoints::of(&lib.s).unwrap();
+    let mut scenes = vec![
+        ("the docs' example".to_string(), walk_reach_stand_walk()),
+        ("stand, walk".into(), stand_then_walk()),
+    ];
+    let suite = walkreach::plan::suite::suite(6, 11);
+    for (k, pair) in suite.chunks(2).enumerate() {
+        scenes.push((
+            format!("seeded scene {k}"),
+            Scene::new(vec![walk(&pair[0].points), walk(&pair[1].points)]),
+        ));
+    }
+    for (what, scene) in &scenes {
+        let held = plan(&lib, scene).unwrap();
+        let raw = plan_raw(&lib, scene).unwrap();
+        assert!(raw.feet.is_none(), "{what}: not asked");
+        let feet = held.feet.as_ref().expect("the feet held");
+        // The same tasks, frames and pieces: only the poses change.
+        assert_eq!(held.tasks, raw.tasks, "{what}");
+        assert_eq!(held.motion.frames, raw.motion.frames, "{what}");
+        let raw_skate = skate(&walkreach::fk::forward(&lib.s, &raw.motion), &joints);
+        assert_eq!(
+            feet.raw_skate,
+            Some(raw_skate),
+            "{what}: measured on the raw motion"
+        );
+        let s = feet.skate.unwrap();
+        println!(
+            "{what} ({} frames): skate {:.2} → {:.2} cm/s weighted contact speed, sliding {:.1} % \
+             → {:.1} % of frames; feet moved up to {:.1} cm, the root lowered up to {:.1} mm",
+            held.motion.frames,
+            raw_skate.contact_speed_cm_s,
+            s.contact_speed_cm_s,
+            raw_skate.sliding_share * 100.0,
+            s.sliding_share * 100.0,
+            feet.cleanup.max_offset_m * 100.0,
+            feet.cleanup.max_root_drop_m * 1000.0,
+        );
+        // Measured: 0.31–0.45 of the raw contact speed, 0.14–0.33 of its sliding share.
+        assert!(
+            s.contact_speed_cm_s <= 0.6 * raw_skate.contact_speed_cm_s,
+            "{what}: {s:?} against {raw_skate:?}"
+        );
+        assert!(
+            s.sliding_share <= 0.5 * raw_skate.sliding_share,
+            "{what}: {s:?} against {raw_skate:?}"
+        );
+        // Only the legs and the root's height change: the root's floor path, which the search
+        // fitted to the paths, and every other joint (a reach's arm, spine and head) are the
+        // graph's and the reach's to the bit; the root only comes down, within what is said.
+        for f in 0..held.motion.frames {
+            let (a, b) = (held.motion.root[f], raw.motion.root[f]);
+            assert!(
+                a.x == b.x && a.z == b.z,
+                "{what}: frame {f} root moved on the floor"
+            );
+            assert!(
+                a.y <= b.y && b.y - a.y <= feet.cleanup.max_root_drop_m + 1e-12,
+                "{what}: frame {f} root {} → {}",
+                b.y,
+                a.y
+            );
+            for j in (0..held.motion.joints).filter(|j| !legs.contains(j)) {
+                let k = f * held.motion.joints + j;
+                assert!(
+                    held.motion.local[k] == raw.motion.local[k],
+                    "{what}: frame {f} joint {j} turned"
+                );
+            }
+        }
+        // A reach's hand, held on its target, comes down only with the root: over the reach's
+        // own frames (the body stands still there, both feet held where they are) by at most
+        // FABRIK's tolerance, 1 mm (measured: not at all).
+        for t in &held.tasks {
+            for piece in t.pieces.iter().filter(|x| x.kind == PieceKind::Reach) {
+                let drop = (piece.from..piece.to)
+                    .map(|f| raw.motion.root[f].y - held.motion.root[f].y)
+                    .fold(0.0, f64::max);
+                println!(
+                    "{what}: the hand comes down {:.2} mm in its reach",
+                    drop * 1000.0
+                );
+                assert!(drop <= 1e-3, "{what}: the hand comes down {drop} m");
+            }
+        }
+        // The seams hold as the graph's: one cleanup over the whole motion holds a foot
+        // planted across a seam in one place, so the bound on the raw motion's seams holds.
+        seams_hold(&held, limit, what);
+        seams_hold(&raw, limit, &format!("{what} (raw)"));
+        // The same inputs, the same motion to the bit.
+        let again = plan(&lib, scene).unwrap();
+        assert_eq!(again.motion.digest(), held.motion.digest(), "{what}");
+        assert_eq!(again, held, "{what}");
+    }
 }
 
 mod format {

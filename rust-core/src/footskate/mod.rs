@@ -124,6 +124,21 @@ impl FootCleanup {
         edges: &[EdgeIndex],
         frames: usize,
     ) -> Plants {
+        let flags = self.walk_flags(analysis, mg, edges, frames);
+        self.plants_of(&flags, analysis.params.fps)
+    }
+
+    /// Per frame of a walk (as [`FootCleanup::walk_plants`]: at most `frames`, fewer where the
+    /// edges play fewer), whether the left and right foot are planted, carried from the source
+    /// clips before the runs are merged and filtered: a scene joins several walks' flags (and
+    /// its reaches' frames) into one motion's, so that a plant across two tasks is one plant.
+    pub fn walk_flags(
+        &self,
+        analysis: &Analysis,
+        mg: &MotionGraph,
+        edges: &[EdgeIndex],
+        frames: usize,
+    ) -> Vec<[bool; 2]> {
         let mut out: Vec<[bool; 2]> = Vec::with_capacity(frames);
         let k = analysis.params.window;
         for &e in edges {
@@ -148,10 +163,15 @@ impl FootCleanup {
             }
         }
         out.truncate(frames);
-        let fps = analysis.params.fps;
+        out
+    }
+
+    /// The plants of per-frame flags (left, right) at `fps`, their runs merged and filtered as
+    /// detection does.
+    pub fn plants_of(&self, flags: &[[bool; 2]], fps: f64) -> Plants {
         Plants {
-            left: runs(&out, 0, fps, &self.params.plants),
-            right: runs(&out, 1, fps, &self.params.plants),
+            left: runs(flags, 0, fps, &self.params.plants),
+            right: runs(flags, 1, fps, &self.params.plants),
         }
     }
 

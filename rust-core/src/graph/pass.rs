@@ -326,6 +326,50 @@ impl DistancePass {
                 why: format!("batch {missing} has no result"),
             });
         }
+        // A batch's result may come from another worker's bytes: each part must fit this pass
+        // before it is merged (a block inside the overview, a minimum between real frames).
+        for r in &results {
+            let bad = |why: String| GraphError::Wire {
+                what: "distance batch",
+                why: format!("batch {}: {why}", r.batch),
+            };
+            for c in &r.cells {
+                let rows = c.values.len().checked_div(c.cols).unwrap_or(0);
+                let fits = c.cols > 0
+                    && c.values.len() % c.cols == 0
+                    && c.col0.checked_add(c.cols).is_some_and(|e| e <= self.size)
+                    && c.row0.checked_add(rows).is_some_and(|e| e <= self.size);
+                if !fits {
+                    return Err(bad(format!(
+                        "a block of overview cells ({} values, {} columns at row {}, column {}) \
+                         does not fit the {} × {} overview",
+                        c.values.len(),
+                        c.cols,
+                        c.row0,
+                        c.col0,
+                        self.size,
+                        self.size
+                    )));
+                }
+            }
+            for m in &r.minima {
+                let frames = |c: usize| self.clouds.get(c).map(|x| x.frames);
+                let fits = frames(m.from).is_some_and(|n| m.i < n)
+                    && frames(m.to).is_some_and(|n| m.j < n)
+                    && m.rms.is_finite()
+                    && m.rms >= 0.0
+                    && [m.transform.theta, m.transform.x0, m.transform.z0]
+                        .iter()
+                        .all(|v| v.is_finite());
+                if !fits {
+                    return Err(bad(format!(
+                        "a minimum (clip {} frame {} → clip {} frame {}) is not between frames \
+                         of this pass's clips, or its distance or alignment is not finite",
+                        m.from, m.i, m.to, m.j
+                    )));
+                }
+            }
+        }
         let mut cells = vec![f32::NAN; self.size * self.size];
         let (mut d, mut m) = (0.0, 0.0);
         let mut minima = Vec::with_capacity(results.iter().map(|r| r.minima.len()).sum());

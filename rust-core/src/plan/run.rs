@@ -519,6 +519,34 @@ pub struct Worker {
 }
 
 impl Worker {
+    /// A wave from another worker's bytes, checked against `g` and this worker's path: its
+    /// tasks' walks are `g`'s edges and their states stand at `g`'s nodes on the path.
+    pub fn wave_from_bytes(&self, g: &PlanGraph, bytes: &[u8]) -> Result<Wave, PlanError> {
+        let wave = Wave::from_bytes(bytes)?;
+        for (i, t) in wave.tasks.iter().enumerate() {
+            if !t.fits(g, self.path.points.len()) {
+                return Err(PlanError::Wire {
+                    what: "wave",
+                    why: format!("task {i} is not a walk on this graph along this path"),
+                });
+            }
+        }
+        Ok(wave)
+    }
+
+    /// A task's result from another worker's bytes, checked as [`Worker::wave_from_bytes`]
+    /// checks a wave.
+    pub fn found_from_bytes(&self, g: &PlanGraph, bytes: &[u8]) -> Result<Found, PlanError> {
+        let found = Found::from_bytes(bytes)?;
+        if !found.fits(g, self.path.points.len()) {
+            return Err(PlanError::Wire {
+                what: "task result",
+                why: "its walk is not one on this graph along this path".into(),
+            });
+        }
+        Ok(found)
+    }
+
     /// Checks the options and path for a plain walk on `g` (as [`super::plan_with`] does).
     pub fn new(g: &PlanGraph, path: FloorPath, params: PlanParams) -> Result<Worker, PlanError> {
         super::check(g, &params)?;
@@ -695,8 +723,49 @@ impl PlanGraph {
     pub fn to_bytes(&self) -> Result<Vec<u8>, PlanError> {
         encode("search graph", self)
     }
+    /// The graph of [`PlanGraph::to_bytes`], checked: bytes from another worker must make a
+    /// graph whose every index is in range and every number finite before it is searched.
     pub fn from_bytes(bytes: &[u8]) -> Result<PlanGraph, PlanError> {
-        decode("search graph", bytes)
+        let g: PlanGraph = decode::<_, PlanError>("search graph", bytes)?;
+        let bad = |why: String| PlanError::Wire {
+            what: "search graph",
+            why,
+        };
+        let (n, m) = (g.out.len(), g.edges.len());
+        for (i, e) in g.edges.iter().enumerate() {
+            let finite = e.track.iter().all(|p| p.0.is_finite() && p.1.is_finite())
+                && [
+                    e.heading,
+                    e.end_heading,
+                    e.after.theta,
+                    e.after.x0,
+                    e.after.z0,
+                    e.length,
+                ]
+                .iter()
+                .all(|v| v.is_finite())
+                && !e.end_step.is_nan()
+                && e.steps.iter().all(|v| v.is_finite());
+            if e.from >= n || e.to >= n || e.track.is_empty() || e.steps.len() != e.track.len() {
+                return Err(bad(format!(
+                    "edge {i} does not join two of its {n} nodes with a track"
+                )));
+            }
+            if !finite {
+                return Err(bad(format!("edge {i} has a number that is not finite")));
+            }
+        }
+        for (node, out) in g.out.iter().enumerate() {
+            if let Some(&e) = out.iter().find(|&&e| e >= m || g.edges[e].from != node) {
+                return Err(bad(format!(
+                    "node {node} lists edge {e}, which does not leave it"
+                )));
+            }
+        }
+        if let Some(&e) = g.starts.iter().find(|&&e| e >= m) {
+            return Err(bad(format!("start edge {e} is not one of its {m} edges")));
+        }
+        Ok(g)
     }
 }
 

@@ -137,6 +137,43 @@ pub struct Found {
     log: Option<Log>,
 }
 
+impl State {
+    /// Whether the state stands at a node of `g`, on a path of `points` points, with finite
+    /// numbers (a state from another worker's bytes).
+    pub(super) fn fits(&self, g: &PlanGraph, points: usize) -> bool {
+        self.node < g.out.len()
+            && self.seg < points.max(1)
+            && [
+                self.place.theta,
+                self.place.x0,
+                self.place.z0,
+                self.last.0,
+                self.last.1,
+                self.arc,
+                self.ahead,
+                self.f,
+            ]
+            .iter()
+            .all(|v| v.is_finite())
+    }
+}
+
+impl Task {
+    pub(super) fn fits(&self, g: &PlanGraph, points: usize) -> bool {
+        self.walk.iter().all(|&e| e < g.edges.len())
+            && self.state.fits(g, points)
+            && !self.key.is_nan()
+    }
+}
+
+impl Found {
+    pub(super) fn fits(&self, g: &PlanGraph, points: usize) -> bool {
+        self.best.as_ref().is_none_or(|(f, walk, s)| {
+            !f.is_nan() && walk.iter().all(|&e| e < g.edges.len()) && s.fits(g, points)
+        })
+    }
+}
+
 /// One horizon in progress: its best walk so far and its tasks, searched in order a wave at a
 /// time (see the module docs), by [`Search::horizon`] on an [`Executor`] or by a caller that
 /// runs the tasks elsewhere ([`super::Session`]).

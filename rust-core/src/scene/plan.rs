@@ -1,19 +1,29 @@
 //! A scene planned task by task into one motion: each task's search goes on from where the
 //! last task's walk ended ([`plan::Continue`]: its first edge leaves the node the last edge
 //! ends at, placed there), so the motion has no seam the graph would not have; a reach eases
-//! the arm back to the walk's pose before the next task sets off.
+//! the arm back to the walk's pose before the next task sets off. A scene may begin with a
+//! stand: standing edges from a start that stands, at the origin facing +z.
+//!
+//! Then the feet of the whole motion are held where they land (the footskate cleanup of a
+//! plain walk, `crate::footskate`), once over all the tasks' frames so that a foot planted
+//! across a seam is held in one place: see [`HeldFeet`].
 
 use super::{Scene, SceneError, Task};
 use crate::fk::LocalPoses;
+use crate::footskate::{CleanParams, CleanReport, FootCleanup};
+use crate::graph::distance::FloorTransform;
 use crate::graph::{Analysis, Edge, MotionGraph, Observer};
 use crate::plan::{self, walk_edges, Continue, FloorPath, Plan, PlanGraph, PlanParams};
+use crate::quality::{self, Plants, Skate};
 use crate::reach::{self, ReachParams, ReachResult};
 use crate::skeleton::Skeleton;
 use glam::DVec3;
 use petgraph::graph::EdgeIndex;
 
 /// How a scene's tasks are planned: the walks' search, and the reaches' (whose own search
-/// options are `reach.plan`).
+/// options are `reach.plan`). `reach.plant_feet` (true by default) says whether the scene's
+/// whole motion has its feet held where they land ([`HeldFeet`]); each reach itself is planned
+/// on the walk as the graph plays it, the feet held afterwards with the rest of the scene.
 #[derive(Debug, Clone, Default)]
 pub struct SceneParams {
     pub walk: PlanParams,
@@ -82,6 +92,10 @@ pub struct ScenePiece {
     pub to: usize,
     /// A clip piece's clip: its index among the graph's clips (`Analysis::clips`).
     pub clip: Option<usize>,
+    /// A clip piece's frames of its clip, [start, end) at the working rate: the run of the
+    /// graph's clip edges it plays (the graph cuts a clip into an edge between each pair of
+    /// transition points, so one stretch of a clip is often many edges, one piece).
+    pub source: Option<[usize; 2]>,
     /// A transition piece's transition: its index into `MotionGraph::transitions`.
     pub transition: Option<usize>,
 }
@@ -119,12 +133,24 @@ fn walk_pieces(
             break;
         }
         let to = (at + mg.edge_frame_count(an, e)).min(end);
-        let (kind, label, clip, transition) = match mg.graph[e] {
-            Edge::Clip { clip, .. } => (
+        if let Edge::Clip { clip, start, .. } = mg.graph[e] {
+            // The clip going on where the last piece left it: the same piece, longer.
+            if let Some(last) = pieces.last_mut().filter(|p: &&mut ScenePiece| {
+                p.clip == Some(clip) && p.to == at && p.source.is_some_and(|s| s[1] == start)
+            }) {
+                last.to = to;
+                last.source = last.source.map(|s| [s[0], start + (to - at)]);
+                at = to;
+                continue;
+            }
+        }
+        let (kind, label, clip, transition, source) = match mg.graph[e] {
+            Edge::Clip { clip, start, .. } => (
                 PieceKind::Clip,
                 an.clips[clip].name.clone(),
                 Some(clip),
                 None,
+                Some([start, start + (to - at)]),
             ),
             Edge::Transition { index } => {
                 let c = &mg.transitions[index].candidate;
@@ -133,6 +159,7 @@ fn walk_pieces(
                     format!("{} → {}", an.clips[c.from].name, an.clips[c.to].name),
                     None,
                     Some(index),
+                    None,
                 )
             }
         };
@@ -142,6 +169,7 @@ fn walk_pieces(
             from: at,
             to,
             clip,
+            source,
             transition,
         });
         at = to;
@@ -165,6 +193,24 @@ pub struct TaskReach {
 pub struct ScenePlan {
     pub motion: LocalPoses,
     pub tasks: Vec<TaskPlan>,
+    /// How the feet were held (`None`: not asked, a skeleton without the leg bones, or holding
+    /// them would have lowered a reach's hand, which that reach's notes say; the motion is
+    /// then as the graph plays it).
+    pub feet: Option<HeldFeet>,
+}
+
+/// The footskate cleanup of a scene's whole motion (`crate::footskate`, as a plain walk's):
+/// the plants held, carried from the source clips over every task's frames as one motion's
+/// (a plant that spans two tasks is one plant, held in one place), and how much the feet skate
+/// before and after.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HeldFeet {
+    pub plants: Plants,
+    pub cleanup: CleanReport,
+    /// The skate of the held motion, and of the motion as the graph plays it (`None`: a
+    /// skeleton whose feet the measure cannot find).
+    pub skate: Option<Skate>,
+    pub raw_skate: Option<Skate>,
 }
 
 /// What `walkreach scene --json` writes and the page's core answers: the motion's rate, length
@@ -211,7 +257,9 @@ fn append(motion: &mut LocalPoses, m: &LocalPoses) {
 }
 
 /// Plans `scene` on the graph `pg` (made from `mg` of `an`, on `skeleton`): its tasks in
-/// order, each from where the last ended, into one motion at the graph's rate.
+/// order, each from where the last ended, into one motion at the graph's rate; then, where
+/// `params.reach.plant_feet` asks (the default), the whole motion's feet are held where they
+/// land ([`HeldFeet`]).
 #[allow(clippy::too_many_arguments)]
 pub fn plan_scene(
     skeleton: &Skeleton,
@@ -236,6 +284,24 @@ pub fn plan_scene(
         .iter()
         .any(|t| matches!(t, Task::Reach { .. }))
         .then(|| plan::Reach::new(pg, params.reach.plan.horizon_frames()));
+    // The cleanup's legs and the source clips' plants, and each frame's plant flags carried
+    // from them, task by task.
+    let feet = params
+        .reach
+        .plant_feet
+        .then(|| FootCleanup::new(skeleton, an, CleanParams::default()).ok())
+        .flatten();
+    let mut flags: Vec<[bool; 2]> = Vec::new();
+    // Appends the flags of `edges` played, over `frames` frames (the last edge's last flags
+    // kept where the edges play fewer).
+    let carry = |flags: &mut Vec<[bool; 2]>, edges: &[EdgeIndex], frames: usize| {
+        if let Some(feet) = &feet {
+            let mut f = feet.walk_flags(an, mg, edges, frames);
+            let last = f.last().copied().unwrap_or([false; 2]);
+            f.resize(frames, last);
+            flags.extend_from_slice(&f);
+        }
+    };
     for (i, task) in scene.tasks.iter().enumerate() {
         let fail = |why: String| SceneError::Plan {
             task: i + 1,
@@ -256,6 +322,7 @@ pub fn plan_scene(
                 let edges = walk_edges(pg, &r);
                 let played = mg.play_from(an, &edges, r.start);
                 append(&mut motion, &played);
+                carry(&mut flags, &edges, played.frames);
                 at = Continue::after_walk(pg, &r.edges, r.start);
                 let mut t = walked(task, &r, None);
                 t.pieces = walk_pieces(an, mg, &edges, from, None);
@@ -273,16 +340,12 @@ pub fn plan_scene(
                 t
             }
             Task::Stand { seconds } => {
-                let Some(c) = at else {
-                    return Err(fail(
-                        "a scene cannot begin with a stand yet: walk somewhere first".into(),
-                    ));
-                };
-                let edges =
-                    stand(pg, c, seconds * params.walk.fps, params.walk.fps).map_err(fail)?;
-                let place = c.place(pg);
+                let (edges, place) =
+                    stand(pg, at, seconds * params.walk.fps, params.walk.fps).map_err(fail)?;
                 let source = plan::source_edges(pg, &edges);
-                append(&mut motion, &mg.play_from(an, &source, place));
+                let played = mg.play_from(an, &source, place);
+                append(&mut motion, &played);
+                carry(&mut flags, &source, played.frames);
                 at = Continue::after_walk(pg, &edges, place);
                 let pieces = walk_pieces(an, mg, &source, from, None);
                 TaskPlan {
@@ -345,6 +408,18 @@ pub fn plan_scene(
                     ));
                 }
                 append(&mut motion, &r.motion);
+                // The reach's walk carries its plants; stopped, the legs then hold the
+                // placement frame still through the reach, so both feet stand where they are
+                // (held there, they stay: nothing moves them); on the move the legs walk on.
+                let walk = walk_edges(pg, &r.walk);
+                if r.on_the_move {
+                    carry(&mut flags, &walk, r.motion.frames);
+                } else {
+                    carry(&mut flags, &walk, r.walk_frames);
+                    if feet.is_some() {
+                        flags.resize(motion.frames, [true; 2]);
+                    }
+                }
                 at = Continue::after_walk(pg, &r.walk.edges, r.walk.start);
                 let sol = r.solution.as_ref();
                 let mut t = walked(
@@ -359,7 +434,6 @@ pub fn plan_scene(
                 // The reach's motion is its walk as the graph plays it, cut at the placement
                 // (`walk_frames`), then the reach: the walk's pieces up to there, and the rest
                 // one piece (on the move the legs walk on under it).
-                let walk = walk_edges(pg, &r.walk);
                 t.pieces = walk_pieces(an, mg, &walk, from, Some(r.walk_frames));
                 let reach_from = t.pieces.last().map_or(from, |p| p.to);
                 if reach_from < motion.frames {
@@ -373,6 +447,7 @@ pub fn plan_scene(
                         from: reach_from,
                         to: motion.frames,
                         clip: None,
+                        source: None,
                         transition: None,
                     });
                 }
@@ -392,7 +467,78 @@ pub fn plan_scene(
             ..planned
         });
     }
-    Ok(ScenePlan { motion, tasks })
+    let feet = feet.and_then(|feet| {
+        debug_assert_eq!(flags.len(), motion.frames, "a plant flag per frame");
+        held(
+            skeleton,
+            &feet,
+            &flags,
+            &mut motion,
+            &mut tasks,
+            params.reach.ik.tolerance_m,
+        )
+    });
+    Ok(ScenePlan {
+        motion,
+        tasks,
+        feet,
+    })
+}
+
+/// Holds the feet of a scene's whole `motion` through the plants of its frames' `flags`
+/// (carried from the source clips), measuring the skate before and after. One cleanup over the
+/// whole motion rather than one a task: a cleanup starts each plant at no offset and eases
+/// each foot back to none after its last, so a foot planted across a seam, held by two, would
+/// jump back there by what the first had held it (up to 10 cm).
+///
+/// The cleanup turns only the legs and lowers the root where a held foot is beyond the leg's
+/// reach; a reach's arm was solved on the walk as the graph plays it, so a lowered root takes
+/// its hand down with it. Stopped, the body stands still through the reach, both feet held
+/// where they are, and the root is not lowered there (the docs' example: 0 mm); on the move
+/// the legs walk on under the hand and the root comes down by up to 2 cm (measured on the
+/// default library's walks). So where the root comes down more than `tolerance` (the reach's
+/// FABRIK tolerance) over a reach's own frames, the cleanup is not kept: the motion stays as
+/// the graph plays it (`None`), and that reach's notes say why.
+fn held(
+    skeleton: &Skeleton,
+    feet: &FootCleanup,
+    flags: &[[bool; 2]],
+    motion: &mut LocalPoses,
+    tasks: &mut [TaskPlan],
+    tolerance: f64,
+) -> Option<HeldFeet> {
+    let plants = feet.plants_of(flags, motion.fps);
+    let cleaned = feet.clean(skeleton, motion, &plants);
+    for t in tasks.iter_mut() {
+        let lowered = t
+            .pieces
+            .iter()
+            .filter(|x| x.kind == PieceKind::Reach)
+            .flat_map(|x| x.from..x.to)
+            .map(|f| motion.root[f].y - cleaned.motion.root[f].y)
+            .fold(0.0, f64::max);
+        if lowered > tolerance {
+            t.notes.push(format!(
+                "the scene's feet are not held where they land: holding them would lower the \
+                 body {:.1} mm under this reach's hand (more than FABRIK's {:.1} mm tolerance), \
+                 taking the hand off the target; the motion is played as the graph plays it",
+                lowered * 1000.0,
+                tolerance * 1000.0
+            ));
+            return None;
+        }
+    }
+    let joints = quality::FootJoints::of(skeleton).ok();
+    let skate_of =
+        |m: &LocalPoses| joints.map(|j| quality::skate(&crate::fk::forward(skeleton, m), &j));
+    let raw_skate = skate_of(motion);
+    *motion = cleaned.motion;
+    Some(HeldFeet {
+        plants: cleaned.plants,
+        cleanup: cleaned.report,
+        skate: skate_of(motion),
+        raw_skate,
+    })
 }
 
 /// A walking task's plan, before its frames are known.
@@ -416,7 +562,19 @@ fn walked(task: &Task, r: &Plan, reach: Option<TaskReach>) -> TaskPlan {
 /// off again: the fewest frames past `frames` (ties: the first in the graph's order) over walks
 /// of edges whose root moves at a standing pace, that end at a node with an edge that walks. A
 /// stand that ended anywhere would leave the next walk waiting, standing, for a way to set off.
-fn stand(g: &PlanGraph, c: Continue, frames: f64, fps: f64) -> Result<Vec<usize>, String> {
+/// Returns the edges and where the first is placed.
+///
+/// With no `c` (a scene that begins with a stand) the stand starts as a plain first walk does,
+/// with any start edge of the graph ([`PlanGraph::starts`]) that stands, its first frame's root
+/// at the origin facing +z (as a first walk is placed on its path's start facing along it,
+/// [`origin_place`]): the same search over those edges, the first in the graph's order of
+/// the fewest frames.
+fn stand(
+    g: &PlanGraph,
+    c: Option<Continue>,
+    frames: f64,
+    fps: f64,
+) -> Result<(Vec<usize>, FloorTransform), String> {
     use std::cmp::Reverse;
     use std::collections::{BinaryHeap, HashSet};
     let slow = plan::STANDING_SPEED / fps;
@@ -432,7 +590,8 @@ fn stand(g: &PlanGraph, c: Continue, frames: f64, fps: f64) -> Result<Vec<usize>
     let mut walks: Vec<(usize, Option<usize>)> = Vec::new();
     let mut heap = BinaryHeap::new();
     let mut seen = HashSet::new();
-    for &e in c.edges(g).iter().filter(|&&e| standing(e)) {
+    let firsts = c.map_or(g.starts.as_slice(), |c| c.edges(g));
+    for &e in firsts.iter().filter(|&&e| standing(e)) {
         walks.push((e, None));
         heap.push(Reverse((g.edges[e].track.len(), walks.len() - 1)));
     }
@@ -449,7 +608,8 @@ fn stand(g: &PlanGraph, c: Continue, frames: f64, fps: f64) -> Result<Vec<usize>
                 k = walks[i].1;
             }
             edges.reverse();
-            return Ok(edges);
+            let place = c.map_or_else(|| origin_place(g, edges[0]), |c| c.place(g));
+            return Ok((edges, place));
         }
         for &next in g.out[g.edges[e].to].iter().filter(|&&n| standing(n)) {
             let total = played + g.edges[next].track.len();
@@ -459,9 +619,38 @@ fn stand(g: &PlanGraph, c: Continue, frames: f64, fps: f64) -> Result<Vec<usize>
             }
         }
     }
-    Err(format!(
-        "the character cannot stand here for {:.1} s and set off again: no walk of standing \
-         edges from where the last task ended does",
-        frames / fps
-    ))
+    Err(match c {
+        Some(_) => format!(
+            "the character cannot stand here for {:.1} s and set off again: no walk of standing \
+             edges from where the last task ended does",
+            frames / fps
+        ),
+        None => format!(
+            "the character cannot begin by standing for {:.1} s and set off again: no walk of \
+             standing edges from a start edge of the graph does (begin with a walk)",
+            frames / fps
+        ),
+    })
+}
+
+/// The place of a scene's first edge `e` when no path says where it starts (a first stand):
+/// its first frame's root at the origin, facing +z (heading 0), as [`plan::plan`] places a
+/// first walk's edge on its path's start facing along the path.
+fn origin_place(g: &PlanGraph, e: usize) -> FloorTransform {
+    let edge = &g.edges[e];
+    let theta = -edge.heading;
+    let turned = FloorTransform {
+        theta,
+        x0: 0.0,
+        z0: 0.0,
+    };
+    let (x, z) = edge
+        .track
+        .first()
+        .map_or((0.0, 0.0), |&(x, z)| turned.apply(x, z));
+    FloorTransform {
+        theta,
+        x0: -x,
+        z0: -z,
+    }
 }

@@ -53,7 +53,9 @@ impl DistanceWorker {
     /// Batch `b` of the pass: its result as bytes for [`GraphJob::feed`].
     pub fn run(&self, b: usize) -> Result<Vec<u8>, JsError> {
         if b >= self.pass.batches() {
-            return Err(JsError::new(&format!("the distance pass has no batch {b}")));
+            return Err(crate::js_msg(&format!(
+                "the distance pass has no batch {b}"
+            )));
         }
         let mut obs = JsObserver::new(None);
         self.pass.run_batch(b, &mut obs).to_bytes().map_err(js_err)
@@ -85,7 +87,9 @@ impl GraphJob {
     /// Runs batch `b` here and keeps its result.
     pub fn run_batch(&mut self, b: usize) -> Result<(), JsError> {
         if b >= self.batches() {
-            return Err(JsError::new(&format!("the distance pass has no batch {b}")));
+            return Err(crate::js_msg(&format!(
+                "the distance pass has no batch {b}"
+            )));
         }
         let mut obs = JsObserver::new(None);
         let r = self.prepared.pass().run_batch(b, &mut obs);
@@ -139,7 +143,7 @@ impl Library {
         progress: Option<js_sys::Function>,
     ) -> Result<GraphJob, JsError> {
         let o =
-            walkreach::info::GraphOptions::from_json(params_json).map_err(|e| JsError::new(&e))?;
+            walkreach::info::GraphOptions::from_json(params_json).map_err(|e| crate::js_msg(&e))?;
         let params = o.params();
         let mut clips = Vec::new();
         for &id in &clip_ids {
@@ -182,7 +186,7 @@ impl Library {
             .get(job.build.skeleton)
             .is_none_or(Option::is_none)
         {
-            return Err(JsError::new(
+            return Err(crate::js_msg(
                 "the clips' skeleton was removed while their graph was being built",
             ));
         }

@@ -47,7 +47,7 @@ impl Library {
         let given = match units.as_deref() {
             None | Some("") => None,
             Some(u) => Some(Units::parse(u).ok_or_else(|| {
-                JsError::new(&format!(
+                crate::js_msg(&format!(
                     "{file_name}: '{u}' is not a unit: cm, m, in or cmu"
                 ))
             })?),

@@ -30,7 +30,7 @@ fn side_of(side: &str) -> Result<Side, JsError> {
     match side {
         "left" | "l" => Ok(Side::Left),
         "right" | "r" => Ok(Side::Right),
-        other => Err(JsError::new(&format!(
+        other => Err(crate::js_msg(&format!(
             "side must be \"left\" or \"right\", not \"{other}\""
         ))),
     }
@@ -57,7 +57,7 @@ impl IkArm {
     ) -> Result<IkArm, JsError> {
         let side = side_of(side)?;
         if frame >= motion.frames {
-            return Err(JsError::new(&format!(
+            return Err(crate::js_msg(&format!(
                 "frame {frame} is not in {} ({} frames)",
                 motion.file, motion.frames
             )));
@@ -72,7 +72,7 @@ impl IkArm {
         };
         let poses = local_poses(&skeleton, &one);
         let chain = ArmChain::from_pose(&skeleton, &poses, 0, side)
-            .map_err(|e| JsError::new(&e.to_string()))?;
+            .map_err(|e| crate::js_msg(&e.to_string()))?;
         Ok(IkArm {
             skeleton,
             chain,
@@ -86,7 +86,7 @@ impl IkArm {
 
     fn targets_of(flat: &[f64]) -> Result<Vec<DVec3>, JsError> {
         if !flat.len().is_multiple_of(3) {
-            return Err(JsError::new(&format!(
+            return Err(crate::js_msg(&format!(
                 "targets must be x, y, z per target: {} numbers is not a multiple of 3",
                 flat.len()
             )));
@@ -103,7 +103,7 @@ impl IkArm {
         let (f, this) = match now {
             Some(f) => (f, JsValue::UNDEFINED),
             None => performance_now().ok_or_else(|| {
-                JsError::new("no clock: pass now() or run where performance.now exists")
+                crate::js_msg("no clock: pass now() or run where performance.now exists")
             })?,
         };
         Ok(move || {
@@ -129,9 +129,9 @@ impl IkArm {
         frame: u32,
         side: &str,
     ) -> Result<IkArm, JsError> {
-        let skeleton = parse_asf(asf_name, asf_text).map_err(|e| JsError::new(&e.to_string()))?;
+        let skeleton = parse_asf(asf_name, asf_text).map_err(|e| crate::js_msg(&e.to_string()))?;
         let motion = parse_amc(amc_name, amc_text, &skeleton, 120.0)
-            .map_err(|e| JsError::new(&e.to_string()))?;
+            .map_err(|e| crate::js_msg(&e.to_string()))?;
         IkArm::from_motion(skeleton, &motion, frame as usize, side)
     }
 
@@ -144,7 +144,7 @@ impl IkArm {
         values: &[f64],
         side: &str,
     ) -> Result<IkArm, JsError> {
-        let skeleton = parse_asf(asf_name, asf_text).map_err(|e| JsError::new(&e.to_string()))?;
+        let skeleton = parse_asf(asf_name, asf_text).map_err(|e| crate::js_msg(&e.to_string()))?;
         let channels = skeleton.channel_count();
         let values = if values.is_empty() {
             vec![0.0; channels]
@@ -152,13 +152,13 @@ impl IkArm {
             values.to_vec()
         };
         if values.len() != channels {
-            return Err(JsError::new(&format!(
+            return Err(crate::js_msg(&format!(
                 "{asf_name} has {channels} channels; {} values were given",
                 values.len()
             )));
         }
         if let Some(i) = values.iter().position(|v| !v.is_finite()) {
-            return Err(JsError::new(&format!(
+            return Err(crate::js_msg(&format!(
                 "value {i} of the pose is not a finite number"
             )));
         }
@@ -188,8 +188,8 @@ impl IkArm {
     /// options as they were on a bad key or value.
     pub fn set_options(&mut self, json: &str) -> Result<(), JsError> {
         let given: report::OptionsReport =
-            serde_json::from_str(json).map_err(|e| JsError::new(&format!("options: {e}")))?;
-        self.options = given.apply(&self.options).map_err(|e| JsError::new(&e))?;
+            serde_json::from_str(json).map_err(|e| crate::js_msg(&format!("options: {e}")))?;
+        self.options = given.apply(&self.options).map_err(|e| crate::js_msg(&e))?;
         Ok(())
     }
 
@@ -291,6 +291,7 @@ impl IkArm {
         now: Option<js_sys::Function>,
     ) -> Result<String, JsError> {
         let targets = IkArm::targets_of(targets)?;
+        check_min_us(min_us)?;
         let clock = IkArm::clock(now)?;
         let r = ik::bench_chain(&mut self.chain, &targets, &self.options, min_us, clock);
         Ok(bench_json(&r))
@@ -305,6 +306,7 @@ impl IkArm {
         now: Option<js_sys::Function>,
     ) -> Result<String, JsError> {
         check_count(n)?;
+        check_min_us(min_us)?;
         let targets = ik::random_targets(&self.chain, n as usize, seed as u64, &self.options);
         let clock = IkArm::clock(now)?;
         let r = ik::bench_chain(&mut self.chain, &targets, &self.options, min_us, clock);
@@ -317,8 +319,21 @@ const MAX_TARGETS: u32 = 1_000_000;
 
 fn check_count(n: u32) -> Result<(), JsError> {
     if n > MAX_TARGETS {
-        return Err(JsError::new(&format!(
+        return Err(crate::js_msg(&format!(
             "{n} targets is more than {MAX_TARGETS}"
+        )));
+    }
+    Ok(())
+}
+
+/// The longest a bench times one target (µs): one second. A bench's `min_us` past it (or not
+/// a number) would time each target for ever.
+const MAX_MIN_US: f64 = 1.0e6;
+
+fn check_min_us(min_us: f64) -> Result<(), JsError> {
+    if !(0.0..=MAX_MIN_US).contains(&min_us) {
+        return Err(crate::js_msg(&format!(
+            "min_us is {min_us}: a bench times each target for 0 to {MAX_MIN_US} µs"
         )));
     }
     Ok(())

@@ -165,7 +165,7 @@ pub(crate) use walkreach::plan::report::WalkOptions;
 /// The options of `plan_walk`, read from JSON (an unknown field or a wrong type refused, in
 /// words).
 pub(crate) fn walk_options(params_json: &str) -> Result<WalkOptions, JsError> {
-    WalkOptions::from_json(params_json).map_err(|e| JsError::new(&e))
+    WalkOptions::from_json(params_json).map_err(|e| crate::js_msg(&e))
 }
 
 /// A walk's options and its path (`points`: x, z pairs), read and checked: a walk-and-reach
@@ -258,7 +258,13 @@ impl Observer for JsObserver<'_> {
 }
 
 fn js_err(e: impl std::fmt::Display) -> JsError {
-    JsError::new(&e.to_string())
+    js_msg(&e.to_string())
+}
+
+/// Every error the boundary throws, its message clipped to a length a page shows
+/// ([`walkreach::error::clip_message`]): arguments echoed in it cannot make it megabytes long.
+pub(crate) fn js_msg(message: &str) -> JsError {
+    JsError::new(&walkreach::error::clip_message(message))
 }
 
 #[wasm_bindgen]
@@ -331,9 +337,9 @@ impl Library {
         picked_json: &str,
     ) -> Result<String, JsError> {
         let picked: walkreach::roles::RoleJoints =
-            serde_json::from_str(picked_json).map_err(|e| JsError::new(&format!("roles: {e}")))?;
+            serde_json::from_str(picked_json).map_err(|e| crate::js_msg(&format!("roles: {e}")))?;
         let s = self.skeleton(skeleton)?;
-        picked.check(s).map_err(|e| JsError::new(&e))?;
+        picked.check(s).map_err(|e| crate::js_msg(&e))?;
         if let Some(Some(s)) = self.skeletons.get_mut(skeleton as usize) {
             s.roles = picked;
         }
@@ -345,12 +351,12 @@ impl Library {
         let name = &self.skeleton(skeleton)?.file;
         let id = skeleton as usize;
         if self.clips.iter().flatten().any(|c| c.skeleton == id) {
-            return Err(JsError::new(&format!(
+            return Err(crate::js_msg(&format!(
                 "{name}: clips still use this skeleton; remove them first"
             )));
         }
         if self.built.as_ref().is_some_and(|b| b.skeleton == id) {
-            return Err(JsError::new(&format!(
+            return Err(crate::js_msg(&format!(
                 "{name}: the graph is built on this skeleton; build another first"
             )));
         }
@@ -453,7 +459,7 @@ impl Library {
         let b = self
             .built
             .as_mut()
-            .ok_or_else(|| JsError::new("no motion graph yet: build one first"))?;
+            .ok_or_else(|| crate::js_msg("no motion graph yet: build one first"))?;
         b.motion_graph()?;
         let p = o.params(b.analysis.params.fps);
         let mut obs = JsObserver::new(progress.as_ref());
@@ -481,7 +487,7 @@ impl Library {
             return Ok(text);
         }
         let Some(floor) = floor else {
-            return Err(JsError::new(
+            return Err(crate::js_msg(
                 "the path is empty: draw a path on the floor (at least two points)",
             ));
         };
@@ -659,7 +665,7 @@ fn footprints_json(
 /// A path as the page sends it: x0, z0, x1, z1, … (metres).
 fn floor_points(points: &[f64]) -> Result<Vec<(f64, f64)>, JsError> {
     if !points.len().is_multiple_of(2) {
-        return Err(JsError::new("path points come as x, z pairs"));
+        return Err(crate::js_msg("path points come as x, z pairs"));
     }
     Ok(points.chunks(2).map(|c| (c[0], c[1])).collect())
 }
@@ -720,7 +726,7 @@ impl Built {
     /// The motion graph to walk on, or why there is none.
     fn motion_graph(&self) -> Result<&MotionGraph, JsError> {
         self.graph.as_ref().ok_or_else(|| {
-            JsError::new(&format!(
+            crate::js_msg(&format!(
                 "no motion graph to walk on: {}",
                 self.graph_error.clone().unwrap_or_default()
             ))
@@ -738,7 +744,7 @@ fn search_frames(fps: f64) -> usize {
 }
 
 fn no_graph() -> JsError {
-    JsError::new("no graph built yet")
+    crate::js_msg("no graph built yet")
 }
 
 impl Library {
@@ -753,7 +759,7 @@ impl Library {
 
     /// The last build and its planned walk.
     fn walk(&self) -> Result<(&Built, &Walked), JsError> {
-        let no_walk = || JsError::new("no walk planned yet");
+        let no_walk = || crate::js_msg("no walk planned yet");
         let b = self.built.as_ref().ok_or_else(no_walk)?;
         Ok((b, b.walk.as_ref().ok_or_else(no_walk)?))
     }
@@ -767,7 +773,7 @@ impl Library {
         let an = &self.built()?.analysis;
         match (an.clips.get(a), an.clips.get(b)) {
             (Some(ca), Some(cb)) => Ok((an, ca, cb)),
-            _ => Err(JsError::new("no such clip in the graph")),
+            _ => Err(crate::js_msg("no such clip in the graph")),
         }
     }
 
@@ -780,16 +786,17 @@ impl Library {
         let g = b
             .graph
             .as_ref()
-            .ok_or_else(|| JsError::new(b.graph_error.clone().unwrap_or_default().as_str()))?;
+            .ok_or_else(|| crate::js_msg(b.graph_error.clone().unwrap_or_default().as_str()))?;
         let t = g
             .transitions
             .get(index)
-            .ok_or_else(|| JsError::new(&format!("no transition {index}")))?;
+            .ok_or_else(|| crate::js_msg(&format!("no transition {index}")))?;
         let c = t.candidate;
         let an = &b.analysis;
         let (a, z) = (&an.clips[c.from].local, &an.clips[c.to].local);
         let before = graph::slice(a, c.i.saturating_sub(context), c.i);
-        let after = graph::slice(z, c.j + 1, (c.j + 1 + context).min(z.frames));
+        // `context` is the caller's: added with care (a u32 wraps in wasm32).
+        let after = graph::slice(z, c.j + 1, (c.j + 1).saturating_add(context).min(z.frames));
         let mut lp = walkreach::LocalPoses {
             fps: a.fps,
             frames: 0,
@@ -807,15 +814,15 @@ impl Library {
     fn skeleton(&self, id: u32) -> Result<&Skeleton, JsError> {
         match self.skeletons.get(id as usize) {
             Some(Some(s)) => Ok(s),
-            Some(None) => Err(JsError::new(&format!("skeleton {id} was removed"))),
-            None => Err(JsError::new(&format!("no skeleton with id {id}"))),
+            Some(None) => Err(crate::js_msg(&format!("skeleton {id} was removed"))),
+            None => Err(crate::js_msg(&format!("no skeleton with id {id}"))),
         }
     }
     fn clip(&self, id: u32) -> Result<&Clip, JsError> {
         match self.clips.get(id as usize) {
             Some(Some(c)) => Ok(c),
-            Some(None) => Err(JsError::new(&format!("clip {id} was removed"))),
-            None => Err(JsError::new(&format!("no clip with id {id}"))),
+            Some(None) => Err(crate::js_msg(&format!("clip {id} was removed"))),
+            None => Err(crate::js_msg(&format!("no clip with id {id}"))),
         }
     }
     /// A skeleton that a clip or the built graph holds: never removed while they do

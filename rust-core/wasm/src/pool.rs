@@ -10,7 +10,10 @@
 //! the graph it began on: once the graph is rebuilt or re-thresholded, it is refused.
 
 use crate::{floor_points, js_err, search_frames, walk_options, JsObserver, Library};
-use walkreach::plan::{self, Found, PlanGraph, Reach, Session, Wave, Worker};
+use walkreach::plan::{self, PlanGraph, Reach, Session, Wave, Worker};
+
+/// The most entries a helper's bound tables may hold ([`Reach::new`]: nodes × frames).
+const MAX_REACH_CELLS: usize = 32_000_000;
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
 
@@ -41,6 +44,15 @@ impl SearchWorker {
     #[wasm_bindgen(constructor)]
     pub fn new(graph: &[u8], frames: usize) -> Result<SearchWorker, JsError> {
         let graph = PlanGraph::from_bytes(graph).map_err(js_err)?;
+        // The bound's tables are nodes × (frames + 1) entries: held to a size a worker holds
+        // (a 30 s horizon at 30 fps on 10,000 nodes is 9 M).
+        let cells = graph.out.len().saturating_mul(frames.saturating_add(1));
+        if cells > MAX_REACH_CELLS {
+            return Err(crate::js_msg(&format!(
+                "a search of {frames} frames on {} nodes needs {cells} table entries, more than {MAX_REACH_CELLS}",
+                graph.out.len()
+            )));
+        }
         let reach = Reach::new(&graph, frames);
         Ok(SearchWorker {
             graph,
@@ -61,10 +73,10 @@ impl SearchWorker {
         let worker = self
             .plan
             .as_ref()
-            .ok_or_else(|| JsError::new("this search worker has no plan: begin one first"))?;
-        let wave = Wave::from_bytes(wave).map_err(js_err)?;
+            .ok_or_else(|| crate::js_msg("this search worker has no plan: begin one first"))?;
+        let wave = worker.wave_from_bytes(&self.graph, wave).map_err(js_err)?;
         if i >= wave.len() {
-            return Err(JsError::new(&format!("the wave has no task {i}")));
+            return Err(crate::js_msg(&format!("the wave has no task {i}")));
         }
         worker
             .run(&self.graph, &self.reach, &wave, i)
@@ -106,7 +118,7 @@ impl Library {
     ) -> Result<PlanJob, JsError> {
         let o = walk_options(params_json)?;
         if o.reach.is_some() {
-            return Err(JsError::new(
+            return Err(crate::js_msg(
                 "a walk-and-reach is planned in one worker: use plan_walk",
             ));
         }
@@ -161,9 +173,13 @@ impl Library {
     /// Task `i` of `wave` run in this worker (as a [`SearchWorker`] would).
     pub fn plan_run_task(&self, job: &PlanJob, wave: &[u8], i: usize) -> Result<Vec<u8>, JsError> {
         let sg = self.job_search(job)?;
-        let wave = Wave::from_bytes(wave).map_err(js_err)?;
+        let wave = job
+            .session
+            .worker()
+            .wave_from_bytes(&sg.graph, wave)
+            .map_err(js_err)?;
         if i >= wave.len() {
-            return Err(JsError::new(&format!("the wave has no task {i}")));
+            return Err(crate::js_msg(&format!("the wave has no task {i}")));
         }
         job.session
             .worker()
@@ -179,8 +195,14 @@ impl Library {
         for v in found.iter() {
             let bytes = v
                 .dyn_into::<js_sys::Uint8Array>()
-                .map_err(|_| JsError::new("a task's result must be a Uint8Array"))?;
-            results.push(Found::from_bytes(&bytes.to_vec()).map_err(js_err)?);
+                .map_err(|_| crate::js_msg("a task's result must be a Uint8Array"))?;
+            let g = &self.job_search(job)?.graph;
+            results.push(
+                job.session
+                    .worker()
+                    .found_from_bytes(g, &bytes.to_vec())
+                    .map_err(js_err)?,
+            );
         }
         job.session.feed(results);
         Ok(())
@@ -211,13 +233,13 @@ impl Library {
     /// The search graph `job` began on, unless the graph has changed since.
     fn job_search(&self, job: &PlanJob) -> Result<&crate::SearchGraph, JsError> {
         if job.generation != self.generation {
-            return Err(JsError::new(
+            return Err(crate::js_msg(
                 "the motion graph changed while the walk was planned: plan again",
             ));
         }
         let b = self.built()?;
         b.search
             .as_ref()
-            .ok_or_else(|| JsError::new("the motion graph changed while the walk was planned"))
+            .ok_or_else(|| crate::js_msg("the motion graph changed while the walk was planned"))
     }
 }

@@ -82,7 +82,7 @@ impl Library {
             }
             // (FloorPath::new refuses an empty path before this.)
             (None, None) => {
-                return Err(JsError::new("the path is empty: draw a path on the floor"))
+                return Err(crate::js_msg("the path is empty: draw a path on the floor"))
             }
         };
         let trace = plan.trace.expect("a trace was asked for");
@@ -136,13 +136,13 @@ impl Library {
             .and_then(|b| b.search.as_ref())
             .filter(|sg| sg.trace.is_some())
             .ok_or_else(|| {
-                JsError::new(
+                crate::js_msg(
                     "no recorded search on this graph: record one first (Step through the search)",
                 )
             })?;
         let trace: &SearchTrace = sg.trace.as_ref().expect("filtered");
         let h = trace.horizons.get(horizon).ok_or_else(|| {
-            JsError::new(&format!(
+            crate::js_msg(&format!(
                 "the recorded search has {} horizons, not a horizon {horizon}",
                 trace.horizons.len()
             ))

@@ -80,7 +80,8 @@ export class Timeline {
           b.style.width = `${(100 * (piece.to - piece.from)) / length}%`;
           // A clip piece in its clip's colour, as the inspector's graph draws the clip.
           if (piece.kind === 'clip' && piece.clip !== null) b.style.background = clipColor(piece.clip);
-          b.title = `${piece.label}: frames ${piece.from}–${piece.to - 1} (${seconds(piece.from)}–${seconds(piece.to)} s)`;
+          const of = piece.source ? `, its frames ${piece.source[0]}–${piece.source[1] - 1}` : '';
+          b.title = `${piece.label}${of}: frames ${piece.from}–${piece.to - 1} of the scene (${seconds(piece.from)}–${seconds(piece.to)} s)`;
           b.setAttribute('aria-label', b.title);
           b.addEventListener('click', () => this.seek(piece.from));
           pieces.append(b);

@@ -398,6 +398,12 @@ label: string, from: number, to: number,
  */
 clip: number | null, 
 /**
+ * A clip piece's frames of its clip, [start, end) at the working rate: the run of the
+ * graph's clip edges it plays (the graph cuts a clip into an edge between each pair of
+ * transition points, so one stretch of a clip is often many edges, one piece).
+ */
+source: [number, number] | null, 
+/**
  * A transition piece's transition: its index into `MotionGraph::transitions`.
  */
 transition: number | null, };
@@ -412,13 +418,19 @@ format: string,
 /**
  * The version that wrote it (1 …); a newer file than this build reads is refused in words.
  */
-version: number, tasks: Array<SceneTask>, 
+version: number, 
+/**
+ * Held while read to ten times [`MAX_TASKS`] (a huge list stops there); the exact limit
+ * is checked after, in words.
+ */
+tasks: Array<SceneTask>, 
 /**
  * The graph the scene was planned on (version 2 on; absent: not said).
  */
 graph?: SceneGraph, 
 /**
- * The clip files the graph was built from (version 2 on; absent: not said).
+ * The clip files the graph was built from (version 2 on; absent: not said). Held while
+ * read to ten times [`MAX_CLIPS`], the exact limit checked after.
  */
 clips?: Array<SceneClip>, };
 
