@@ -97,3 +97,37 @@ fn frame_times_written_to_a_few_decimals_are_whole_rates() {
     assert!((at("0.03") - 100.0 / 3.0).abs() < 1e-9);
     assert!((at("0.0083") - 1.0 / 0.0083).abs() < 1e-9);
 }
+
+/// A file whose joint has other channels than the first file's (here the same three rotations
+/// in another order; found by scripts/fuzz-wasm.mjs with a count that differs, which made the
+/// values land past the skeleton's) is refused at that joint: its motion would turn other
+/// degrees of freedom.
+#[test]
+fn a_file_whose_channels_differ_is_refused_at_the_joint() {
+    let cmu = fixture("cmu_style.bvh");
+    let line = cmu
+        .lines()
+        .position(|l| l.trim() == "CHANNELS 3 Zrotation Yrotation Xrotation")
+        .unwrap();
+    let other: String = cmu
+        .lines()
+        .enumerate()
+        .map(|(i, l)| {
+            if i == line {
+                l.replace(
+                    "Zrotation Yrotation Xrotation",
+                    "Xrotation Yrotation Zrotation",
+                )
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let e = read_library(&[("a.bvh", &cmu), ("b.bvh", &other)], None).unwrap_err();
+    assert!(matches!(e.kind, K::SkeletonDiffers { .. }), "{e}");
+    assert!(e.to_string().contains("its channels there are 'Zrotation Yrotation Xrotation', here 'Xrotation Yrotation Zrotation'"), "{e}");
+    assert_eq!(e.file, "b.bvh");
+    // Its joint's keyword stands on the line above its CHANNELS.
+    assert!(e.line <= line + 1, "{e}");
+}

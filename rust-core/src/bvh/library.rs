@@ -107,6 +107,22 @@ pub fn same_skeleton(first: &Bvh, other: &Bvh, units: Units) -> Result<(), Parse
                 ),
             ));
         }
+        // The motion of a file is read on the first file's skeleton: the same channels, in
+        // the same order, or its values would land on other degrees of freedom.
+        if f.channels != j.channels {
+            let names = |b: &super::BvhJoint| {
+                b.channels
+                    .iter()
+                    .map(|&c| super::channel_name(c))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            };
+            return Err(differs(
+                j.line,
+                &j.name,
+                format!("its channels there are '{}', here '{}'", names(f), names(j)),
+            ));
+        }
         let d = (f.offset - j.offset).length() * scale;
         if d > SAME_BONE_M {
             return Err(differs(
