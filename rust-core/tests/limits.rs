@@ -19,6 +19,19 @@ fn tiny() -> walkreach::Skeleton {
     parse_asf("tiny.asf", TINY_ASF).unwrap()
 }
 
+/// `text` with the first value of its 1-based line `line` set to `value` (a BVH frame's root
+/// Xposition).
+fn first_value_set(text: &str, line: usize, value: &str) -> String {
+    text.lines()
+        .enumerate()
+        .map(|(i, l)| match l.split_once(' ') {
+            Some((_, rest)) if i + 1 == line => format!("{value} {rest}"),
+            _ => l.to_string(),
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
 /// The 1-based line of the first line of `text` that starts (trimmed) with `start`.
 fn line_starting(text: &str, start: &str) -> usize {
     text.lines()
@@ -211,18 +224,7 @@ fn bvh_coordinates_past_the_limit_are_refused() {
     assert!(matches!(e.kind, K::TooLarge { .. }), "{e}");
     // A root position in the first frame.
     let frame = line_starting(&text, "Frame Time") + 1;
-    let lines: Vec<String> = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| {
-            if i + 1 == frame {
-                format!("1e300 {}", l.split_once(' ').unwrap().1)
-            } else {
-                l.to_string()
-            }
-        })
-        .collect();
-    let e = parse_bvh("p.bvh", &lines.join("\n")).unwrap_err();
+    let e = parse_bvh("p.bvh", &first_value_set(&text, frame, "1e300")).unwrap_err();
     assert_eq!(e.line, frame, "{e}");
     assert!(matches!(e.kind, K::TooLarge { .. }), "{e}");
 }
@@ -437,18 +439,7 @@ fn bvh_lengths_are_held_to_the_core_limits_once_their_unit_is_chosen() {
     assert_eq!(e.line, root, "{e}");
     // A root position of 500,000 in the second frame: 5 km in cm, 500 km in metres.
     let frame = line_starting(&text, "Frame Time") + 2;
-    let lines: Vec<String> = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| {
-            if i + 1 == frame {
-                format!("500000 {}", l.split_once(' ').unwrap().1)
-            } else {
-                l.to_string()
-            }
-        })
-        .collect();
-    let moved = lines.join("\n");
+    let moved = first_value_set(&text, frame, "500000");
     assert!(read_library(&[("p.bvh", &moved)], Some(Units::Centimetres)).is_ok());
     let e = read_library(&[("p.bvh", &moved)], Some(Units::Metres)).unwrap_err();
     assert_eq!(e.line, frame, "{e}");
