@@ -214,7 +214,7 @@ test('in a drawing tool a walk that plays by itself leaves the camera where it i
 
   // Play (pause, then play) in Draw: the user asked to watch it.
   await page.getByRole('button', { name: 'Pause' }).click();
-  await page.getByRole('button', { name: 'Play' }).click();
+  await page.getByRole('button', { name: 'Play', exact: true }).click();
   await expect.poll(async () => (await look(page)).following).toBe(true);
   // A press on the view draws: the camera stops where it is (a click of one point: the walk and
   // its path stay, with a message).

@@ -458,6 +458,8 @@ export class SceneTool {
   private onKey(e: KeyboardEvent): void {
     const target = e.target as HTMLElement | null;
     if (target?.closest('input, select, textarea')) return;
+    // The scene's keys while its panel is shown (the planner open), not behind other views.
+    if (this.ui.list.offsetParent === null) return;
     if (!(e.ctrlKey || e.metaKey) || e.altKey) return;
     const key = e.key.toLowerCase();
     if (key === 'z' && !e.shiftKey) {

@@ -48,7 +48,8 @@ export interface SearchViewHost {
 export interface SearchStepsView {
   recording: boolean;
   error: string | null;
-  /** The record's summary (null before one). */
+  /** The record's summary (null before one, and while one is recorded and its first horizon
+   *  loaded). */
   summary: TraceSummary | null;
   /** The horizon shown, its step and steps, the counts so far. */
   horizon: number | null;
@@ -153,7 +154,8 @@ export class SearchView {
     return {
       recording: this.recording,
       error: this.error,
-      summary: this.summary,
+      // A record counts as shown once its first horizon is loaded too.
+      summary: this.recording ? null : this.summary,
       horizon: this.horizon,
       step: s?.step ?? 0,
       steps: s?.steps ?? 0,
