@@ -24,6 +24,7 @@ import type { Viewer } from '../viewer';
 import type { WalkPlayback, WalkTool } from '../walk/walk-tool';
 import type { FloorPoint } from '../walk/path';
 import { messageOf } from '../util';
+import { MAX_FILE_BYTES } from '../core/generated/limits';
 import { History } from './history';
 import { decodeLink, encodeLink, MAX_LINK_CHARS } from './link';
 import { SceneLayer } from './scene-layer';
@@ -612,8 +613,8 @@ export class SceneTool {
 
   /** Opens a scene file the user picked; refused in words with the scene as it was. */
   async openFile(file: File): Promise<void> {
-    if (file.size > 256 * 1024 * 1024) {
-      this.say(`${file.name} is not opened: it is larger than 256 MiB.`);
+    if (file.size > MAX_FILE_BYTES) {
+      this.say(`${file.name} is not opened: it is larger than ${MAX_FILE_BYTES / (1024 * 1024)} MiB.`);
       return;
     }
     await this.openText(file.name, await file.text());
