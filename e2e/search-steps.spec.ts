@@ -7,7 +7,8 @@
 import type { Page } from '@playwright/test';
 import { expect, openPage, test, walkState } from './fixtures';
 
-test.describe.configure({ timeout: 120_000 });
+// Four horizons of up to 200,000 recorded walks each, stepped and played in a software renderer.
+test.describe.configure({ timeout: 180_000 });
 
 const search = (page: Page) => page.evaluate(() => window.__walkreach!.search.state);
 
@@ -101,15 +102,28 @@ test('the step-through opens from its control, steps forward and back, and its c
   }
   expect(whole).toBeGreaterThan(0);
 
-  // Play: the step advances by itself, and a click stops it.
+  // Play: the step advances by itself, a step a frame (not to the horizon's end at once: a
+  // horizon of tens of thousands of steps takes minutes at that rate), and a click stops it
+  // where it is.
   await page.evaluate(() => window.__walkreach!.search.showHorizon(0));
+  expect(summary.horizons[0]!.expanded).toBeGreaterThan(5_000);
   await page.getByTestId('steps-play').click();
   await expect.poll(async () => (await search(page)).step, { timeout: 10_000 }).toBeGreaterThan(3);
+  s = await search(page);
+  expect(s.playing).toBe('slow');
+  expect(s.step).toBeLessThan(s.steps / 4);
   await page.getByTestId('steps-play').click();
-  expect((await search(page)).playing).toBeNull();
-  // Fast: to the horizon's end.
+  s = await search(page);
+  expect(s.playing).toBeNull();
+  const stopped = s.step;
+  expect(stopped).toBeLessThan(s.steps / 4);
+  expect((await search(page)).step).toBe(stopped);
+  // Fast: to the horizon's end in a few seconds, passing through the steps between.
   await page.getByTestId('steps-fast').click();
+  let midway = stopped;
+  await expect.poll(async () => (midway = (await search(page)).step), { timeout: 10_000 }).toBeGreaterThan(stopped);
   await expect.poll(async () => { const v = await search(page); return v.step === v.steps; }, { timeout: 60_000 }).toBe(true);
+  expect(midway).toBeLessThan((await search(page)).steps);
   await page.screenshot({ path: test.info().outputPath('search-steps.png') });
 });
 

@@ -645,8 +645,8 @@ const INPUT = {
     const big = () => (r.chance(0.6) ? r.int(200) : r.pick(NUM_HOSTILE));
     // (An event's line is +∞ before its horizon has a complete walk: not-nan, not finite.)
     call(ctx, 'trace_events', () => lib.trace_events(h, big(), big()), 'not-nan');
-    const every = r.chance(0.6) ? r.pick([1, 3, 10]) : r.pick(NUM_HOSTILE);
-    const out = call(ctx, 'trace_walks', () => lib.trace_walks(h, big(), big(), every), null);
+    const tolerance = r.chance(0.6) ? r.pick([0, 0.01, 0.1, 1]) : r.pick(NUM_HOSTILE);
+    const out = call(ctx, 'trace_walks', () => lib.trace_walks(h, big(), big(), tolerance), null);
     if (out) {
       call(ctx, 'take_records', () => out.take_records(), 'nan-ok');
       call(ctx, 'take_points', () => out.take_points(), 'finite');

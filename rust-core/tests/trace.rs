@@ -297,3 +297,170 @@ fn the_reach_search_records_where_fabrik_was_tried() {
         .all(|w| w.tried.is_none());
     assert!(none);
 }
+
+/// The squared distance from `p` to the segment `a`–`b` (the test's own, with glam's vectors).
+fn to_segment2(p: (f64, f64), a: (f64, f64), b: (f64, f64)) -> f64 {
+    use glam::DVec2;
+    let (p, a, b) = (DVec2::from(p), DVec2::from(a), DVec2::from(b));
+    let along = b - a;
+    if along == DVec2::ZERO {
+        return p.distance_squared(a);
+    }
+    let t = ((p - a).dot(along) / along.length_squared()).clamp(0.0, 1.0);
+    p.distance_squared(a + along * t)
+}
+
+/// Douglas–Peucker on lines made to have an answer: a straight line keeps its two ends, a
+/// corner keeps its corner, a bump under the tolerance is dropped and one over it kept, and
+/// every point dropped lies within the tolerance of the segment that replaced it.
+#[test]
+fn a_track_is_simplified_to_within_its_tolerance() {
+    use walkreach::plan::trace::simplify;
+    let mut keep = Vec::new();
+    let straight: Vec<(f64, f64)> = (0..50)
+        .map(|k| (k as f64 * 0.03, k as f64 * 0.01))
+        .collect();
+    simplify(&straight, 0.01, &mut keep);
+    assert_eq!(keep, [0, 49]);
+    let corner: Vec<(f64, f64)> = (0..=20)
+        .map(|k| {
+            if k <= 10 {
+                (k as f64 * 0.1, 0.0)
+            } else {
+                (1.0, (k - 10) as f64 * 0.1)
+            }
+        })
+        .collect();
+    simplify(&corner, 0.01, &mut keep);
+    assert_eq!(keep, [0, 10, 20]);
+    let bump = |h: f64| -> Vec<(f64, f64)> {
+        (0..=10)
+            .map(|k| (k as f64 * 0.1, if k == 5 { h } else { 0.0 }))
+            .collect()
+    };
+    simplify(&bump(0.009), 0.01, &mut keep);
+    assert_eq!(keep, [0, 10]);
+    simplify(&bump(0.011), 0.01, &mut keep);
+    assert_eq!(keep, [0, 5, 10]);
+    // 0, or not a number: only points exactly on the segment that replaces them go (the
+    // flat's ends beside the bump are off the chord to its top; the rest are on the flat).
+    simplify(&bump(0.011), 0.0, &mut keep);
+    assert_eq!(keep, [0, 4, 5, 6, 10]);
+    simplify(&bump(0.011), f64::NAN, &mut keep);
+    assert_eq!(keep, [0, 4, 5, 6, 10]);
+    for short in [&[][..], &[(1.0, 2.0)][..], &[(1.0, 2.0), (1.0, 2.0)][..]] {
+        simplify(short, 0.01, &mut keep);
+        assert_eq!(keep, (0..short.len()).collect::<Vec<_>>());
+    }
+    // Seeded wiggly lines: each dropped point is within the tolerance of its kept segment.
+    let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for _ in 0..200 {
+        let n = 2 + (next() * 300.0) as usize;
+        let tol = 0.001 + next() * 0.05;
+        let (mut x, mut z, mut heading) = (0.0, 0.0, 0.0_f64);
+        let line: Vec<(f64, f64)> = (0..n)
+            .map(|_| {
+                heading += (next() - 0.5) * 0.6;
+                x += 0.04 * libm::cos(heading);
+                z += 0.04 * libm::sin(heading);
+                (x, z)
+            })
+            .collect();
+        simplify(&line, tol, &mut keep);
+        assert_eq!((keep[0], *keep.last().unwrap()), (0, n - 1));
+        for pair in keep.windows(2) {
+            for k in pair[0]..pair[1] {
+                let d2 = to_segment2(line[k], line[pair[0]], line[pair[1]]);
+                assert!(
+                    d2 <= tol * tol,
+                    "point {k} is {} m off, over {tol}",
+                    d2.sqrt()
+                );
+            }
+        }
+    }
+}
+
+/// The walks a view draws: their tracks simplified to a centimetre keep each walk's numbers,
+/// start and end where the full track does and stray from it by no more than the centimetre
+/// (in f32, as the page gets them), and are far fewer points than a point a frame.
+#[test]
+fn recorded_walks_are_drawn_within_a_centimetre_with_far_fewer_points() {
+    use walkreach::plan::trace::{walk_records, WALK};
+    let (s, ms) = default_library();
+    let (an, mg) = graph_of(&s, &ms);
+    let g = PlanGraph::new(&an, &mg);
+    let p = PlanParams {
+        trace_walks: 20_000,
+        ..PlanParams::default()
+    };
+    let reach = Reach::new(&g, p.horizon_frames());
+    let (mut full_points, mut drawn_points, mut walks) = (0, 0, 0);
+    for sp in suite::suite(suite::Kind::ALL.len(), 5) {
+        let plan = plan_on(&g, &reach, &sp.points, &p);
+        for h in &plan.trace.unwrap().horizons {
+            let range = 0..h.log.walks.len();
+            let (full_r, full) = walk_records(&g, &h.log, range.clone(), 0.0);
+            let (drawn_r, drawn) = walk_records(&g, &h.log, range, 0.01);
+            for w in 0..h.log.walks.len() {
+                let (a, b) = (&full_r[w * WALK..][..WALK], &drawn_r[w * WALK..][..WALK]);
+                assert_eq!(
+                    [a[0], a[1], a[2], a[5]],
+                    [b[0], b[1], b[2], b[5]],
+                    "{}: walk {w}",
+                    sp.name
+                );
+                let pts = |r: &[f64], v: &[f32]| -> Vec<(f64, f64)> {
+                    (r[3] as usize..(r[3] + r[4]) as usize)
+                        .map(|k| (v[2 * k] as f64, v[2 * k + 1] as f64))
+                        .collect()
+                };
+                let (f, d) = (pts(a, &full), pts(b, &drawn));
+                assert!(d.len() >= 2.min(f.len()) && d.len() <= f.len());
+                assert_eq!(
+                    (d.first(), d.last()),
+                    (f.first(), f.last()),
+                    "{}: walk {w}'s ends",
+                    sp.name
+                );
+                for q in &f {
+                    let near = d
+                        .windows(2)
+                        .map(|s| to_segment2(*q, s[0], s[1]))
+                        .fold(f64::INFINITY, f64::min);
+                    let near = if d.len() == 1 {
+                        to_segment2(*q, d[0], d[0])
+                    } else {
+                        near
+                    };
+                    // f32 coordinates a few metres from the origin: ~1 µm of rounding.
+                    assert!(
+                        near.sqrt() <= 0.01 + 1e-5,
+                        "{}: walk {w} strays {} m",
+                        sp.name,
+                        near.sqrt()
+                    );
+                }
+            }
+            full_points += full.len() / 2;
+            drawn_points += drawn.len() / 2;
+            walks += h.log.walks.len();
+        }
+    }
+    println!("{walks} walks: {full_points} points a frame, {drawn_points} within 1 cm");
+    assert!(walks > 10_000);
+    assert!(
+        drawn_points * 2 < full_points,
+        "{drawn_points} of {full_points} points kept"
+    );
+    assert!(
+        drawn_points < walks * 3,
+        "{drawn_points} points for {walks} walks"
+    );
+}

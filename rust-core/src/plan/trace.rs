@@ -392,27 +392,30 @@ impl Event {
 
 /// Walks `range` of a horizon's log for a view: [`WALK`] numbers each (parent, edge, f, where
 /// its points start in `points` and how many, and [`TraceWalk::tried`] as 0 not tried, 1
-/// failed, 2 converged), and its last edge's root track placed on the floor (x, z pairs:
-/// every `every`-th frame and the last).
+/// failed, 2 converged), and its last edge's root track placed on the floor (x, z pairs),
+/// simplified to within `tolerance` metres by [`simplify`] (0, negative or not a number: every
+/// frame's point but those exactly on the segment replacing them). A view draws hundreds of
+/// thousands of walks: at 1 cm most edges' tracks are one or two segments, not one a frame.
 pub fn walk_records(
     g: &super::PlanGraph,
     log: &Log,
     range: std::ops::Range<usize>,
-    every: usize,
+    tolerance: f64,
 ) -> (Vec<f64>, Vec<f32>) {
-    let every = every.max(1);
     let mut records = Vec::with_capacity(range.len() * WALK);
     let mut points = Vec::new();
+    let mut placed = Vec::new();
+    let mut keep = Vec::new();
     for w in &log.walks[range] {
         let track = &g.edges[w.edge as usize].track;
         let place = w.place.applier();
         let start = points.len() / 2;
-        let last = track.len().saturating_sub(1);
-        for (k, &(x, z)) in track.iter().enumerate() {
-            if k % every == 0 || k == last {
-                let (px, pz) = place.apply(x, z);
-                points.extend([px as f32, pz as f32]);
-            }
+        placed.clear();
+        placed.extend(track.iter().map(|&(x, z)| place.apply(x, z)));
+        simplify(&placed, tolerance, &mut keep);
+        for &k in &keep {
+            let (px, pz) = placed[k];
+            points.extend([px as f32, pz as f32]);
         }
         let count = points.len() / 2 - start;
         records.extend([
@@ -429,6 +432,60 @@ pub fn walk_records(
         ]);
     }
     (records, points)
+}
+
+/// The points of the polyline `line` to keep (their indices, in order, into `keep`) so that
+/// every point left out lies within `tolerance` of the segment that replaces it: Douglas and
+/// Peucker's simplification (1973) — the span's farthest point from its chord is kept while it
+/// is farther than `tolerance`, and the two halves are simplified in turn. The first and last
+/// points are always kept. Spans are taken from a stack, not by recursion (a track may be
+/// thousands of frames), and ties go to the first farthest point, so the result is the same
+/// everywhere.
+pub fn simplify(line: &[(f64, f64)], tolerance: f64, keep: &mut Vec<usize>) {
+    keep.clear();
+    let n = line.len();
+    if n <= 2 {
+        keep.extend(0..n);
+        return;
+    }
+    // Squared distances, compared with the squared tolerance (IEEE-exact on every target).
+    let tolerance2 = if tolerance > 0.0 {
+        tolerance * tolerance
+    } else {
+        0.0
+    };
+    let mut kept = vec![false; n];
+    kept[0] = true;
+    kept[n - 1] = true;
+    let mut spans = vec![(0, n - 1)];
+    while let Some((a, b)) = spans.pop() {
+        let mut far = (0.0, a);
+        for k in a + 1..b {
+            let d = segment_distance2(line[k], line[a], line[b]);
+            if d > far.0 {
+                far = (d, k);
+            }
+        }
+        if far.0 > tolerance2 {
+            kept[far.1] = true;
+            spans.push((far.1, b));
+            spans.push((a, far.1));
+        }
+    }
+    keep.extend((0..n).filter(|&k| kept[k]));
+}
+
+/// The squared distance from `p` to the segment `a`–`b` (to `a` where the segment is a point).
+fn segment_distance2(p: (f64, f64), a: (f64, f64), b: (f64, f64)) -> f64 {
+    let (dx, dz) = (b.0 - a.0, b.1 - a.1);
+    let len2 = dx * dx + dz * dz;
+    let t = if len2 > 0.0 {
+        (((p.0 - a.0) * dx + (p.1 - a.1) * dz) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let (ex, ez) = (p.0 - a.0 - t * dx, p.1 - a.1 - t * dz);
+    ex * ex + ez * ez
 }
 
 /// What a view shows of a trace before it pages through a horizon's log.

@@ -110,19 +110,24 @@ impl Library {
     }
 
     /// Walks `from .. from + count` of horizon `horizon` of the last record, with their last
-    /// edge's root track on the floor (every `every`-th frame and the last), as
+    /// edge's root track on the floor simplified to within `tolerance_m` metres (0 to 1), as
     /// `walkreach::plan::trace::walk_records` gives them; fewer at the log's end.
     pub fn trace_walks(
         &self,
         horizon: usize,
         from: usize,
         count: usize,
-        every: usize,
+        tolerance_m: f64,
     ) -> Result<TraceWalksOut, JsError> {
+        if !(0.0..=1.0).contains(&tolerance_m) {
+            return Err(crate::js_msg(&format!(
+                "tolerance_m is {tolerance_m}: a walk's track is drawn to within 0 to 1 m"
+            )));
+        }
         let (g, h) = self.traced(horizon)?;
         let n = h.log.walks.len();
         let range = from.min(n)..from.saturating_add(count).min(n);
-        let (records, points) = walk_records(g, &h.log, range, every);
+        let (records, points) = walk_records(g, &h.log, range, tolerance_m);
         Ok(TraceWalksOut { records, points })
     }
 }

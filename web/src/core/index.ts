@@ -74,6 +74,12 @@ export type {
 } from './types';
 export { POSE_STRIDE } from './types';
 
+/** How far a recorded walk's track drawn in the step-through may stray from the walk (m): a
+ *  centimetre is under a pixel at the fan's zoom, and leaves most edges one or two segments
+ *  (a horizon's fan is up to 200,000 walks; drawn a point every few frames, it was over a
+ *  million vertices, a second a frame in a software renderer). */
+const TRACK_TOLERANCE_M = 0.01;
+
 /** A file the core could not parse. `message` is the core's own, e.g. "16.asf, line 12: …". */
 export class CoreError extends Error {
   override name = 'CoreError';
@@ -327,8 +333,8 @@ export class Core {
   }
 
   /** Events and walks of horizon `horizon` of the record, from the given ones (fewer at the
-   *  log's end); each walk's track every third frame and its last. The arrays are the
-   *  caller's. */
+   *  log's end); each walk's track simplified to within `TRACK_TOLERANCE_M` (its first and
+   *  last frames kept). The arrays are the caller's. */
   tracePage(
     horizon: number,
     events: [from: number, count: number],
@@ -336,7 +342,7 @@ export class Core {
   ): { events: Float64Array; walks: Float64Array; points: Float32Array } {
     return this.call(() => {
       const e = this.library.trace_events(horizon, events[0], events[1]);
-      const out = this.library.trace_walks(horizon, walks[0], walks[1], 3);
+      const out = this.library.trace_walks(horizon, walks[0], walks[1], TRACK_TOLERANCE_M);
       try {
         return { events: e, walks: out.take_records(), points: out.take_points() };
       } finally {

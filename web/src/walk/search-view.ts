@@ -294,7 +294,10 @@ export class SearchView {
       const s = this.steps;
       const want =
         speed === 'fast' ? from + Math.ceil(((s.steps - from) * (now - started)) / FAST_MS) : s.step + PLAY_STEPS;
-      while (more && s.step < Math.max(want, s.step + 1)) more = s.forward();
+      // At least one step a frame, fixed before stepping (read again each turn, it would never
+      // be reached, and the horizon would be played to its end in one frame).
+      const target = Math.max(want, s.step + 1);
+      while (more && s.step < target) more = s.forward();
       this.redraw();
       if (more) requestAnimationFrame(tick);
       else this.stop();
@@ -447,10 +450,23 @@ export class SearchView {
         array[v * 3 + 2] = c.b;
       }
     };
+    // Only the vertices repainted go to the GPU (the whole fan's colours are megabytes: sent
+    // every frame while playing, they cost more than drawing it).
+    let [lo, hi] = [Infinity, 0];
+    const paintWalks = (first: number, end: number): void => {
+      end = Math.min(end, s.walks);
+      if (end <= first) return;
+      for (let w = first; w < end; w++) paint(w);
+      lo = Math.min(lo, this.vertexStart[first]!);
+      hi = Math.max(hi, this.vertexStart[end]!);
+    };
     const changes = s.takeChanges();
-    if (changes === null) for (let w = 0; w < now.made; w++) paint(w);
-    else for (let i = 0; i < changes.length; i += 2) for (let w = changes[i]!; w < changes[i]! + changes[i + 1]! && w < s.walks; w++) paint(w);
-    colors.needsUpdate = true;
+    if (changes === null) paintWalks(0, now.made);
+    else for (let i = 0; i < changes.length; i += 2) paintWalks(changes[i]!, changes[i]! + changes[i + 1]!);
+    if (hi > lo) {
+      colors.addUpdateRange(lo * 3, (hi - lo) * 3);
+      colors.needsUpdate = true;
+    }
     this.fan.geometry.setDrawRange(0, this.vertexStart[now.made] ?? 0);
     this.ribbon(this.incumbent, now.incumbent, 0.05, 0.02);
     this.ribbon(this.dive, now.dive !== null && (now.incumbent === null || now.diveF! < now.incumbentF!) ? now.dive : null, 0.04, 0.018);
