@@ -232,6 +232,46 @@ test('the user\'s dropped clips are kept over a reload, carried in the saved sce
   expect(await tasks(page)).toEqual([]);
 });
 
+/** Writes `text` as the scene this browser keeps (web/src/scene/store.ts's database and key). */
+async function keepSceneText(page: Page, text: string): Promise<void> {
+  await page.evaluate(
+    (value) =>
+      new Promise<void>((resolve, reject) => {
+        const open = indexedDB.open('walkreach');
+        open.onerror = () => reject(new Error('the page\'s database did not open'));
+        open.onsuccess = () => {
+          const tx = open.result.transaction('page', 'readwrite');
+          tx.objectStore('page').put(value, 'scene');
+          tx.oncomplete = () => {
+            open.result.close();
+            resolve();
+          };
+          tx.onerror = () => reject(new Error('the scene was not written'));
+        };
+      }),
+    text,
+  );
+}
+
+test('a kept scene the core cannot read is said on reload, the page starts empty, and the next edit is kept', async ({ page }) => {
+  await openEditor(page);
+  await clickPath(page, [[0, 0], [0, 3]]);
+  await page.getByTestId('scene-add-walk').click();
+  await expect.poll(() => tasks(page)).toHaveLength(1);
+  // A kept scene from a newer page: read by the core's reader on the next load, refused.
+  const kept = JSON.parse((await downloaded(page, 'scene-save')).text) as { version: number };
+  await keepSceneText(page, JSON.stringify({ ...kept, version: kept.version + 1 }));
+  await openEditor(page);
+  expect(await tasks(page)).toEqual([]);
+  const message = (await scene(page)).message ?? '';
+  expect(message).toContain('The scene kept in this browser could not be read');
+  expect(message).toContain('starting with an empty scene');
+  await page.getByTestId('scene-add-stand').click();
+  await expect.poll(() => tasks(page)).toHaveLength(1);
+  await openEditor(page);
+  expect((await tasks(page)).map((t) => Object.keys(t))).toEqual([['stand']]);
+});
+
 test('the whole scene\'s motion and its summary are exported from the page', async ({ page }) => {
   await openEditor(page);
   await authorThreeTasks(page);

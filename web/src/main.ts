@@ -42,7 +42,7 @@ import { CellView } from './inspector/cell-view';
 import { Tour } from './tour';
 import { SceneTool } from './scene/scene-tool';
 import { PageStore, type StoredFile } from './scene/store';
-import { sameGraph, type SceneFile, type SceneGraph } from './scene/scene-file';
+import type { SceneGraph } from './scene/scene-file';
 import { byId, messageOf } from './util';
 
 /** A crashed core is restarted this many times at most; after that the page asks for a reload. */
@@ -508,20 +508,7 @@ async function restoreSaved(): Promise<void> {
 async function restoreScene(): Promise<void> {
   try {
     const text = await store.loadScene();
-    if (text !== null) {
-      try {
-        const file = JSON.parse(await client.readScene({ name: 'the scene kept in this browser', text })) as SceneFile;
-        if (file.graph) {
-          // Wait for the builds queued so far (the default library's, the restored files'):
-          // the graph the file records is built only where it differs from theirs.
-          await onQueue(async () => undefined);
-          if (!sameGraph(file.graph, inspector.sceneGraph())) await sceneGraphBuild(file.graph).catch(() => undefined);
-        }
-        sceneTool.restore(file.tasks);
-      } catch (thrown) {
-        setStatus(`The scene kept in this browser could not be read (${messageOf(thrown)}): starting with an empty scene.`);
-      }
-    }
+    if (text !== null) await sceneTool.restoreText(text);
     sceneTool.restored();
     await openLinkedScene();
   } finally {

@@ -474,8 +474,26 @@ export class SceneTool {
 
   /** Sets the scene as the page found it on load (from the browser's storage): the history's
    *  first state, no step of its own. */
-  restore(tasks: readonly SceneTask[]): void {
-    this.history.replace({ tasks });
+  /** Puts back the scene this browser kept (IndexedDB; its clips are the files restored before
+   *  it), not as a step of the history: read by the core's reader, its graph built after the
+   *  builds queued so far (the default library's, the restored files') where it differs from
+   *  theirs. One that cannot be read is said, and the scene starts empty. */
+  async restoreText(text: string): Promise<void> {
+    const name = 'the scene kept in this browser';
+    let file: SceneFile;
+    try {
+      file = await this.readFile(name, text);
+    } catch (thrown) {
+      this.say(`The scene kept in this browser could not be read (${messageOf(thrown)}): starting with an empty scene.`);
+      return;
+    }
+    await new Promise<void>((queued) => this.host.enqueue(async () => queued()));
+    try {
+      await this.bringGraph(file);
+    } catch (thrown) {
+      this.say(`The graph of the scene kept in this browser could not be built (${messageOf(thrown)}): its tasks are kept, on the graph built.`);
+    }
+    this.history.replace({ tasks: file.tasks });
     this.selected = null;
     this.restoring = false;
     this.render();
@@ -640,7 +658,7 @@ export class SceneTool {
     const keep = ' Your scene is as it was.';
     let file: SceneFile;
     try {
-      file = JSON.parse(await this.host.client.readScene({ name, text })) as SceneFile;
+      file = await this.readFile(name, text);
     } catch (thrown) {
       if (!(thrown instanceof CrashError)) this.say(`${name} is not opened: ${messageOf(thrown)}.${keep}`);
       return;
@@ -660,16 +678,25 @@ export class SceneTool {
         }
       }
     }
-    if (file.graph && !sameGraph(file.graph, this.host.sceneGraph())) {
-      try {
-        await this.host.buildGraph(file.graph);
-      } catch (thrown) {
-        this.say(`${name} is not opened: its graph could not be built: ${messageOf(thrown)}.${keep}`);
-        return;
-      }
+    try {
+      await this.bringGraph(file);
+    } catch (thrown) {
+      this.say(`${name} is not opened: its graph could not be built: ${messageOf(thrown)}.${keep}`);
+      return;
     }
     this.edit(file.tasks, null);
     this.say(`Opened ${name}: ${file.tasks.length} task${file.tasks.length === 1 ? '' : 's'}. (Undo goes back to the scene before.)`);
+  }
+
+  /** A scene file's text read by the core's reader (`name` names it in the words of a
+   *  refusal, thrown as the core's error). */
+  private async readFile(name: string, text: string): Promise<SceneFile> {
+    return JSON.parse(await this.host.client.readScene({ name, text })) as SceneFile;
+  }
+
+  /** Builds the graph `file` records where it differs from the graph built (throws why not). */
+  private async bringGraph(file: SceneFile): Promise<void> {
+    if (file.graph && !sameGraph(file.graph, this.host.sceneGraph())) await this.host.buildGraph(file.graph);
   }
 
   private async exportMotion(format: 'amc' | 'bvh'): Promise<void> {
