@@ -76,6 +76,10 @@ test('a three-task scene authored in the panel plays as one motion with its time
   const summary = s.summary!;
   expect(summary.tasks.map((t) => t.kind)).toEqual(['walk', 'reach', 'stand']);
   expect(summary.tasks[1]!.reach!.result).toBe('Reached');
+  // The feet: the core's skate of the motion and of the graph's, said in the panel.
+  expect(summary.skate).not.toBeNull();
+  expect(s.message).toContain(`Feet ${summary.cleanup ? 'held' : 'not held'}: ${summary.skate!.contact_speed_cm_s.toFixed(2)} cm/s`);
+  if (summary.cleanup) expect(summary.skate!.contact_speed_cm_s).toBeLessThan(summary.raw_skate!.contact_speed_cm_s);
   expect(s.shown).toBe(true);
   // The timeline: a band per task as long as its frames, its pieces inside.
   expect(s.timeline!.tasks.map((t) => [t.kind, t.from, t.to])).toEqual(summary.tasks.map((t) => [t.kind, t.from, t.to]));

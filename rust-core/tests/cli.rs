@@ -914,6 +914,15 @@ fn a_scene_refuses_clip_files_other_than_those_it_was_saved_with() {
     let good = write(&d, "good.walkreach.json", &text);
     let o = scene_cmd(&good, &library_args());
     assert!(o.status.success(), "{}", stderr(&o));
+    // Its summary says how the feet skate, held and as the graph plays them, and what the
+    // cleanup did.
+    let j = json(&o);
+    let speed = |k: &str| j[k]["contact_speed_cm_s"].as_f64().unwrap_or(f64::NAN);
+    assert!(
+        speed("skate") >= 0.0 && speed("skate") < speed("raw_skate"),
+        "{j}"
+    );
+    assert!(j["cleanup"]["max_offset_m"].as_f64().is_some(), "{j}");
 }
 
 #[test]

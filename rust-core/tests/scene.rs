@@ -544,6 +544,10 @@ fn a_reach_on_the_move_keeps_its_hand_on_the_target_and_the_feet_are_not_held() 
     // with it: the scene keeps the graph's motion, and says why.
     assert!(p.feet.is_none());
     assert_eq!(p.motion, raw.motion);
+    // Its summary says so: no cleanup, the skate of the motion as the graph plays it.
+    let sum = p.summary();
+    assert!(sum.cleanup.is_none());
+    assert!(sum.skate.is_some() && sum.skate == sum.raw_skate);
     let reach = &p.tasks[1];
     assert!(reach.pieces.iter().any(|x| x.kind == PieceKind::Reach));
     assert!(reach.reach.unwrap().error_mm.unwrap() < 1.0, "{reach:?}");
@@ -608,7 +612,20 @@ fn the_feet_of_a_scene_are_held_where_they_land_and_skate_less() {
             Some(raw_skate),
             "{what}: measured on the raw motion"
         );
-        let s = feet.skate.unwrap();
+        let s = held.skate.unwrap();
+        // The summary (`walkreach scene --json`, the page's) carries both and the cleanup;
+        // unheld, the two are the motion's one measure.
+        let (hs, rs) = (held.summary(), raw.summary());
+        assert_eq!(
+            (hs.skate, hs.raw_skate, hs.cleanup),
+            (Some(s), Some(raw_skate), Some(feet.cleanup)),
+            "{what}"
+        );
+        assert_eq!(
+            (rs.skate, rs.raw_skate, rs.cleanup),
+            (Some(raw_skate), Some(raw_skate), None),
+            "{what}"
+        );
         println!(
             "{what} ({} frames): skate {:.2} → {:.2} cm/s weighted contact speed, sliding {:.1} % \
              → {:.1} % of frames; feet moved up to {:.1} cm, the root lowered up to {:.1} mm",

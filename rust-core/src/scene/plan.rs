@@ -197,24 +197,26 @@ pub struct ScenePlan {
     /// them would have lowered a reach's hand, which that reach's notes say; the motion is
     /// then as the graph plays it).
     pub feet: Option<HeldFeet>,
+    /// How much the feet of `motion` skate (`quality::skate`; `None`: a skeleton whose feet
+    /// the measure cannot find).
+    pub skate: Option<Skate>,
 }
 
 /// The footskate cleanup of a scene's whole motion (`crate::footskate`, as a plain walk's):
 /// the plants held, carried from the source clips over every task's frames as one motion's
-/// (a plant that spans two tasks is one plant, held in one place), and how much the feet skate
-/// before and after.
+/// (a plant that spans two tasks is one plant, held in one place), what the cleanup did, and
+/// how much the feet skated before it (after it: [`ScenePlan::skate`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct HeldFeet {
     pub plants: Plants,
     pub cleanup: CleanReport,
-    /// The skate of the held motion, and of the motion as the graph plays it (`None`: a
-    /// skeleton whose feet the measure cannot find).
-    pub skate: Option<Skate>,
+    /// The skate of the motion as the graph plays it (`None`: a skeleton whose feet the
+    /// measure cannot find).
     pub raw_skate: Option<Skate>,
 }
 
 /// What `walkreach scene --json` writes and the page's core answers: the motion's rate, length
-/// and digest ([`LocalPoses::digest`], 16 hex digits), and each task's plan.
+/// and digest ([`LocalPoses::digest`], 16 hex digits), each task's plan, and the feet.
 #[derive(Debug, Clone, serde::Serialize)]
 #[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct SceneSummary<'a> {
@@ -223,6 +225,14 @@ pub struct SceneSummary<'a> {
     pub seconds: f64,
     pub motion_digest: String,
     pub tasks: &'a [TaskPlan],
+    /// How much the feet of the motion skate, and of the motion as the graph plays it (the
+    /// same where the feet are not held); null on a skeleton without feet. As a plain walk's
+    /// report (`plan::WalkReport`).
+    pub skate: Option<Skate>,
+    pub raw_skate: Option<Skate>,
+    /// What the footskate cleanup did; null where the feet are not held (not asked, or not
+    /// kept under a reach on the move: its notes say why).
+    pub cleanup: Option<CleanReport>,
 }
 
 impl ScenePlan {
@@ -233,6 +243,9 @@ impl ScenePlan {
             seconds: self.motion.frames as f64 / self.motion.fps,
             motion_digest: format!("{:016x}", self.motion.digest()),
             tasks: &self.tasks,
+            skate: self.skate,
+            raw_skate: self.feet.as_ref().map_or(self.skate, |f| f.raw_skate),
+            cleanup: self.feet.as_ref().map(|f| f.cleanup),
         }
     }
 }
@@ -478,11 +491,22 @@ pub fn plan_scene(
             params.reach.ik.tolerance_m,
         )
     });
+    let skate = skate_of(skeleton, &motion);
     Ok(ScenePlan {
         motion,
         tasks,
         feet,
+        skate,
     })
+}
+
+/// How much the feet of `motion` skate (`None`: a skeleton whose feet the measure cannot find).
+fn skate_of(skeleton: &Skeleton, motion: &LocalPoses) -> Option<Skate> {
+    let joints = quality::FootJoints::of(skeleton).ok()?;
+    Some(quality::skate(
+        &crate::fk::forward(skeleton, motion),
+        &joints,
+    ))
 }
 
 /// Holds the feet of a scene's whole `motion` through the plants of its frames' `flags`
@@ -528,15 +552,11 @@ fn held(
             return None;
         }
     }
-    let joints = quality::FootJoints::of(skeleton).ok();
-    let skate_of =
-        |m: &LocalPoses| joints.map(|j| quality::skate(&crate::fk::forward(skeleton, m), &j));
-    let raw_skate = skate_of(motion);
+    let raw_skate = skate_of(skeleton, motion);
     *motion = cleaned.motion;
     Some(HeldFeet {
         plants: cleaned.plants,
         cleanup: cleaned.report,
-        skate: skate_of(motion),
         raw_skate,
     })
 }

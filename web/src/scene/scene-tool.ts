@@ -21,7 +21,7 @@ import type { ClipEntry, SkeletonEntry } from '../library';
 import type { Playable } from '../player';
 import type { ReachTool } from '../reach/reach-tool';
 import type { Viewer } from '../viewer';
-import type { WalkPlayback, WalkTool } from '../walk/walk-tool';
+import { feetText, type WalkPlayback, type WalkTool } from '../walk/walk-tool';
 import type { FloorPoint } from '../walk/path';
 import { messageOf } from '../util';
 import { MAX_FILE_BYTES } from '../core/generated/limits';
@@ -564,9 +564,13 @@ export class SceneTool {
       };
       this.timeline.show(summary);
       this.host.showScene({ playable: this.playable, skeleton });
+      const feet =
+        summary.skate && summary.raw_skate
+          ? ` Feet${summary.cleanup ? ' held' : ' not held'}: ${feetText(summary.skate, summary.raw_skate, summary.cleanup !== null)}.`
+          : '';
       this.say(
         `Planned ${summary.tasks.length} task${summary.tasks.length === 1 ? '' : 's'}: ${summary.frames} frames, ` +
-          `${summary.seconds.toFixed(1)} s.`,
+          `${summary.seconds.toFixed(1)} s.${feet}`,
       );
       return true;
     } catch (thrown) {

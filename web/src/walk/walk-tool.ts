@@ -166,6 +166,13 @@ function explain(message: string): string {
 
 const number = new Intl.NumberFormat('en-US');
 
+/** How much the feet skate (the core's `quality::skate`), as the panels say it: held, with
+ *  the motion as the graph plays it beside. */
+export function feetText(skate: Skate, raw: Skate, held: boolean): string {
+  const text = (s: Skate): string => `${s.contact_speed_cm_s.toFixed(2)} cm/s · sliding ${(100 * s.sliding_share).toFixed(1)} %`;
+  return held ? `${text(skate)} (as the graph plays it: ${text(raw)})` : text(skate);
+}
+
 export class WalkTool {
   private readonly ui = {
     bar: byId<HTMLDivElement>('walk-bar'),
@@ -1005,9 +1012,7 @@ export class WalkTool {
       ['f(w)', `${r.f.toFixed(2)} m`, '', 'Σ g(w, e): the deviations of all frames added up (m)'],
     ];
     if (r.skate && r.raw_skate) {
-      const skate = (s: Skate): string =>
-        `${s.contact_speed_cm_s.toFixed(2)} cm/s · sliding ${(100 * s.sliding_share).toFixed(1)} %`;
-      rows.push(['Feet', r.cleanup ? `${skate(r.skate)} (as the graph plays it: ${skate(r.raw_skate)})` : skate(r.skate), 'walk-feet',
+      rows.push(['Feet', feetText(r.skate, r.raw_skate, r.cleanup !== null), 'walk-feet',
         'How much the feet skate: the weighted contact speed (Zhang et al. 2018: each foot joint\'s floor speed, weighted by how near the floor it is) and the share of frames in which a foot on the floor slides faster than 10 cm/s' +
           (r.cleanup ? `. The cleanup moved a foot by up to ${(100 * r.cleanup.max_offset_m).toFixed(1)} cm and lowered the hips by up to ${(100 * r.cleanup.max_root_drop_m).toFixed(1)} cm` : '')]);
     }

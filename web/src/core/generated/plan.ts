@@ -351,7 +351,18 @@ end: string, tasks_left: number,
  */
 events: number, walks: number, complete: boolean, };
 
-export type SceneSummary = { fps: number, frames: number, seconds: number, motion_digest: string, tasks: Array<SceneTaskPlan>, };
+export type SceneSummary = { fps: number, frames: number, seconds: number, motion_digest: string, tasks: Array<SceneTaskPlan>, 
+/**
+ * How much the feet of the motion skate, and of the motion as the graph plays it (the
+ * same where the feet are not held); null on a skeleton without feet. As a plain walk's
+ * report (`plan::WalkReport`).
+ */
+skate: Skate | null, raw_skate: Skate | null, 
+/**
+ * What the footskate cleanup did; null where the feet are not held (not asked, or not
+ * kept under a reach on the move: its notes say why).
+ */
+cleanup: CleanReport | null, };
 
 export type SceneTaskPlan = { kind: string, 
 /**
