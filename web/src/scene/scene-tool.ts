@@ -472,12 +472,10 @@ export class SceneTool {
     }
   }
 
-  /** Sets the scene as the page found it on load (from the browser's storage): the history's
-   *  first state, no step of its own. */
   /** Puts back the scene this browser kept (IndexedDB; its clips are the files restored before
-   *  it), not as a step of the history: read by the core's reader, its graph built after the
-   *  builds queued so far (the default library's, the restored files') where it differs from
-   *  theirs. One that cannot be read is said, and the scene starts empty. */
+   *  it) as the history's first state, no step of its own: read by the core's reader, its graph
+   *  built after the builds queued so far (the default library's, the restored files') where it
+   *  differs from theirs. One that cannot be read is said, and the scene starts empty. */
   async restoreText(text: string): Promise<void> {
     const name = 'the scene kept in this browser';
     let file: SceneFile;
