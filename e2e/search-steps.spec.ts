@@ -25,7 +25,8 @@ async function openWithWalk(page: Page, points: [number, number][]): Promise<voi
   await expect.poll(async () => (await walkState(page))!.planning).toBe(false);
 }
 
-/** A bend to the left (a path whose every horizon is recorded whole at the default cap). */
+/** A bend to the left: the first horizon's record stops at the default cap (200,000 walks), the
+ *  other three are whole, so the test meets both kinds. */
 const CORNER: [number, number][] = [
   [0, 0],
   [1, 3],
