@@ -1231,6 +1231,9 @@ expose({
       return viewer.reachOnScreen();
     },
     project: (p) => viewer.project(p),
+    get drawnFrames() {
+      return viewer.drawnFrames;
+    },
   },
 });
 

@@ -107,6 +107,8 @@ export interface CameraHooks {
   readonly reach: { hand: { x: number; y: number } | null; target: { x: number; y: number } | null } | null;
   /** World point `p` on screen now, or null when it is behind the camera. */
   project(p: [number, number, number]): { x: number; y: number } | null;
+  /** Frames the 3D view has drawn since the page loaded (it draws on change, viewer.ts). */
+  readonly drawnFrames: number;
 }
 
 export interface WalkreachTestHooks {

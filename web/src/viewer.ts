@@ -20,6 +20,10 @@ import { Mannequin } from './mannequin';
 import type { FloorPoint } from './walk/path';
 
 const BACKGROUND = 0xd9dfe6;
+/** Drawing on change (see `Viewer.dirty`): after input on the page, frames are drawn for this
+ *  long (a drag, a typed number, a tool's preview); at rest, one at least this often. */
+const INPUT_LIVE_MS = 1500;
+const IDLE_DRAW_MS = 250;
 /** How fast the camera catches up with the character (1/s; higher is stiffer). */
 const FOLLOW_RATE = 2.5;
 /** Camera placement for a clip that travels: metres to the side, ahead, and above the root. */
@@ -126,6 +130,18 @@ export class Viewer {
   /** Overlays over the view's top and bottom edges (tool bar, legend): the follow camera keeps
    *  the character out from under them. */
   private overlays: { top: HTMLElement[]; bottom: HTMLElement[] } = { top: [], bottom: [] };
+  /** Drawing on change: a frame is drawn when something may have changed since the last —
+   *  `invalidate()`d, a new pose, the camera moved, the canvas resized, input on the page in
+   *  the last `INPUT_LIVE_MS` — and at least every `IDLE_DRAW_MS` whatever happens (a change
+   *  nobody reported shows that late at worst). At rest the view costs next to nothing (a
+   *  software renderer spent a core drawing the same frame). */
+  private dirty = true;
+  private lastDrawn = -Infinity;
+  private lastInput = -Infinity;
+  private readonly drawnCamera = new THREE.Matrix4();
+  private readonly drawnProjection = new THREE.Matrix4();
+  /** Frames drawn since the page loaded (the test hooks). */
+  drawnFrames = 0;
 
   constructor(private readonly container: HTMLElement, options: ViewerOptions) {
     this.renderer = new THREE.WebGLRenderer({ antialias: options.antialias, powerPreference: 'high-performance' });
@@ -191,10 +207,22 @@ export class Viewer {
 
     new ResizeObserver(() => this.resize()).observe(container);
     this.resize();
+    const input = (): void => {
+      this.lastInput = performance.now();
+    };
+    for (const type of ['pointerdown', 'pointermove', 'pointerup', 'wheel', 'keydown', 'keyup', 'input', 'change']) {
+      window.addEventListener(type, input, { capture: true, passive: true });
+    }
+  }
+
+  /** Something drawn in the view changed: the next frame is drawn. */
+  invalidate(): void {
+    this.dirty = true;
   }
 
   /** Builds the mannequin for a skeleton (replacing the previous one). */
   setSkeleton(skeleton: SkeletonInfo): void {
+    this.dirty = true;
     if (this.mannequin?.skeleton === skeleton) return;
     if (this.mannequin) {
       this.scene.remove(this.mannequin.group);
@@ -210,6 +238,7 @@ export class Viewer {
   /** Draws the character faint and see-through (while FABRIK's steps are drawn over it), or
    *  solid again. */
   setCharacterGhost(on: boolean): void {
+    this.dirty = true;
     this.characterGhost = on;
     this.mannequin?.setGhost(on);
   }
@@ -221,6 +250,7 @@ export class Viewer {
   /** Hides the character (while the distance's point clouds are shown in its place; the camera
    *  then stops following it) or shows it again. */
   setCharacterVisible(visible: boolean): void {
+    this.dirty = true;
     this.characterHidden = !visible;
     if (this.mannequin) this.mannequin.group.visible = visible;
   }
@@ -235,11 +265,13 @@ export class Viewer {
    * dragged; `onMove` follows the drag, `onDrop` comes when it ends.
    */
   attachGizmo(object: THREE.Object3D, onMove: () => void, onDrop: () => void): TransformControls {
+    this.dirty = true;
     const gizmo = new TransformControls(this.camera, this.renderer.domElement);
     gizmo.setMode('translate');
     gizmo.setSize(0.7);
     gizmo.attach(object);
     gizmo.addEventListener('objectChange', onMove);
+    gizmo.addEventListener('change', () => this.invalidate());
     gizmo.addEventListener('dragging-changed', (e) => {
       const dragging = Boolean((e as unknown as { value: boolean }).value);
       this.controls.enabled = !dragging;
@@ -253,6 +285,7 @@ export class Viewer {
 
   /** Adds something to the scene (the planner's floor drawings). */
   add(object: THREE.Object3D): void {
+    this.dirty = true;
     this.scene.add(object);
   }
 
@@ -300,6 +333,7 @@ export class Viewer {
    * farther, and the fog keeps its distance; off, the usual follow camera comes back.
    */
   setFloorView(on: boolean): void {
+    this.dirty = true;
     this.floorView = on;
     this.followCam.stop();
     this.unwatched = false;
@@ -372,6 +406,7 @@ export class Viewer {
    * first frame (unless `options` say otherwise). `rootPath`: frames × 3 positions.
    */
   setClip(rootPath: Float32Array, height: number, options: ClipViewOptions = {}): void {
+    this.dirty = true;
     if (this.trail) {
       this.scene.remove(this.trail);
       this.trail.geometry.dispose();
@@ -421,6 +456,8 @@ export class Viewer {
   /** Poses the mannequin. `positions`: joints × 3; the root (joint 0) is followed by the camera.
    *  `cursor`: the frame shown (fractional), for the follow camera. */
   setPose(positions: ArrayLike<number>, cursor = 0): void {
+    if (!this.dirty && cursor === this.cursor && samePose(this.pose, positions)) return;
+    this.dirty = true;
     this.mannequin?.update(positions);
     if (this.pose.length !== positions.length) this.pose = new Float32Array(positions.length);
     this.pose.set(positions);
@@ -594,6 +631,7 @@ export class Viewer {
    * heel a little behind the ankle to the toe tip; none for null.
    */
   setFootprints(prints: readonly Footprint[] | null): void {
+    this.dirty = true;
     this.footprints.clear();
     for (const p of prints ?? []) {
       const [hx, hz] = p.heel;
@@ -615,6 +653,7 @@ export class Viewer {
 
   /** Shows or hides the footprints. */
   setFootprintsVisible(visible: boolean): void {
+    this.dirty = true;
     this.footprints.visible = visible;
   }
 
@@ -626,6 +665,7 @@ export class Viewer {
   /** Colours the mannequin's bones by role (joint → colour; null: their own colours). Kept for
    *  the skeleton it was given for, and dropped when another skeleton is shown. */
   setRoleColours(skeleton: SkeletonInfo, colours: ReadonlyMap<number, number> | null): void {
+    this.dirty = true;
     this.roleColours = colours ? { skeleton, colours } : null;
     if (this.mannequin?.skeleton === skeleton) this.mannequin.setRoleColours(colours);
   }
@@ -642,6 +682,7 @@ export class Viewer {
 
   /** Tints the mannequin (null: its own colours). */
   setTint(color: number | null): void {
+    this.dirty = true;
     this.mannequin?.setTint(color);
   }
 
@@ -673,14 +714,40 @@ export class Viewer {
     this.sun.target.position.set(shadowAt.x, 0, shadowAt.z);
     this.sun.position.set(shadowAt.x + 3, 6, shadowAt.z + 2.5);
 
+    const now = performance.now();
+    this.camera.updateMatrixWorld();
+    // (The follow eases the camera in for ever, by ever less: a move under 0.1 mm since the
+    // frame drawn is no move.)
+    const moved =
+      !near(this.drawnCamera, this.camera.matrixWorld) || !near(this.drawnProjection, this.camera.projectionMatrix);
+    if (!this.dirty && !moved && now - this.lastInput > INPUT_LIVE_MS && now - this.lastDrawn < IDLE_DRAW_MS) return;
     this.renderer.render(this.scene, this.camera);
+    this.drawnCamera.copy(this.camera.matrixWorld);
+    this.drawnProjection.copy(this.camera.projectionMatrix);
+    this.dirty = false;
+    this.lastDrawn = now;
+    this.drawnFrames += 1;
   }
 
   private resize(): void {
+    this.dirty = true;
     const width = Math.max(1, this.container.clientWidth);
     const height = Math.max(1, this.container.clientHeight);
     this.renderer.setSize(width, height, false);
     this.camera.aspect = width / height;
     this.camera.updateProjectionMatrix();
   }
+}
+
+/** Whether pose `a` is `b` to the bit (the player gives the same pose again while paused). */
+function samePose(a: Float32Array, b: ArrayLike<number>): boolean {
+  if (a.length !== b.length) return false;
+  for (let i = 0; i < a.length; i++) if (a[i] !== b[i]) return false;
+  return true;
+}
+
+/** Whether matrices `a` and `b` differ by at most 1e-4 in every element (0.1 mm, 0.006°: under a pixel). */
+function near(a: THREE.Matrix4, b: THREE.Matrix4): boolean {
+  for (let i = 0; i < 16; i++) if (Math.abs(a.elements[i]! - b.elements[i]!) > 1e-4) return false;
+  return true;
 }

@@ -221,6 +221,7 @@ export class CellView {
   }
 
   private place(): void {
+    this.viewer.invalidate();
     const cell = this.cell;
     if (!cell || !this.aPoints || !this.bPoints) return;
     const { c, tc } = this.centre;

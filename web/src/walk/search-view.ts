@@ -481,6 +481,7 @@ export class SearchView {
     this.ui.scrub.max = String(s.steps);
     this.ui.scrub.value = String(s.step);
     this.texts(h, over, recorded);
+    this.host.viewer.invalidate();
   }
 
   /** Draws `mesh` along walk `walk`'s chain (its first `take` edges), or hides it. */
