@@ -880,7 +880,7 @@ const sceneTool = new SceneTool(
     viewer,
     walk: walkTool,
     reach: reachTool,
-    enqueue,
+    onQueue,
     coreUp: () => !restarting && !coreDown,
     graphSkeleton: () => inspector.graphSkeleton(),
     graphClips: () => inspector.graphClips(),

@@ -52,8 +52,8 @@ export interface SceneHost {
   readonly viewer: Viewer;
   readonly walk: WalkTool;
   readonly reach: ReachTool;
-  /** Runs `op` after every library change and graph build queued before it. */
-  enqueue(op: () => Promise<void>): void;
+  /** Runs `op` after every library change and graph build queued before it: its result. */
+  onQueue<T>(op: () => Promise<T>): Promise<T>;
   coreUp(): boolean;
   graphSkeleton(): SkeletonEntry | null;
   graphClips(): ClipEntry[];
@@ -485,7 +485,7 @@ export class SceneTool {
       this.say(`The scene kept in this browser could not be read (${messageOf(thrown)}): starting with an empty scene.`);
       return;
     }
-    await new Promise<void>((queued) => this.host.enqueue(async () => queued()));
+    await this.host.onQueue(async () => undefined);
     try {
       await this.bringGraph(file);
     } catch (thrown) {
@@ -520,16 +520,8 @@ export class SceneTool {
   }
 
   /** Plans the scene and plays it; resolves when done (refusals are shown in words). */
-  play(): Promise<void> {
-    return new Promise((resolve) => {
-      this.host.enqueue(async () => {
-        try {
-          await this.planNow();
-        } finally {
-          resolve();
-        }
-      });
-    });
+  async play(): Promise<void> {
+    await this.planOnQueue();
   }
 
   private async planNow(): Promise<boolean> {
@@ -717,7 +709,7 @@ export class SceneTool {
   }
 
   private planOnQueue(): Promise<boolean> {
-    return new Promise((resolve) => this.host.enqueue(async () => resolve(await this.planNow())));
+    return this.host.onQueue(() => this.planNow());
   }
 
   private exportSummary(): void {
